@@ -1,0 +1,21 @@
+# Two entry points: `make demo` (the main job) and `make test` (the suite).
+# Each creates its own virtual environment in .venv on first use.
+PYTHON ?= python3
+VENV := .venv
+STAMP := $(VENV)/.installed
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+.PHONY: demo test lint
+demo: $(STAMP)
+	$(VENV)/bin/r2-sim render --out out
+
+test: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/python -m unittest discover -s tests -t . -v
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .

@@ -1,0 +1,270 @@
+# Robonaut 2 (r2c6) kinematic and inertial description, the project's own format.
+# Loaded by r2_drake.model.description (typed schema).  Units: m, rad, kg, kg m^2.
+# Figures transcribed from the public r2_description (variant r2c6); see models/README.md.
+# Inertias are about the centre of mass, expressed in the LINK frame (the source's com_rpy
+# rotations, nonzero only on the gripper jaws, are applied here).
+# r2/neck_upper is corrected (see models/README.md, 'Corrected inertia').
+links:
+  - {name: r2/robot_world, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/robot_base, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/waist_mass, mass: 4.6259465, com: [-0.00012809088, 4.1480778e-05, 0.039080994], inertia: [0.01684448, 0.017313387, 0.028769348, 0.00021529806, -3.6013959e-06, 0.0]}
+  - {name: r2/waist_center, mass: 47.770842, com: [-0.020473299, 0.0039268948, -0.36456539], inertia: [1.9926945, 1.8449528, 0.69736445, -0.0069480619, -0.059104048, 0.01958974]}
+  - {name: r2/robot_reference, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/body_cover, mass: 0.1, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/backpack, mass: 23.505356, com: [-0.068110236, 0.00026288234, -0.015523324], inertia: [0.87608758, 0.57168416, 0.41612859, 0.0031949152, -0.0042079052, 0.0067562903]}
+  - {name: r2/left_arm/shoulder/jr3, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_arm/shoulder/jr3, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/imu, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/neck_lower, mass: 1.531125, com: [-0.044614256, 0.031785824, 0.021419445], inertia: [0.0032988044, 0.0050478224, 0.0052160286, 0.0014889073, 0.0004970659, -0.00036827305]}
+  - {name: r2/neck_upper, mass: 2.234558, com: [0.0127259, 0.0072291452, 0.048896507], inertia: [0.007435673681, 0.00803313916, 0.00105951481, -0.0004168914894, -0.001340642183, -0.0007035877059]}
+  - {name: r2/head, mass: 5.8503785, com: [0.0048289919, 0.074486518, 0.013796703], inertia: [0.045520172, 0.035519354, 0.044699541, 0.0076844267, 0.0005272352, 0.001323319]}
+  - {name: r2/head/vision_base, mass: 0.1, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/head/asus_frame, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/head/asus_depth_frame, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/head/vision_center_frame, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/head/left_camera_frame, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/head/grasshopper/left_camera, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/head/right_camera_frame, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/head/grasshopper/right_camera, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_shoulder_roll, mass: 7.070314, com: [0.00017093234, -0.0087284787, -0.10884506], inertia: [0.076584602, 0.08016999, 0.02390013, 8.6319951e-05, 0.00054609047, 0.0066841031]}
+  - {name: r2/left_shoulder_pitch, mass: 4.7275387, com: [0.034871718, 0.00026989995, -0.056391797], inertia: [0.01281093, 0.026994354, 0.028670313, -2.5211205e-05, -0.0019887882, -5.6988895e-05]}
+  - {name: r2/left_upper_arm, mass: 4.9025709, com: [0.011979384, -0.0073390714, 0.079871897], inertia: [0.04403619, 0.048358309, 0.016564943, 0.0013812407, -0.0068318982, 0.0035598559]}
+  - {name: r2/left_elbow, mass: 2.3377006, com: [0.03539863, 0.025517855, -0.036241795], inertia: [0.0067529558, 0.008098722, 0.009863562, -0.0026092481, -0.00060380235, -0.00047453566]}
+  - {name: r2/left_joint4_output, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_arm/forearm/jr3, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_lower_arm, mass: 8.1525875, com: [0.0039950818, 0.00044312736, 0.16275601], inertia: [0.10706156, 0.11007507, 0.015240452, 0.00070538028, -0.0061176777, 0.0020551081]}
+  - {name: r2/left_wrist_pitch, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_wrist_yaw, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_palm, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_thumb_base, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_thumb_proximal, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_thumb_medial_prime, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_thumb_medial, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_thumb_distal, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_thumb_tip, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_index_base, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_index_yaw, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_index_proximal, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_index_medial, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_middle_base, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_middle_yaw, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_middle_proximal, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_middle_medial, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_ring_proximal, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_little_proximal, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_index_distal, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_index_tip, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_middle_distal, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_middle_tip, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_ring_medial, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_ring_distal, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_ring_tip, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_little_medial, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_little_distal, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_little_tip, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_shoulder_roll, mass: 7.070314, com: [0.00017093234, -0.0087284787, -0.10884506], inertia: [0.076584602, 0.08016999, 0.02390013, 8.6319951e-05, 0.00054609047, 0.0066841031]}
+  - {name: r2/right_shoulder_pitch, mass: 4.7275387, com: [0.034871718, 0.00026989995, -0.056391797], inertia: [0.01281093, 0.026994354, 0.028670313, -2.5211205e-05, -0.0019887882, -5.6988895e-05]}
+  - {name: r2/right_upper_arm, mass: 4.9025709, com: [0.011979384, -0.0073390714, 0.079871897], inertia: [0.04403619, 0.048358309, 0.016564943, 0.0013812407, -0.0068318982, 0.0035598559]}
+  - {name: r2/right_elbow, mass: 2.3377006, com: [0.03539863, 0.025517855, -0.036241795], inertia: [0.0067529558, 0.008098722, 0.009863562, -0.0026092481, -0.00060380235, -0.00047453566]}
+  - {name: r2/right_joint4_output, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_arm/forearm/jr3, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_lower_arm, mass: 8.1525875, com: [0.0039950818, 0.00044312736, 0.16275601], inertia: [0.10706156, 0.11007507, 0.015240452, 0.00070538028, -0.0061176777, 0.0020551081]}
+  - {name: r2/right_wrist_pitch, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_wrist_yaw, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_palm, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_thumb_base, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_thumb_proximal, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_thumb_medial_prime, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_thumb_medial, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_thumb_distal, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_thumb_tip, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_index_base, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_index_yaw, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_index_proximal, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_index_medial, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_middle_base, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_middle_yaw, mass: 0.001, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_middle_proximal, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_middle_medial, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_ring_proximal, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_little_proximal, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_index_distal, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_index_tip, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_middle_distal, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_middle_tip, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_ring_medial, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_ring_distal, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_ring_tip, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_little_medial, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_little_distal, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_little_tip, mass: 0.05, com: [0.0, 0.0, 0.0], inertia: [0.001, 0.001, 0.001, 0.0, 0.0, 0.0]}
+  - {name: r2/pelvis, mass: 12.2831, com: [1.909e-05, 0.0, -0.008524], inertia: [0.10679, 0.05595, 0.1022, 9.239e-05, -2.105e-05, 0.0]}
+  - {name: r2/left_leg_base, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_leg_j0_base, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_hip_roll, mass: 2.541, com: [0.03372, -0.02428, 0.07903], inertia: [0.006434, 0.009325, 0.006904, 0.0007087, -0.001543, 0.0008694]}
+  - {name: r2/left_hip_pitch, mass: 4.6734, com: [0.0945, -0.03354, 0.008185], inertia: [0.01002, 0.03307, 0.03728, 0.007194, 0.002041, -0.0007281]}
+  - {name: r2/left_upper_leg, mass: 3.7745, com: [-0.01485, -0.02188, 0.09676], inertia: [0.02163, 0.01832, 0.009798, -0.001453, 0.003137, 0.004738]}
+  - {name: r2/left_knee, mass: 4.6734, com: [0.0945, -0.03354, 0.008185], inertia: [0.01002, 0.03307, 0.03728, 0.007194, 0.002041, -0.0007281]}
+  - {name: r2/left_lower_leg, mass: 3.7745, com: [-0.01485, -0.02188, 0.09676], inertia: [0.02163, 0.01832, 0.009798, -0.001453, 0.003137, 0.004738]}
+  - {name: r2/left_ankle_pitch, mass: 4.6734, com: [0.0945, -0.03354, 0.008185], inertia: [0.01002, 0.03307, 0.03728, 0.007194, 0.002041, -0.0007281]}
+  - {name: r2/left_ankle_roll, mass: 1.4461, com: [-4.402e-05, 0.0001052, 0.0294], inertia: [0.00178, 0.001767, 0.002949, 1.801e-05, 2.218e-07, 6.717e-07]}
+  - {name: r2/left_leg/ati, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_leg_foot, mass: 4.63812, com: [-0.0015, -0.00021835, 0.08493], inertia: [0.01951, 0.017896, 0.010101, -0.00030332, -0.00011945, -0.000689634]}
+  - {name: r2/left_leg/gripper/tip, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_leg/gripper/st_tip, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_leg/nano_physical, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_leg/flea_physical, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_leg/gripper/link0, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/left_leg/gripper/jaw_left, mass: 0.01, com: [0.00236, 0.0, 0.02395], inertia: [0.1, 0.1, 0.1, -1.421314934e-23, 0.0, 0.0]}
+  - {name: r2/left_leg/gripper/jaw_right, mass: 0.01, com: [0.00236, 0.0, 0.02395], inertia: [0.1, 0.1, 0.1, 1.421314934e-23, 0.0, 0.0]}
+  - {name: r2/right_leg_base, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_leg_j0_base, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_hip_roll, mass: 2.541, com: [0.03372, -0.02428, 0.07903], inertia: [0.006434, 0.009325, 0.006904, 0.0007087, -0.001543, 0.0008694]}
+  - {name: r2/right_hip_pitch, mass: 4.6734, com: [0.0945, -0.03354, 0.008185], inertia: [0.01002, 0.03307, 0.03728, 0.007194, 0.002041, -0.0007281]}
+  - {name: r2/right_upper_leg, mass: 3.7745, com: [-0.01485, -0.02188, 0.09676], inertia: [0.02163, 0.01832, 0.009798, -0.001453, 0.003137, 0.004738]}
+  - {name: r2/right_knee, mass: 4.6734, com: [0.0945, -0.03354, 0.008185], inertia: [0.01002, 0.03307, 0.03728, 0.007194, 0.002041, -0.0007281]}
+  - {name: r2/right_lower_leg, mass: 3.7745, com: [-0.01485, -0.02188, 0.09676], inertia: [0.02163, 0.01832, 0.009798, -0.001453, 0.003137, 0.004738]}
+  - {name: r2/right_ankle_pitch, mass: 4.6734, com: [0.0945, -0.03354, 0.008185], inertia: [0.01002, 0.03307, 0.03728, 0.007194, 0.002041, -0.0007281]}
+  - {name: r2/right_ankle_roll, mass: 1.4461, com: [-4.402e-05, 0.0001052, 0.0294], inertia: [0.00178, 0.001767, 0.002949, 1.801e-05, 2.218e-07, 6.717e-07]}
+  - {name: r2/right_leg/ati, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_leg_foot, mass: 4.63812, com: [-0.0015, -0.00021835, 0.08493], inertia: [0.01951, 0.017896, 0.010101, -0.00030332, -0.00011945, -0.000689634]}
+  - {name: r2/right_leg/gripper/tip, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_leg/gripper/st_tip, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_leg/nano_physical, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_leg/flea_physical, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_leg/gripper/link0, mass: 0.01, com: [0.0, 0.0, 0.0], inertia: [0.0001, 0.0001, 0.0001, 0.0, 0.0, 0.0]}
+  - {name: r2/right_leg/gripper/jaw_left, mass: 0.01, com: [0.00236, 0.0, 0.02395], inertia: [0.1, 0.1, 0.1, -1.421314934e-23, 0.0, 0.0]}
+  - {name: r2/right_leg/gripper/jaw_right, mass: 0.01, com: [0.00236, 0.0, 0.02395], inertia: [0.1, 0.1, 0.1, 1.421314934e-23, 0.0, 0.0]}
+  - {name: r2/objects/argos_support/argos_support_link, mass: 1.0, com: [0.0, 0.0, 1.0], inertia: [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]}
+# inertia order: [ixx, iyy, izz, ixy, ixz, iyz]
+joints:
+  - {name: r2/fixed/robot_world/robot_base, type: fixed, parent: r2/robot_world, child: r2/robot_base, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 3.14159, 3.14159]}
+  - {name: r2/fixed/robot_base/waist_mass, type: fixed, parent: r2/robot_base, child: r2/waist_mass, xyz: [0.0, 0.0, -0.086855], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/waist/joint0, type: revolute, parent: r2/robot_base, child: r2/waist_center, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -3.14, upper: 3.14, damping: 10.0}
+  - {name: r2/fixed/waist_center/robot_reference, type: fixed, parent: r2/waist_center, child: r2/robot_reference, xyz: [0.1234, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/fixed/waist_center/body_cover, type: fixed, parent: r2/waist_center, child: r2/body_cover, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/fixed/waist_center/backpack, type: fixed, parent: r2/waist_center, child: r2/backpack, xyz: [-0.145521, 0.0, -0.421894], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/fixed/waist_center/left_shoulder_jr3, type: fixed, parent: r2/waist_center, child: r2/left_arm/shoulder/jr3, xyz: [-0.0240898, -0.0996837, -0.413899], rpy: [0.0, 0.0, 1.8326]}
+  - {name: r2/fixed/waist_center/right_shoulder_jr3, type: fixed, parent: r2/waist_center, child: r2/right_arm/shoulder/jr3, xyz: [-0.0240898, 0.0996837, -0.413899], rpy: [0.0, 0.0, -1.83259]}
+  - {name: r2/fixed/robot_base/imu, type: fixed, parent: r2/waist_center, child: r2/imu, xyz: [0.017351, -0.116179, -0.112236], rpy: [1.5708, 0.0, 0.0]}
+  - {name: r2/neck/joint0, type: revolute, parent: r2/waist_center, child: r2/neck_lower, xyz: [0.08636, -0.0285749, -0.614172], rpy: [-1.5708, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -0.7, upper: 0.175, damping: 10.0}
+  - {name: r2/neck/joint1, type: revolute, parent: r2/neck_lower, child: r2/neck_upper, xyz: [-0.0762002, 0.0762004, 0.028575], rpy: [-1.5708, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -1.22, upper: 1.22, damping: 10.0}
+  - {name: r2/neck/joint2, type: revolute, parent: r2/neck_upper, child: r2/head, xyz: [0.0508, 0.0074676, 0.101587], rpy: [1.5708, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -0.7, upper: 0.175, damping: 10.0}
+  - {name: r2/fixed/head/vision_base, type: fixed, parent: r2/head, child: r2/head/vision_base, xyz: [0.0, -0.058, 0.0074676], rpy: [1.5708, 0.0, 0.0]}
+  - {name: r2/fixed/head/vision_base/asus_frame, type: fixed, parent: r2/head/vision_base, child: r2/head/asus_frame, xyz: [0.12, -0.015, -0.14], rpy: [-3.142, -0.071, 0.0]}
+  - {name: r2/fixed/head/asus_frame/asus_depth_frame, type: fixed, parent: r2/head/asus_frame, child: r2/head/asus_depth_frame, xyz: [0.0, -0.02, 0.0], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/fixed/head/vision_base/vision_center_frame, type: fixed, parent: r2/head/vision_base, child: r2/head/vision_center_frame, xyz: [0.066675, 0.0, -0.116205], rpy: [1.5708, -1.5708, 1.5708]}
+  - {name: r2/fixed/head/vision_center_frame/left_camera_frame, type: fixed, parent: r2/head/vision_center_frame, child: r2/head/left_camera_frame, xyz: [0.0087, 0.04887, 0.01789], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/fixed/head/vision_center_frame/left_camera_frame/left_camera, type: fixed, parent: r2/head/left_camera_frame, child: r2/head/grasshopper/left_camera, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, -1.5708]}
+  - {name: r2/fixed/head/vision_center_frame/right_camera_frame, type: fixed, parent: r2/head/vision_center_frame, child: r2/head/right_camera_frame, xyz: [0.0087, -0.04887, 0.01789], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/fixed/head/vision_center_frame/right_camera_frame/right_camera, type: fixed, parent: r2/head/right_camera_frame, child: r2/head/grasshopper/right_camera, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, -1.5708]}
+  - {name: r2/left_arm/joint0, type: revolute, parent: r2/left_arm/shoulder/jr3, child: r2/left_shoulder_roll, xyz: [0.0054611, 0.0, -0.13041], rpy: [0.0, -1.5708, 0.0], axis: [0.0, 0.0, 1.0], lower: -2.827, upper: 2.827, damping: 10.0}
+  - {name: r2/left_arm/joint1, type: revolute, parent: r2/left_shoulder_roll, child: r2/left_shoulder_pitch, xyz: [0.0, 0.0466596, 0.210022], rpy: [0.0, -1.5708, 1.5708], axis: [0.0, 0.0, 1.0], lower: -1.6758, upper: 0.4292, damping: 10.0}
+  - {name: r2/left_arm/joint2, type: revolute, parent: r2/left_shoulder_pitch, child: r2/left_upper_arm, xyz: [0.169324, 0.0, 0.0458976], rpy: [-1.5708, 0.0, -1.5708], axis: [0.0, 0.0, 1.0], lower: -4.5028, upper: -0.3318, damping: 10.0}
+  - {name: r2/left_arm/joint3, type: revolute, parent: r2/left_upper_arm, child: r2/left_elbow, xyz: [0.05334, 0.0313243, 0.185006], rpy: [0.0, -1.5708, 1.5708], axis: [0.0, 0.0, 1.0], lower: -2.793, upper: 0.0, damping: 1.0}
+  - {name: r2/left_arm/joint4, type: revolute, parent: r2/left_elbow, child: r2/left_joint4_output, xyz: [0.0541223, 0.05333, 0.0305397], rpy: [-0.955, 1.5708, -0.955], axis: [0.0, 0.0, 1.0], lower: -1.536, upper: 4.677, damping: 1.0}
+  - {name: r2/fixed/left_lower_arm/left_forearm_jr3, type: fixed, parent: r2/left_joint4_output, child: r2/left_arm/forearm/jr3, xyz: [0.0, 0.0, 0.0897574], rpy: [3.1416, 0.0, 0.78539]}
+  - {name: r2/fixed/left_lower_arm/left_forearm, type: fixed, parent: r2/left_arm/forearm/jr3, child: r2/left_lower_arm, xyz: [0.0, 0.0, 0.0897574], rpy: [3.1416, 0.0, 0.7854]}
+  - {name: r2/left_arm/wrist/pitch, type: revolute, parent: r2/left_lower_arm, child: r2/left_wrist_pitch, xyz: [0.00061651, 0.0, 0.301768], rpy: [0.0, -1.5708, 0.0], axis: [0.0, 0.0, 1.0], lower: -0.8, upper: 0.8, damping: 1.0}
+  - {name: r2/left_arm/wrist/yaw, type: revolute, parent: r2/left_wrist_pitch, child: r2/left_wrist_yaw, xyz: [0.00635, 0.0, 0.00041451], rpy: [1.5708, 0.0646, -0.0802], axis: [0.0, 0.0, 1.0], lower: -0.75, upper: 0.15, damping: 1.0}
+  - {name: r2/fixed/left_wrist_yaw/left_palm, type: fixed, parent: r2/left_wrist_yaw, child: r2/left_palm, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/left_arm/hand/thumb/roll, type: revolute, parent: r2/left_wrist_yaw, child: r2/left_thumb_base, xyz: [0.03302, 0.03048, 0.00635], rpy: [-1.5708, 0.0, 1.308997028], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/left_index_base/left_index_base, type: fixed, parent: r2/left_wrist_yaw, child: r2/left_index_base, xyz: [0.0994646728, 0.0271119346, -0.0161544], rpy: [0.0, 0.0, 0.1221727253]}
+  - {name: r2/left_arm/hand/index/yaw, type: revolute, parent: r2/left_index_base, child: r2/left_index_yaw, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/left_middle_base/left_middle_base, type: fixed, parent: r2/left_wrist_yaw, child: r2/left_middle_base, xyz: [0.10646537, 0.00254, -0.0161544], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/left_arm/hand/middle/yaw, type: revolute, parent: r2/left_middle_base, child: r2/left_middle_yaw, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/left_arm/hand/ringlittle/ring, type: revolute, parent: r2/left_wrist_yaw, child: r2/left_ring_proximal, xyz: [0.1084570602, -0.0197673468, -0.012319], rpy: [1.5708, -0.0, -0.1221727253], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/left_arm/hand/ringlittle/little, type: revolute, parent: r2/left_wrist_yaw, child: r2/left_little_proximal, xyz: [0.094635701, -0.0403792436, -0.0060878212], rpy: [1.605703214, -0.08726674734, -0.1745325815], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/left_thumb_base/left_thumb_proximal, type: fixed, parent: r2/left_thumb_base, child: r2/left_thumb_proximal, xyz: [0.011938, 0.0, 0.0], rpy: [-1.5708, -0.0, 0.0]}
+  - {name: r2/left_arm/hand/thumb/proximal, type: revolute, parent: r2/left_thumb_proximal, child: r2/left_thumb_medial_prime, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/left_arm/hand/thumb/medial, type: revolute, parent: r2/left_thumb_medial_prime, child: r2/left_thumb_medial, xyz: [0.030734, -0.001905, 0.00254], rpy: [-0.6981322846, -0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/left_arm/hand/thumb/distal, type: revolute, parent: r2/left_thumb_medial, child: r2/left_thumb_distal, xyz: [0.03937, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/left_thumb_distal/left_thumb_tip, type: fixed, parent: r2/left_thumb_distal, child: r2/left_thumb_tip, xyz: [0.03302, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/left_arm/hand/index/proximal, type: revolute, parent: r2/left_index_yaw, child: r2/left_index_proximal, xyz: [0.009652, 0.0, 0.0], rpy: [1.5708, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/left_arm/hand/index/medial, type: revolute, parent: r2/left_index_proximal, child: r2/left_index_medial, xyz: [0.04445, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/left_arm/hand/middle/proximal, type: revolute, parent: r2/left_middle_yaw, child: r2/left_middle_proximal, xyz: [0.009652, 0.0, 0.0], rpy: [1.5708, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/left_arm/hand/middle/medial, type: revolute, parent: r2/left_middle_proximal, child: r2/left_middle_medial, xyz: [0.04445, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/left_arm/hand/index/distal, type: revolute, parent: r2/left_index_medial, child: r2/left_index_distal, xyz: [0.03048, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/left_index_distal/left_index_tip, type: fixed, parent: r2/left_index_distal, child: r2/left_index_tip, xyz: [0.024638, 0.0, 0.0], rpy: [0.0, -0.0, 0.0]}
+  - {name: r2/left_arm/hand/middle/distal, type: revolute, parent: r2/left_middle_medial, child: r2/left_middle_distal, xyz: [0.03048, 0.0, 0.0], rpy: [0.0, -0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/left_middle_distal/left_middle_tip, type: fixed, parent: r2/left_middle_distal, child: r2/left_middle_tip, xyz: [0.024638, 0.0, 0.0], rpy: [0.0, -0.0, 0.0]}
+  - {name: r2/left_arm/hand/ringlittle/ringMedial, type: revolute, parent: r2/left_ring_proximal, child: r2/left_ring_medial, xyz: [0.04445, 0.0, 0.0], rpy: [0.0, -0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/left_arm/hand/ringlittle/ringDistal, type: revolute, parent: r2/left_ring_medial, child: r2/left_ring_distal, xyz: [0.03048, 0.0, 0.0], rpy: [0.0, -0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/left_ring_distal/left_ring_tip, type: fixed, parent: r2/left_ring_distal, child: r2/left_ring_tip, xyz: [0.024638, 0.0, 0.0], rpy: [0.0, -0.0, 0.0]}
+  - {name: r2/left_arm/hand/ringlittle/littleMedial, type: revolute, parent: r2/left_little_proximal, child: r2/left_little_medial, xyz: [0.04445, 0.0, 0.0], rpy: [0.0, -0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/left_arm/hand/ringlittle/littleDistal, type: revolute, parent: r2/left_little_medial, child: r2/left_little_distal, xyz: [0.03048, 0.0, 0.0], rpy: [0.0, -0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/left_little_distal/left_little_tip, type: fixed, parent: r2/left_little_distal, child: r2/left_little_tip, xyz: [0.024638, 0.0, 0.0], rpy: [0.0, -0.0, 0.0]}
+  - {name: r2/right_arm/joint0, type: revolute, parent: r2/right_arm/shoulder/jr3, child: r2/right_shoulder_roll, xyz: [0.0054611, 0.0, -0.13041], rpy: [0.0, -1.5708, 0.0], axis: [0.0, 0.0, 1.0], lower: -2.827, upper: 2.827, damping: 10.0}
+  - {name: r2/right_arm/joint1, type: revolute, parent: r2/right_shoulder_roll, child: r2/right_shoulder_pitch, xyz: [0.0, -0.0466596, 0.210022], rpy: [0.0, -1.5708, 1.5708], axis: [0.0, 0.0, 1.0], lower: -1.6758, upper: 0.4292, damping: 10.0}
+  - {name: r2/right_arm/joint2, type: revolute, parent: r2/right_shoulder_pitch, child: r2/right_upper_arm, xyz: [0.169324, 0.0, -0.0458976], rpy: [-1.5708, 0.0, -1.5708], axis: [0.0, 0.0, 1.0], lower: 0.3318, upper: 4.5028, damping: 10.0}
+  - {name: r2/right_arm/joint3, type: revolute, parent: r2/right_upper_arm, child: r2/right_elbow, xyz: [0.05334, -0.0313243, 0.185006], rpy: [0.0, -1.5708, 1.5708], axis: [0.0, 0.0, 1.0], lower: -2.793, upper: 0.0, damping: 1.0}
+  - {name: r2/right_arm/joint4, type: revolute, parent: r2/right_elbow, child: r2/right_joint4_output, xyz: [0.0541223, 0.05333, -0.0305397], rpy: [-0.955, 1.5708, -0.955], axis: [0.0, 0.0, 1.0], lower: -4.677, upper: 1.536, damping: 1.0}
+  - {name: r2/fixed/right_lower_arm/right_forearm_jr3, type: fixed, parent: r2/right_joint4_output, child: r2/right_arm/forearm/jr3, xyz: [0.0, 0.0, 0.0897574], rpy: [3.1416, 0.0, 0.78539]}
+  - {name: r2/fixed/right_lower_arm/right_forearm, type: fixed, parent: r2/right_arm/forearm/jr3, child: r2/right_lower_arm, xyz: [0.0, 0.0, 0.0897574], rpy: [3.1416, 0.0, 0.7854]}
+  - {name: r2/right_arm/wrist/pitch, type: revolute, parent: r2/right_lower_arm, child: r2/right_wrist_pitch, xyz: [-0.00061651, 0.0, 0.301768], rpy: [0.0, -1.5708, 0.0], axis: [0.0, 0.0, 1.0], lower: -0.8, upper: 0.8, damping: 1.0}
+  - {name: r2/right_arm/wrist/yaw, type: revolute, parent: r2/right_wrist_pitch, child: r2/right_wrist_yaw, xyz: [0.00635, 0.0, -0.00041451], rpy: [1.5708, 0.0646, -0.0802], axis: [0.0, 0.0, 1.0], lower: -0.15, upper: 0.75, damping: 1.0}
+  - {name: r2/fixed/right_wrist_yaw/right_palm, type: fixed, parent: r2/right_wrist_yaw, child: r2/right_palm, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/right_arm/hand/thumb/roll, type: revolute, parent: r2/right_wrist_yaw, child: r2/right_thumb_base, xyz: [0.03302, -0.03048, 0.00635], rpy: [1.5708, 0.174532791, -1.308996877], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/right_index_base/right_index_base, type: fixed, parent: r2/right_wrist_yaw, child: r2/right_index_base, xyz: [0.0994646728, -0.0271119346, -0.0161544], rpy: [0.0, 0.0, -0.1221727253]}
+  - {name: r2/right_arm/hand/index/yaw, type: revolute, parent: r2/right_index_base, child: r2/right_index_yaw, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/right_middle_base/right_middle_base, type: fixed, parent: r2/right_wrist_yaw, child: r2/right_middle_base, xyz: [0.10646537, -0.00254, -0.0161544], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/right_arm/hand/middle/yaw, type: revolute, parent: r2/right_middle_base, child: r2/right_middle_yaw, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/right_arm/hand/ringlittle/ring, type: revolute, parent: r2/right_wrist_yaw, child: r2/right_ring_proximal, xyz: [0.1084539614, 0.019792569, -0.012319], rpy: [1.570796327, -0.0, 0.1221727253], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/right_arm/hand/ringlittle/little, type: revolute, parent: r2/right_wrist_yaw, child: r2/right_little_proximal, xyz: [0.094635701, 0.0403792436, -0.0060878212], rpy: [1.53588944, -0.08726674734, 0.1745325815], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/right_thumb_base/right_thumb_proximal, type: fixed, parent: r2/right_thumb_base, child: r2/right_thumb_proximal, xyz: [0.011938, 0.0, 0.0], rpy: [-1.5708, -0.0, 0.0]}
+  - {name: r2/right_arm/hand/thumb/proximal, type: revolute, parent: r2/right_thumb_proximal, child: r2/right_thumb_medial_prime, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/right_arm/hand/thumb/medial, type: revolute, parent: r2/right_thumb_medial_prime, child: r2/right_thumb_medial, xyz: [0.030734, -0.001905, -0.00254], rpy: [0.6981322846, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/right_arm/hand/thumb/distal, type: revolute, parent: r2/right_thumb_medial, child: r2/right_thumb_distal, xyz: [0.03937, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/right_thumb_distal/right_thumb_tip, type: fixed, parent: r2/right_thumb_distal, child: r2/right_thumb_tip, xyz: [0.03302, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/right_arm/hand/index/proximal, type: revolute, parent: r2/right_index_yaw, child: r2/right_index_proximal, xyz: [0.009652, 0.0, 0.0], rpy: [1.5708, -0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/right_arm/hand/index/medial, type: revolute, parent: r2/right_index_proximal, child: r2/right_index_medial, xyz: [0.04445, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/right_arm/hand/middle/proximal, type: revolute, parent: r2/right_middle_yaw, child: r2/right_middle_proximal, xyz: [0.009652, 0.0, 0.0], rpy: [1.5708, -0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/right_arm/hand/middle/medial, type: revolute, parent: r2/right_middle_proximal, child: r2/right_middle_medial, xyz: [0.04445, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/right_arm/hand/index/distal, type: revolute, parent: r2/right_index_medial, child: r2/right_index_distal, xyz: [0.03048, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/right_index_distal/right_index_tip, type: fixed, parent: r2/right_index_distal, child: r2/right_index_tip, xyz: [0.024638, 0.0, 0.0], rpy: [0.0, -0.0, 0.0]}
+  - {name: r2/right_arm/hand/middle/distal, type: revolute, parent: r2/right_middle_medial, child: r2/right_middle_distal, xyz: [0.03048, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/right_middle_distal/right_middle_tip, type: fixed, parent: r2/right_middle_distal, child: r2/right_middle_tip, xyz: [0.024638, 0.0, 0.0], rpy: [0.0, -0.0, 0.0]}
+  - {name: r2/right_arm/hand/ringlittle/ringMedial, type: revolute, parent: r2/right_ring_proximal, child: r2/right_ring_medial, xyz: [0.04445, 0.0, 0.0], rpy: [0.0, -0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/right_arm/hand/ringlittle/ringDistal, type: revolute, parent: r2/right_ring_medial, child: r2/right_ring_distal, xyz: [0.03048, 0.0, 0.0], rpy: [0.0, -0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/right_ring_distal/right_ring_tip, type: fixed, parent: r2/right_ring_distal, child: r2/right_ring_tip, xyz: [0.024638, 0.0, 0.0], rpy: [0.0, -0.0, 0.0]}
+  - {name: r2/right_arm/hand/ringlittle/littleMedial, type: revolute, parent: r2/right_little_proximal, child: r2/right_little_medial, xyz: [0.04445, 0.0, 0.0], rpy: [0.0, -0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/right_arm/hand/ringlittle/littleDistal, type: revolute, parent: r2/right_little_medial, child: r2/right_little_distal, xyz: [0.03048, 0.0, 0.0], rpy: [0.0, -0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -4.0, upper: 4.0, damping: 0.1}
+  - {name: r2/fixed/right_little_distal/right_little_tip, type: fixed, parent: r2/right_little_distal, child: r2/right_little_tip, xyz: [0.024638, 0.0, 0.0], rpy: [0.0, -0.0, 0.0]}
+  - {name: r2/fixed/robot_base/pelvis, type: fixed, parent: r2/robot_base, child: r2/pelvis, xyz: [0.0, 0.0, 0.098], rpy: [0.0, 3.14159, 0.0]}
+  - {name: r2/fixed/pelvis/left_leg_base, type: fixed, parent: r2/pelvis, child: r2/left_leg_base, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 1.570796]}
+  - {name: r2/fixed/left_leg_base/left_leg_j0_base, type: fixed, parent: r2/left_leg_base, child: r2/left_leg_j0_base, xyz: [-0.11049, 0.0, -0.029718], rpy: [0.0, 1.8325957, 3.14159]}
+  - {name: r2/left_leg/joint0, type: revolute, parent: r2/left_leg_j0_base, child: r2/left_hip_roll, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -3.14159, upper: 3.14159, damping: 10.0}
+  - {name: r2/left_leg/joint1, type: revolute, parent: r2/left_hip_roll, child: r2/left_hip_pitch, xyz: [0.050629765, 0.002286, 0.103498576], rpy: [-1.570796, -0.2617994, 0.0], axis: [0.0, 0.0, 1.0], lower: -1.42244, upper: 1.20427, damping: 5.0}
+  - {name: r2/left_leg/joint2, type: revolute, parent: r2/left_hip_pitch, child: r2/left_upper_leg, xyz: [0.2, -0.05, 0.004], rpy: [1.570796, 0.0, 1.570796], axis: [0.0, 0.0, 1.0], lower: -3.14159, upper: 3.14159, damping: 5.0}
+  - {name: r2/left_leg/joint3, type: revolute, parent: r2/left_upper_leg, child: r2/left_knee, xyz: [-0.002, -0.05, 0.157], rpy: [0.0, -1.570796, 3.14159], axis: [0.0, 0.0, 1.0], lower: -0.10472, upper: 2.68781, damping: 5.0}
+  - {name: r2/left_leg/joint4, type: revolute, parent: r2/left_knee, child: r2/left_lower_leg, xyz: [0.2, -0.05, 0.004], rpy: [0.0, 1.570796, 0.0], axis: [0.0, 0.0, 1.0], lower: -3.14159, upper: 3.14159, damping: 5.0}
+  - {name: r2/left_leg/joint5, type: revolute, parent: r2/left_lower_leg, child: r2/left_ankle_pitch, xyz: [-0.002, -0.05, 0.157], rpy: [0.0, -1.570796, 3.14159], axis: [0.0, 0.0, 1.0], lower: -0.10472, upper: 2.68781, damping: 5.0}
+  - {name: r2/left_leg/joint6, type: revolute, parent: r2/left_ankle_pitch, child: r2/left_ankle_roll, xyz: [0.199643, -0.0508, 0.00325], rpy: [3.14159, -1.570796, 0.0], axis: [0.0, 0.0, 1.0], lower: -3.14159, upper: 3.14159, damping: 5.0}
+  - {name: r2/fixed/left_ankle_roll/left_leg_ati, type: fixed, parent: r2/left_ankle_roll, child: r2/left_leg/ati, xyz: [0.0, 0.0, 0.070182], rpy: [3.1416, 0.0, -1.5708]}
+  - {name: r2/fixed/left_leg_ati/left_leg_foot, type: fixed, parent: r2/left_leg/ati, child: r2/left_leg_foot, xyz: [0.0, 0.0, 0.0206502], rpy: [3.1416, 0.0, -1.5708]}
+  - {name: r2/fixed/left_leg_foot/left_hr_tip, type: fixed, parent: r2/left_leg_foot, child: r2/left_leg/gripper/tip, xyz: [0.0, 0.0, 0.19451], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/fixed/left_leg_foot/left_st_tip, type: fixed, parent: r2/left_leg_foot, child: r2/left_leg/gripper/st_tip, xyz: [0.0, 0.0, 0.21991], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/fixed/left_leg_foot/left_leg_nano_physical, type: fixed, parent: r2/left_leg_foot, child: r2/left_leg/nano_physical, xyz: [-0.025, 0.07, 0.13], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/fixed/left_leg_foot/left_leg_flea_physical, type: fixed, parent: r2/left_leg_foot, child: r2/left_leg/flea_physical, xyz: [0.025, 0.07, 0.13], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/left_leg/gripper/joint0, type: revolute, parent: r2/left_leg_foot, child: r2/left_leg/gripper/link0, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -0.1, upper: 0.75, damping: 1.0}
+  - {name: r2/left_leg/gripper/jawLeft, type: revolute, parent: r2/left_leg_foot, child: r2/left_leg/gripper/jaw_left, xyz: [0.01905, 0.0, 0.17546], rpy: [0.0, -0.087266, 0.0], axis: [0.0, 1.0, 0.0], lower: -0.1, upper: 0.75, damping: 1.0}
+  - {name: r2/left_leg/gripper/jawRight, type: revolute, parent: r2/left_leg_foot, child: r2/left_leg/gripper/jaw_right, xyz: [-0.01905, 0.0, 0.17546], rpy: [0.0, 0.087266, 0.0], axis: [0.0, -1.0, 0.0], lower: -0.1, upper: 0.75, damping: 1.0}
+  - {name: r2/fixed/pelvis/right_leg_base, type: fixed, parent: r2/pelvis, child: r2/right_leg_base, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 1.570796]}
+  - {name: r2/fixed/right_leg_base/right_leg_j0_base, type: fixed, parent: r2/right_leg_base, child: r2/right_leg_j0_base, xyz: [0.11049, 0.0, -0.029718], rpy: [0.0, 1.8325957, 0.0]}
+  - {name: r2/right_leg/joint0, type: revolute, parent: r2/right_leg_j0_base, child: r2/right_hip_roll, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -3.14159, upper: 3.14159, damping: 10.0}
+  - {name: r2/right_leg/joint1, type: revolute, parent: r2/right_hip_roll, child: r2/right_hip_pitch, xyz: [0.050629765, -0.002286, 0.103498576], rpy: [-1.570796, -0.2617994, 0.0], axis: [0.0, 0.0, 1.0], lower: -1.42244, upper: 1.20427, damping: 5.0}
+  - {name: r2/right_leg/joint2, type: revolute, parent: r2/right_hip_pitch, child: r2/right_upper_leg, xyz: [0.2, -0.05, 0.004], rpy: [-1.570796, 0.0, -1.570796], axis: [0.0, 0.0, 1.0], lower: -3.14159, upper: 3.14159, damping: 5.0}
+  - {name: r2/right_leg/joint3, type: revolute, parent: r2/right_upper_leg, child: r2/right_knee, xyz: [-0.002, -0.05, 0.157], rpy: [0.0, -1.570796, 3.14159], axis: [0.0, 0.0, 1.0], lower: -0.10472, upper: 2.68781, damping: 5.0}
+  - {name: r2/right_leg/joint4, type: revolute, parent: r2/right_knee, child: r2/right_lower_leg, xyz: [0.2, -0.05, 0.004], rpy: [0.0, 1.570796, 0.0], axis: [0.0, 0.0, 1.0], lower: -3.14159, upper: 3.14159, damping: 5.0}
+  - {name: r2/right_leg/joint5, type: revolute, parent: r2/right_lower_leg, child: r2/right_ankle_pitch, xyz: [-0.002, -0.05, 0.157], rpy: [0.0, -1.570796, 3.14159], axis: [0.0, 0.0, 1.0], lower: -0.10472, upper: 2.68781, damping: 5.0}
+  - {name: r2/right_leg/joint6, type: revolute, parent: r2/right_ankle_pitch, child: r2/right_ankle_roll, xyz: [0.199643, -0.0508, 0.00325], rpy: [3.14159, -1.570796, 0.0], axis: [0.0, 0.0, 1.0], lower: -3.14159, upper: 3.14159, damping: 5.0}
+  - {name: r2/fixed/right_ankle_roll/right_leg_ati, type: fixed, parent: r2/right_ankle_roll, child: r2/right_leg/ati, xyz: [0.0, 0.0, 0.070182], rpy: [3.1416, 0.0, -1.5708]}
+  - {name: r2/fixed/right_leg_ati/right_leg_foot, type: fixed, parent: r2/right_leg/ati, child: r2/right_leg_foot, xyz: [0.0, 0.0, 0.0206502], rpy: [3.1416, 0.0, -1.5708]}
+  - {name: r2/fixed/right_leg_foot/right_hr_tip, type: fixed, parent: r2/right_leg_foot, child: r2/right_leg/gripper/tip, xyz: [0.0, 0.0, 0.19451], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/fixed/right_leg_foot/right_st_tip, type: fixed, parent: r2/right_leg_foot, child: r2/right_leg/gripper/st_tip, xyz: [0.0, 0.0, 0.21991], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/fixed/right_leg_foot/right_leg_nano_physical, type: fixed, parent: r2/right_leg_foot, child: r2/right_leg/nano_physical, xyz: [-0.025, 0.07, 0.13], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/fixed/right_leg_foot/right_leg_flea_physical, type: fixed, parent: r2/right_leg_foot, child: r2/right_leg/flea_physical, xyz: [0.025, 0.07, 0.13], rpy: [0.0, 0.0, 0.0]}
+  - {name: r2/right_leg/gripper/joint0, type: revolute, parent: r2/right_leg_foot, child: r2/right_leg/gripper/link0, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0], axis: [0.0, 0.0, 1.0], lower: -0.1, upper: 0.75, damping: 1.0}
+  - {name: r2/right_leg/gripper/jawLeft, type: revolute, parent: r2/right_leg_foot, child: r2/right_leg/gripper/jaw_left, xyz: [0.01905, 0.0, 0.17546], rpy: [0.0, -0.087266, 0.0], axis: [0.0, 1.0, 0.0], lower: -0.1, upper: 0.75, damping: 1.0}
+  - {name: r2/right_leg/gripper/jawRight, type: revolute, parent: r2/right_leg_foot, child: r2/right_leg/gripper/jaw_right, xyz: [-0.01905, 0.0, 0.17546], rpy: [0.0, 0.087266, 0.0], axis: [0.0, -1.0, 0.0], lower: -0.1, upper: 0.75, damping: 1.0}
+  - {name: r2/objects/argos_support/argos_support_joint, type: fixed, parent: r2/pelvis, child: r2/objects/argos_support/argos_support_link, xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}

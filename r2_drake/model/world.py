@@ -1,0 +1,88 @@
+"""The world around R2: a mounting panel with a run of ISS-style handrails, a seat-track
+segment and a whiteboard, each welded to the world. Sizes: models/README.md, "World"."""
+
+import dataclasses
+
+import numpy as np
+from pydrake.geometry import Box
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import CoulombFriction
+
+from r2_drake.paths import MODELS_DIR
+
+PACKAGE_XML = MODELS_DIR / "package.xml"
+PACKAGE_URI = "package://r2_drake_models/world"
+
+
+@dataclasses.dataclass(frozen=True)
+class WorldConfig:
+    # Handrail origins on the panel as [x, y, z (m), yaw (rad)]; yaw 0: bar along world y.
+    handrails: list[list[float]] = dataclasses.field(
+        default_factory=lambda: [[0.0, 0.0, 0.0, 0.0], [0.6, 0.0, 0.0, 0.0], [1.2, 0.0, 0.0, 0.0]]
+    )
+    seat_track: list[float] = dataclasses.field(
+        default_factory=lambda: [0.6, 0.6, 0.0, 0.0]
+    )  # [x, y, z (m), yaw (rad)]; empty: none
+    # Whiteboard face pose [x, y, z (m), roll, pitch, yaw (rad)]; empty: none
+    whiteboard: list[float] = dataclasses.field(default_factory=list)
+    panel_size: list[float] = dataclasses.field(
+        default_factory=lambda: [3.0, 2.0]
+    )  # m, the mounting panel under the handrails (z = 0 surface); empty: none
+
+
+@dataclasses.dataclass(frozen=True)
+class World:
+    """The world objects added to the plant, by model instance; grasp targets by name."""
+
+    grasp_targets: dict[str, str]  # target name -> model instance name holding a `grasp` frame
+    whiteboard: str | None  # model instance name of the whiteboard (frame `face`), if any
+
+
+def _pose4(values, field) -> RigidTransform:
+    if len(values) != 4 or not np.all(np.isfinite(values)):
+        raise ValueError(f"world.{field} = {values}; expected [x, y, z, yaw], finite")
+    return RigidTransform(RollPitchYaw(0.0, 0.0, values[3]), values[:3])
+
+
+def add_world(plant, config: WorldConfig = WorldConfig()) -> World:
+    """Add the configured world objects to an unfinalized plant."""
+    targets = {}
+    for i, pose in enumerate(config.handrails):
+        name = f"handrail_{i}"
+        _add_fixed_model(plant, "handrail", name, _pose4(pose, f"handrails[{i}]"))
+        targets[name] = f"{name}::handrail"
+    if config.seat_track:
+        _add_fixed_model(plant, "seat_track", "seat_track", _pose4(config.seat_track, "seat_track"))
+        targets["seat_track"] = "seat_track::seat_track"
+    whiteboard = None
+    if config.whiteboard:
+        values = config.whiteboard
+        if len(values) != 6 or not np.all(np.isfinite(values)):
+            raise ValueError(f"world.whiteboard = {values}; expected [x, y, z, r, p, y], finite")
+        X = RigidTransform(RollPitchYaw(values[3:]), values[:3])
+        _add_fixed_model(plant, "whiteboard", "whiteboard", X)
+        whiteboard = "whiteboard::whiteboard"
+    if config.panel_size:
+        _add_panel(plant, config.panel_size)
+    return World(grasp_targets=targets, whiteboard=whiteboard)
+
+
+def _add_fixed_model(plant, kind: str, name: str, X_WM: RigidTransform) -> None:
+    parser = Parser(plant, name)
+    parser.package_map().AddPackageXml(str(PACKAGE_XML))
+    (instance,) = parser.AddModels(url=f"{PACKAGE_URI}/{kind}.sdf")
+    body = plant.GetBodyByName(kind, instance)
+    plant.WeldFrames(plant.world_frame(), body.body_frame(), X_WM)
+
+
+def _add_panel(plant, size) -> None:
+    if len(size) != 2 or min(size) <= 0:
+        raise ValueError(f"world.panel_size = {size}; expected [length, width] > 0 (m)")
+    thickness = 0.02
+    X = RigidTransform([size[0] / 2 - 0.5, 0.0, -thickness / 2])
+    shape = Box(size[0], size[1], thickness)
+    world = plant.world_body()
+    if plant.geometry_source_is_registered():
+        plant.RegisterVisualGeometry(world, X, shape, "panel", [0.75, 0.78, 0.80, 1.0])
+        plant.RegisterCollisionGeometry(world, X, shape, "panel", CoulombFriction(0.6, 0.5))

@@ -166,15 +166,15 @@ class TestSeriesElasticPhysics(unittest.TestCase):
         rng = np.random.default_rng(3)
         angles = {n: rng.uniform(-1.0, 1.0) for n in source_joint_names(rigid)}
         contexts = [elastic.CreateDefaultContext(), rigid.CreateDefaultContext()]
-        for plant, context in zip((elastic, rigid), contexts):
+        for plant, context in zip((elastic, rigid), contexts, strict=True):
             set_link_angles(plant, context, angles)
             got = link_angles(plant, context)
             self.assertEqual(set(got), set(angles))
             for name, value in angles.items():
                 self.assertAlmostEqual(got[name], value, delta=1e-12)
         for frame in ZERO_ANGLE_TIPS:
-            X = [p.GetFrameByName(frame).CalcPoseInWorld(c) for p, c in zip((elastic, rigid),
-                                                                              contexts)]
+            X = [p.GetFrameByName(frame).CalcPoseInWorld(c)
+                 for p, c in zip((elastic, rigid), contexts, strict=True)]
             np.testing.assert_allclose(X[0].GetAsMatrix4(), X[1].GetAsMatrix4(), atol=1e-12)
 
 

@@ -18,8 +18,9 @@ def _table(title: str, rows: list[dict]) -> str:
     keys = list(dict.fromkeys(k for row in rows for k in row))
     cells = [[_fmt(r.get(k)) for k in keys] for r in rows]
     widths = [max(len(k), *(len(c[i]) for c in cells)) for i, k in enumerate(keys)]
-    lines = [f"{title} ({len(rows)})", "  ".join(k.ljust(w) for k, w in zip(keys, widths))]
-    lines += ["  ".join(c.ljust(w) for c, w in zip(row, widths)) for row in cells]
+    header = "  ".join(k.ljust(w) for k, w in zip(keys, widths, strict=True))
+    lines = [f"{title} ({len(rows)})", header]
+    lines += ["  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)) for row in cells]
     return "\n".join(lines) + "\n"
 
 

@@ -50,7 +50,9 @@ def model_info(*, variant: str = "full", series_elastic: bool = True) -> dict:
     for i in range(plant.num_force_elements()):
         element = plant.get_force_element(ForceElementIndex(i))
         if isinstance(element, RevoluteSpring):
-            springs.append({"joint": element.joint().name(), "stiffness": element.default_stiffness()})
+            springs.append(
+                {"joint": element.joint().name(), "stiffness": element.default_stiffness()}
+            )
     bodies = [plant.get_body(i) for i in plant.GetBodyIndices(instance)]
     return {
         "variant": variant,

@@ -1,0 +1,253 @@
+"""InverseDynamics: feedforward, gravity compensation and effective inertia per joint.
+
+.. pydrake_system::
+
+    name: InverseDynamics
+    input_ports:
+    - desired_state
+    - desired_acceleration
+    - gravity_scale
+    - base (optional)
+    output_ports:
+    - feedforward_torque
+    - gravity_torque
+    - effective_inertia
+    - base_status
+
+Paper III-B. On the rigid model rooted at the current base (`RigidModels`), from the commanded
+q, v, a of the kinematic components:
+
+    feedforward_torque = [M(q) a + C(q, v) v]_j        inertia and Coriolis, gravity off
+    gravity_torque     = s_j [-tau_g(q; g_B)]_j        gravity only, g expressed in the base
+    effective_inertia  = M(q)_jj
+
+for each series-elastic joint j (order: `series_elastic_joint_names()`), s_j the blended
+gravity scale (GravityScale). Two evaluations, as the paper does: the kinematics pass is
+Drake's position and velocity kinematics of the plant's context (computed once, cached), the
+dynamics pass Drake's CalcInverseDynamics (zero applied forces), CalcGravityGeneralizedForces
+and CalcMassMatrix on it. Joints without springs take part only through their mass: their
+commanded q places their bodies, their v and a are taken as zero, they have no output.
+
+Inputs: `desired_state` = [q; v] and `desired_acceleration` over `joint_names()` (every joint
+of the rigid model, source names); `gravity_scale` per series-elastic joint; `base` (size 1,
+optional) the index in `bases()` of the base wanted; unconnected, the base stays as it is.
+
+Base switching, checked at each 50 Hz update: the gravity vector in the new base frame is
+carried through the current model's kinematics at the commanded q (g_new = R_new,old g_old),
+then every output crossfades from the old base's model to the new one's, the weight moving
+by `base_blend_rate * period` per step, so no output steps by more than that fraction of the
+difference. Asking for the previous base during a crossfade reverses it smoothly; asking for a
+third base waits until the crossfade ends. `base_status` = [active base, previous base,
+weight of the active base's model in [0, 1]].
+
+Outputs are direct feedthrough of the commands (the paper's execution order: kinematics then
+dynamics in the same tick); fed by 50 Hz systems they change, and are computed, once a tick.
+The plants' gravity field is set from the context's state before each gravity evaluation, so
+several contexts can share one system.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+from r2_drake.robodyn.rigid_models import RigidModels
+from r2_drake.robodyn.validation import require_finite, require_positive
+
+_ACTIVE, _PREVIOUS, _WEIGHT = 0, 1, 2
+_G_ACTIVE = slice(3, 6)
+_G_PREVIOUS = slice(6, 9)
+
+
+@dataclasses.dataclass(frozen=True)
+class InverseDynamicsParams:
+    period: float = 0.02  # s, RoboDyn's update period (50 Hz)
+    base_blend_rate: float = 1.0  # 1/s, crossfade speed between base models (1 s in all)
+    initial_base: str = "r2/robot_base"  # frame name, one of the models' bases
+    # m/s^2, gravity expressed in the initial base frame; R2 upright on the stanchion has
+    # r2/robot_base head-down (z toward the floor), hence +z.
+    gravity_in_initial_base: list[float] = dataclasses.field(
+        default_factory=lambda: [0.0, 0.0, 9.81]
+    )
+
+
+class InverseDynamics(LeafSystem):
+    """RoboDyn's Inverse Dynamics component over `models` (one rooted plant per base)."""
+
+    def __init__(self, models: RigidModels, params: InverseDynamicsParams | None = None):
+        super().__init__()
+        params = params or InverseDynamicsParams()
+        require_positive("period", params.period)
+        require_positive("base_blend_rate", params.base_blend_rate)
+        if params.initial_base not in models.bases():
+            raise ValueError(
+                f"initial_base = {params.initial_base!r}; allowed: {list(models.bases())}"
+            )
+        gravity = require_finite("gravity_in_initial_base", params.gravity_in_initial_base)
+        if gravity.shape != (3,):
+            raise ValueError(f"gravity_in_initial_base = {params.gravity_in_initial_base}; "
+                             "need 3 entries (m/s^2)")
+        self._models = models
+        self._weight_step = params.base_blend_rate * params.period
+        n = len(models.joint_names())
+        self._n_se = n_se = len(models.series_elastic_joint_names())
+        base = models.bases().index(params.initial_base)
+        initial = np.concatenate([[base, base, 1.0], gravity, gravity])
+
+        self._desired_state_port = self.DeclareVectorInputPort("desired_state", 2 * n)
+        self._desired_acceleration_port = self.DeclareVectorInputPort("desired_acceleration", n)
+        self._gravity_scale_port = self.DeclareVectorInputPort("gravity_scale", n_se)
+        self._base_port = self.DeclareVectorInputPort("base", 1)
+        self._state = self.DeclareDiscreteState(initial)
+        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update_base)
+        self._dynamics = self.DeclareCacheEntry(
+            description="feedforward, gravity, effective inertia",
+            value_producer=ValueProducer(
+                allocate=AbstractValue.Make(np.zeros((3, n_se))).Clone, calc=self._calc_dynamics
+            ),
+            prerequisites_of_calc={
+                self._desired_state_port.ticket(),
+                self._desired_acceleration_port.ticket(),
+                self._gravity_scale_port.ticket(),
+                self.discrete_state_ticket(self._state),
+            },
+        )
+        row = {self._dynamics.ticket()}
+        self._feedforward_port = self.DeclareVectorOutputPort(
+            "feedforward_torque", n_se, lambda c, o: o.SetFromVector(self._dynamics.Eval(c)[0]),
+            row,
+        )
+        self._gravity_port = self.DeclareVectorOutputPort(
+            "gravity_torque", n_se, lambda c, o: o.SetFromVector(self._dynamics.Eval(c)[1]), row
+        )
+        self._effective_inertia_port = self.DeclareVectorOutputPort(
+            "effective_inertia", n_se, lambda c, o: o.SetFromVector(self._dynamics.Eval(c)[2]),
+            row,
+        )
+        self._base_status_port = self.DeclareVectorOutputPort(
+            "base_status", 3,
+            lambda c, o: o.SetFromVector(c.get_discrete_state(self._state).get_value()[:3]),
+            {self.discrete_state_ticket(self._state)},
+        )
+
+    # The model's order, for wiring.
+    def joint_names(self) -> tuple[str, ...]:
+        return self._models.joint_names()
+
+    def series_elastic_joint_names(self) -> tuple[str, ...]:
+        return self._models.series_elastic_joint_names()
+
+    def bases(self) -> tuple[str, ...]:
+        return self._models.bases()
+
+    def set_base(self, context, base: str, gravity_in_base) -> None:
+        """Make `base` the active base in `context` at once (no crossfade), with gravity
+        `gravity_in_base` (m/s^2, expressed in that base frame): for initial conditions."""
+        if base not in self.bases():
+            raise ValueError(f"base = {base!r}; allowed: {list(self.bases())}")
+        gravity = require_finite("gravity_in_base", gravity_in_base).reshape(3)
+        index = self.bases().index(base)
+        context.SetDiscreteState(np.concatenate([[index, index, 1.0], gravity, gravity]))
+
+    def _commands(self, context):
+        x = require_finite("desired_state", self._desired_state_port.Eval(context))
+        a = require_finite("desired_acceleration", self._desired_acceleration_port.Eval(context))
+        n = a.size
+        return x[:n], x[n:], a
+
+    def _evaluate(self, base: int, q, v, a, gravity) -> np.ndarray:
+        rooted = self._models.rooted(base)
+        plant, context, se = rooted.plant, rooted.context, rooted.v_series_elastic
+        velocities = np.zeros(plant.num_velocities())
+        velocities[se] = v[self._models.series_elastic_input_index]
+        # The kinematics pass: Drake evaluates and caches it for the three algorithms below.
+        plant.SetPositionsAndVelocities(
+            context, np.concatenate([self._positions(rooted, q), velocities])
+        )
+        vdot = np.zeros(plant.num_velocities())
+        vdot[se] = a[self._models.series_elastic_input_index]
+        feedforward = plant.CalcInverseDynamics(context, vdot, rooted.forces)
+        plant.mutable_gravity_field().set_gravity_vector(gravity)
+        gravity_torque = -plant.CalcGravityGeneralizedForces(context)
+        inertia = np.diag(plant.CalcMassMatrix(context))
+        return np.vstack([feedforward[se], gravity_torque[se], inertia[se]])
+
+    def _calc_dynamics(self, context, value):
+        q, v, a = self._commands(context)
+        state = context.get_discrete_state(self._state).get_value()
+        weight = state[_WEIGHT]
+        out = self._evaluate(int(state[_ACTIVE]), q, v, a, state[_G_ACTIVE])
+        if weight < 1.0:
+            previous = self._evaluate(int(state[_PREVIOUS]), q, v, a, state[_G_PREVIOUS])
+            out = weight * out + (1.0 - weight) * previous
+        out[1] *= require_finite("gravity_scale", self._gravity_scale_port.Eval(context))
+        value.set_value(out)
+
+    def _wanted_base(self, context, active: int) -> int:
+        if not self._base_port.HasValue(context):
+            return active
+        wanted = float(self._base_port.Eval(context)[0])
+        if wanted not in range(len(self.bases())):
+            raise ValueError(
+                f"base = {wanted}; must be an index in 0..{len(self.bases()) - 1} of {self.bases()}"
+            )
+        return int(wanted)
+
+    def _update_base(self, context, discrete_state):
+        state = context.get_discrete_state(self._state).get_value().copy()
+        active, previous = int(state[_ACTIVE]), int(state[_PREVIOUS])
+        wanted = self._wanted_base(context, active)
+        if wanted != active and wanted == previous and state[_WEIGHT] < 1.0:
+            state[[_ACTIVE, _PREVIOUS]] = [previous, active]  # reverse the crossfade
+            g_active, g_previous = state[_G_ACTIVE].copy(), state[_G_PREVIOUS].copy()
+            state[_G_ACTIVE], state[_G_PREVIOUS] = g_previous, g_active
+            state[_WEIGHT] = 1.0 - state[_WEIGHT]
+        elif wanted != active and state[_WEIGHT] >= 1.0:
+            state[_G_PREVIOUS] = state[_G_ACTIVE]
+            state[_G_ACTIVE] = self._gravity_in(wanted, active, state[_G_ACTIVE], context)
+            state[[_ACTIVE, _PREVIOUS, _WEIGHT]] = [wanted, active, 0.0]
+        weight = state[_WEIGHT] + self._weight_step
+        state[_WEIGHT] = 1.0 if weight > 1.0 - 1e-9 else weight  # no sliver left by rounding
+        discrete_state.set_value(self._state, state)
+
+    def _gravity_in(self, new: int, old: int, gravity_old, context) -> np.ndarray:
+        """g in the new base frame: R_new,old g_old on the old base's model at commanded q."""
+        q, _, _ = self._commands(context)
+        rooted = self._models.rooted(old)
+        rooted.plant.SetPositions(rooted.context, self._positions(rooted, q))
+        R_new_old = rooted.plant.CalcRelativeRotationMatrix(
+            rooted.context, rooted.plant.GetFrameByName(self.bases()[new]),
+            rooted.plant.world_frame(),
+        )
+        return R_new_old.matrix() @ gravity_old
+
+    @staticmethod
+    def _positions(rooted, q) -> np.ndarray:
+        positions = np.zeros(rooted.num_positions)
+        positions[rooted.q_index] = q
+        return positions
+
+    def get_desired_state_input_port(self):
+        return self._desired_state_port
+
+    def get_desired_acceleration_input_port(self):
+        return self._desired_acceleration_port
+
+    def get_gravity_scale_input_port(self):
+        return self._gravity_scale_port
+
+    def get_base_input_port(self):
+        return self._base_port
+
+    def get_feedforward_torque_output_port(self):
+        return self._feedforward_port
+
+    def get_gravity_torque_output_port(self):
+        return self._gravity_port
+
+    def get_effective_inertia_output_port(self):
+        return self._effective_inertia_port
+
+    def get_base_status_output_port(self):
+        return self._base_status_port

@@ -1,0 +1,68 @@
+"""The Multi-Loop embedded joint controller (paper II-A, II-C), one LeafSystem per loop.
+
+Series-elastic joints (legs, waist, arm joint0..4), all at 5 kHz on the joint drivers::
+
+    ImpedanceLoop --torque_desired, acceleration_desired--> TorqueLoop
+      --motor_velocity_desired, motor_acceleration_desired--> VelocityLoop
+      --current_desired--> CurrentLoop --voltage--> (latch) --> plant
+
+Rigid joints (neck and grippers at 5 kHz on their drivers; wrists and fingers at 500 Hz on
+the brainstem)::
+
+    PositionLoop --motor_velocity_desired, motor_acceleration_desired--> VelocityLoop
+      --current_desired--> CurrentLoop --voltage--> (latch) --> plant
+
+Each system is vectorised over the joints it serves (N from the length of its per-joint
+config list); gains per joint group come from `diagrams/multiloop_gains.yaml`
+(`config.load_multiloop_gains`, schema `config.MultiLoopGains`), motor figures from the
+controller's `config.ActuatorModel`. Motor-side quantities carry a `motor_` prefix (or are
+currents/voltages); everything else is joint side. Motor angle = gear_ratio * joint-side
+motor coordinate; link angle = joint-side motor coordinate + spring deflection.
+
+Firmware order in one tick (why the chain has one tick of latency, not four)
+---------------------------------------------------------------------------
+On the driver the four loops run one after another inside the same 5 kHz interrupt, so a
+position sample reaches the bridge voltage within the tick. If each loop latched its output
+in discrete state, Drake's simultaneous discrete updates would add a tick per loop. Instead:
+
+1. Every loop's OUTPUT is a direct-feedthrough function of its inputs and of its own
+   discrete state (integrators, filters, previous command). Evaluating the CurrentLoop's
+   `voltage` at a tick pulls the VelocityLoop, TorqueLoop and ImpedanceLoop outputs through
+   the diagram's dependency graph: impedance -> torque -> velocity -> current is one
+   algebraic chain evaluated from that tick's sensor sample, in firmware order.
+2. Every loop updates ITS OWN state in its own periodic discrete update at its configured
+   period. Drake computes all updates of a tick from the same pre-update context, so each
+   loop's update sees exactly the inputs its output used at that tick; each integrator is
+   stepped once per its own period (no double counting, no system integrates another's
+   state).
+3. The voltage is latched exactly ONCE, at the end of the chain: either the plant is
+   discrete with the CurrentLoop's period (its step samples `voltage` at the tick and holds
+   it), or a `ZeroOrderHold(current_loop.period)` sits between `voltage` and a continuous or
+   faster-stepping plant. Sample at t_k, voltage applied over [t_k, t_k+1): one tick.
+
+Contract for the plant side: sensor outputs (encoder position/velocity, spring deflection,
+link position/velocity, phase currents via `phase_currents.phase_currents_from_q`,
+electrical angle = pole_pairs * motor angle) must be direct functions of the plant state at
+the tick (quantisation and noise are fine); a sensor that latches its own sample in a
+discrete update at the same tick would add a tick of delay. The plant's outputs must not
+feed through from `voltage` (no algebraic loop). `tests/test_multiloop_chain.py` checks the
+one-tick latency.
+"""
+
+from r2_drake.multiloop.config import ActuatorModel, MultiLoopGains, load_multiloop_gains
+from r2_drake.multiloop.current_loop import CurrentLoop
+from r2_drake.multiloop.impedance_loop import ImpedanceLoop
+from r2_drake.multiloop.position_loop import PositionLoop
+from r2_drake.multiloop.torque_loop import TorqueLoop
+from r2_drake.multiloop.velocity_loop import VelocityLoop
+
+__all__ = [
+    "ActuatorModel",
+    "CurrentLoop",
+    "ImpedanceLoop",
+    "MultiLoopGains",
+    "PositionLoop",
+    "TorqueLoop",
+    "VelocityLoop",
+    "load_multiloop_gains",
+]

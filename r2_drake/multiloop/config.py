@@ -1,0 +1,218 @@
+"""Typed configs of the Multi-Loop controller: per-loop gains per joint group, and the
+controller's belief about each actuator.
+
+Gains, limits and periods are pre-tuned start-up figures (paper II-A: "all loops except the
+impedance loop are configured upon start up"); the impedance loop's stiffness, damping,
+torque limit and feedforwards arrive on input ports instead. The file
+`diagrams/multiloop_gains.yaml` holds one `SeriesElasticGains` per series-elastic group (leg,
+waist, arm_shoulder, arm_elbow) and one `RigidJointGains` per other group (neck, wrist,
+finger, gripper); load it with `load_multiloop_gains()`.
+
+`ActuatorModel` is what the controller BELIEVES about the motors (numpy arrays, one entry per
+joint in the loop's joint order); feedforward terms use it, so it may deliberately differ
+from the plant's truth. Build it from the model's actuation groups with `from_groups`.
+"""
+
+import dataclasses
+from collections.abc import Sequence
+
+import numpy as np
+
+from r2_drake.paths import DIAGRAMS_DIR
+from r2_drake.yaml_config import load_typed
+
+DEFAULT_GAINS_FILE = DIAGRAMS_DIR / "multiloop_gains.yaml"
+
+
+@dataclasses.dataclass(frozen=True)
+class CurrentLoopConfig:
+    period: float = 0.0002  # s
+    kp: float = 1.0  # V/A
+    ki: float = 1000.0  # V/(A s)
+    current_feedback: bool = True  # False: sensorless, feedforward only (phases not read)
+    electrical_feedforward: bool = True  # R i + L di/dt + k_e omega
+
+
+@dataclasses.dataclass(frozen=True)
+class VelocityLoopConfig:
+    period: float = 0.0002  # s
+    kp: float = 0.01  # N m s/rad, motor side
+    ki: float = 1.0  # N m/rad, motor side
+    friction_feedforward: bool = True  # Coulomb + viscous, from ActuatorModel
+    inertia_feedforward: bool = True  # rotor_inertia * motor_acceleration_desired
+    coulomb_smoothing_velocity: float = 2.0  # rad/s, motor side (tanh width of sign())
+    hardstop_deceleration: float = 5.0  # rad/s^2, joint side (braking profile)
+    hardstop_margin: float = 0.02  # rad, joint side (stop this far inside the limit)
+
+
+@dataclasses.dataclass(frozen=True)
+class TorqueLoopConfig:
+    period: float = 0.0002  # s
+    kp: float = 80.0  # 1/s (deflection-rate command per deflection error)
+    ki: float = 800.0  # 1/s^2
+    rate_feedforward: bool = True  # link velocity + d(tau_desired)/dt / k_spring
+    acceleration_feedforward: bool = True  # motor acceleration = N * joint acceleration
+
+
+@dataclasses.dataclass(frozen=True)
+class ImpedanceLoopConfig:
+    period: float = 0.0002  # s
+    ki: float = 0.0  # N m/(rad s)
+    integrator_enabled: bool = False
+    filter_time_constant: float = 0.002  # s, first-order smoothing of the torque command
+    max_extrapolation: float = 0.04  # s, breadcrumbs older than this are not extrapolated
+
+
+@dataclasses.dataclass(frozen=True)
+class PositionLoopConfig:
+    period: float = 0.0002  # s
+    kp: float = 40.0  # 1/s (joint velocity per joint position error)
+    ki: float = 0.0  # 1/s^2
+    velocity_feedforward: bool = True  # adds the breadcrumbs' velocity
+    max_extrapolation: float = 0.04  # s
+
+
+@dataclasses.dataclass(frozen=True)
+class SeriesElasticGains:
+    """Impedance -> torque -> velocity -> current, all at 5 kHz on the joint's driver."""
+
+    impedance: ImpedanceLoopConfig = dataclasses.field(default_factory=ImpedanceLoopConfig)
+    torque: TorqueLoopConfig = dataclasses.field(default_factory=TorqueLoopConfig)
+    velocity: VelocityLoopConfig = dataclasses.field(default_factory=VelocityLoopConfig)
+    current: CurrentLoopConfig = dataclasses.field(default_factory=CurrentLoopConfig)
+
+
+@dataclasses.dataclass(frozen=True)
+class RigidJointGains:
+    """Position -> velocity -> current (paper II-C), at the group's own rate."""
+
+    position: PositionLoopConfig = dataclasses.field(default_factory=PositionLoopConfig)
+    velocity: VelocityLoopConfig = dataclasses.field(default_factory=VelocityLoopConfig)
+    current: CurrentLoopConfig = dataclasses.field(default_factory=CurrentLoopConfig)
+
+
+@dataclasses.dataclass(frozen=True)
+class MultiLoopGains:
+    leg: SeriesElasticGains = dataclasses.field(default_factory=SeriesElasticGains)
+    waist: SeriesElasticGains = dataclasses.field(default_factory=SeriesElasticGains)
+    arm_shoulder: SeriesElasticGains = dataclasses.field(default_factory=SeriesElasticGains)
+    arm_elbow: SeriesElasticGains = dataclasses.field(default_factory=SeriesElasticGains)
+    neck: RigidJointGains = dataclasses.field(default_factory=RigidJointGains)
+    wrist: RigidJointGains = dataclasses.field(default_factory=RigidJointGains)
+    finger: RigidJointGains = dataclasses.field(default_factory=RigidJointGains)
+    gripper: RigidJointGains = dataclasses.field(default_factory=RigidJointGains)
+
+    def for_groups(self, group_names: Sequence[str]) -> list:
+        """One group's gains per joint, e.g. `for_groups(["leg"] * 7 + ["waist"])`."""
+        names = [f.name for f in dataclasses.fields(self)]
+        for name in group_names:
+            if name not in names:
+                raise ValueError(f"joint group {name!r} unknown; allowed: {names}")
+        return [getattr(self, name) for name in group_names]
+
+
+def load_multiloop_gains(filename=DEFAULT_GAINS_FILE) -> MultiLoopGains:
+    return load_typed(MultiLoopGains, filename=filename)
+
+
+_ACTUATOR_FIELDS = (
+    "gear_ratio",  # motor rad per joint rad
+    "rotor_inertia",  # kg m^2, motor side
+    "torque_constant",  # N m/A
+    "back_emf_constant",  # V s/rad, motor side
+    "resistance",  # ohm, q-axis
+    "inductance",  # H, q-axis
+    "bus_voltage",  # V
+    "coulomb_friction",  # N m, motor side
+    "viscous_friction",  # N m s/rad, motor side
+    "current_limit",  # A
+    "velocity_limit",  # rad/s, joint side
+    "spring_stiffness",  # N m/rad (0 for rigid joints)
+)
+_POSITIVE_FIELDS = frozenset(_ACTUATOR_FIELDS) - {
+    "coulomb_friction", "viscous_friction", "spring_stiffness"
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class ActuatorModel:
+    """The controller's belief about each joint's drive train (arrays of one entry per joint).
+
+    Field names and units match `r2_drake.model.actuation.ActuatorGroup`; position_lower and
+    position_upper [rad, joint side] are the joint limits the virtual hardstop protects.
+    """
+
+    gear_ratio: np.ndarray
+    rotor_inertia: np.ndarray
+    torque_constant: np.ndarray
+    back_emf_constant: np.ndarray
+    resistance: np.ndarray
+    inductance: np.ndarray
+    bus_voltage: np.ndarray
+    coulomb_friction: np.ndarray
+    viscous_friction: np.ndarray
+    current_limit: np.ndarray
+    velocity_limit: np.ndarray
+    spring_stiffness: np.ndarray
+    position_lower: np.ndarray
+    position_upper: np.ndarray
+
+    def __post_init__(self):
+        size = np.size(self.gear_ratio)
+        for field in dataclasses.fields(self):
+            value = np.array(getattr(self, field.name), dtype=float).reshape(-1)
+            value.flags.writeable = False
+            if value.shape != (size,):
+                raise ValueError(f"ActuatorModel.{field.name} has {value.size} entries; "
+                                 f"gear_ratio has {size}: all fields need one per joint")
+            if field.name in _POSITIVE_FIELDS and not np.all(value > 0):
+                raise ValueError(f"ActuatorModel.{field.name} = {value}; must be > 0")
+            if not field.name.startswith("position") and not np.all(value >= 0):
+                raise ValueError(f"ActuatorModel.{field.name} = {value}; must be >= 0")
+            object.__setattr__(self, field.name, value)
+        if not np.all(self.position_lower < self.position_upper):
+            raise ValueError(f"ActuatorModel.position_lower = {self.position_lower} must be "
+                             f"< position_upper = {self.position_upper} for every joint")
+
+    @property
+    def size(self) -> int:
+        return self.gear_ratio.size
+
+    @classmethod
+    def from_groups(cls, groups: Sequence, *, position_lower, position_upper):
+        """Stack per-joint actuator groups (objects with ActuatorGroup's fields)."""
+        columns = {name: [getattr(g, name) for g in groups] for name in _ACTUATOR_FIELDS}
+        return cls(**columns, position_lower=position_lower, position_upper=position_upper)
+
+
+def stack(configs: Sequence, field: str) -> np.ndarray:
+    """Column `field` of per-joint configs as a read-only float array."""
+    value = np.array([getattr(c, field) for c in configs], dtype=float)
+    value.flags.writeable = False
+    return value
+
+
+def common_period(configs: Sequence, owner: str) -> float:
+    """The one period shared by all joints of a vectorised loop; ValueError otherwise."""
+    if len(configs) == 0:
+        raise ValueError(f"{owner}: configs is empty; give one config per joint")
+    periods = {c.period for c in configs}
+    if len(periods) != 1 or not next(iter(periods)) > 0:
+        raise ValueError(f"{owner}: period = {sorted(periods)}; all joints of one loop need "
+                         "the same period > 0 (build one loop per rate)")
+    return periods.pop()
+
+
+def check_size(actuators: ActuatorModel, configs: Sequence, owner: str) -> int:
+    if actuators.size != len(configs):
+        raise ValueError(f"{owner}: {len(configs)} configs but ActuatorModel has "
+                         f"{actuators.size} joints; give one config per joint")
+    return actuators.size
+
+
+def nonnegative(configs: Sequence, field: str, owner: str) -> np.ndarray:
+    """`stack` that raises ValueError unless every joint's value is >= 0."""
+    value = stack(configs, field)
+    if not np.all(value >= 0):
+        raise ValueError(f"{owner}: {field} = {value}; must be >= 0 for every joint")
+    return value

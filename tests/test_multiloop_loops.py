@@ -1,0 +1,325 @@
+"""Each Multi-Loop loop on its own: ports, one update with FixValue, limits, interpolation."""
+
+import dataclasses
+import unittest
+
+import numpy as np
+
+from r2_drake.multiloop import (
+    ActuatorModel,
+    CurrentLoop,
+    ImpedanceLoop,
+    PositionLoop,
+    TorqueLoop,
+    VelocityLoop,
+    load_multiloop_gains,
+)
+from r2_drake.multiloop.config import (
+    CurrentLoopConfig,
+    ImpedanceLoopConfig,
+    PositionLoopConfig,
+    TorqueLoopConfig,
+    VelocityLoopConfig,
+)
+from r2_drake.multiloop.phase_currents import phase_currents_from_q, q_current_from_phases
+
+T = 0.0002
+
+
+def actuators(**overrides):
+    values = dict(
+        gear_ratio=[100.0, 160.0], rotor_inertia=[1e-5, 6e-5], torque_constant=[0.05, 0.1],
+        back_emf_constant=[0.1, 0.05], resistance=[0.5, 1.0], inductance=[1e-3, 2e-3],
+        bus_voltage=[48.0, 48.0], coulomb_friction=[0.01, 0.02], viscous_friction=[1e-4, 2e-4],
+        current_limit=[5.0, 10.0], velocity_limit=[2.0, 1.0], spring_stiffness=[1000.0, 4000.0],
+        position_lower=[-1.0, -2.0], position_upper=[1.0, 0.5])
+    values.update(overrides)
+    return ActuatorModel(**values)
+
+
+def fix(system, context, **inputs):
+    for name, value in inputs.items():
+        system.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
+
+
+def step(system, context):
+    """Apply one periodic discrete update in place (what the simulator does at a tick)."""
+    context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context))
+
+
+def ports(system):
+    inputs = {system.get_input_port(i).get_name(): system.get_input_port(i).size()
+              for i in range(system.num_input_ports())}
+    outputs = {system.get_output_port(i).get_name(): system.get_output_port(i).size()
+               for i in range(system.num_output_ports())}
+    return inputs, outputs
+
+
+class PhaseCurrentsTest(unittest.TestCase):
+    def test_convention_and_round_trip(self):
+        i_a, i_b = phase_currents_from_q(2.0, 0.0)
+        self.assertAlmostEqual(i_a, 0.0, places=12)  # i_a = -i_q sin(theta_e)
+        self.assertAlmostEqual(i_b, 2.0 * np.sqrt(3.0) / 2.0, places=12)
+        rng = np.random.default_rng(0)
+        i_q, theta = rng.normal(size=50), rng.uniform(-10, 10, size=50)
+        i_a, i_b = phase_currents_from_q(i_q, theta, i_d=rng.normal(size=50))
+        np.testing.assert_allclose(q_current_from_phases(i_a, i_b, theta), i_q, atol=1e-12)
+
+
+class CurrentLoopTest(unittest.TestCase):
+    def make(self, **config):
+        cfg = CurrentLoopConfig(period=T, kp=2.0, ki=100.0, **config)
+        return CurrentLoop([cfg, dataclasses.replace(cfg, kp=1.0, ki=0.0)], actuators())
+
+    def test_ports(self):
+        inputs, outputs = ports(self.make())
+        self.assertEqual(inputs, {"current_desired": 2, "phase_current_a": 2,
+                                  "phase_current_b": 2, "electrical_angle": 2,
+                                  "motor_velocity": 2})
+        self.assertEqual(outputs, {"voltage": 2, "voltage_saturated": 2, "current_limited": 2})
+
+    def test_one_update(self):
+        loop = self.make()
+        context = loop.CreateDefaultContext()
+        theta = np.array([0.3, 1.0])
+        i_a, i_b = phase_currents_from_q(np.array([0.8, 9.0]), theta)
+        fix(loop, context, current_desired=[1.0, 30.0], phase_current_a=i_a,
+            phase_current_b=i_b, electrical_angle=theta, motor_velocity=[10.0, -20.0])
+        # Tick 0 (zero state): R i + L i / T + k_e w + kp e; joint 1 limited to 10 A.
+        v0 = [0.5 * 1 + 1e-3 * 1 / T + 0.1 * 10 + 2.0 * 0.2, 1.0 * 10 + 2e-3 * 10 / T - 1.0 + 1.0]
+        self.assertAlmostEqual(v0[0], 6.9)
+        np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
+                                   [v0[0], 48.0], atol=1e-9)
+        np.testing.assert_array_equal(loop.get_voltage_saturated_output_port().Eval(context),
+                                      [0.0, 1.0])
+        np.testing.assert_array_equal(loop.get_current_limited_output_port().Eval(context),
+                                      [0.0, 1.0])
+        step(loop, context)
+        # Tick 1: di/dt term gone, integral = T e (joint 1 saturated: not integrated).
+        v1 = [0.5 + 1.0 + 0.4 + 100.0 * T * 0.2, 10.0 - 1.0 + 1.0]
+        np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context), v1, atol=1e-9)
+
+    def test_sensorless_reads_no_phases(self):
+        cfg = CurrentLoopConfig(period=T, kp=5.0, ki=5.0, current_feedback=False)
+        loop = CurrentLoop([cfg, cfg], actuators())
+        context = loop.CreateDefaultContext()
+        fix(loop, context, current_desired=[1.0, -1.0], motor_velocity=[0.0, 0.0])
+        step(loop, context)  # phase ports unconnected: would raise if evaluated
+        np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context), [0.5, -1.0])
+
+
+class VelocityLoopTest(unittest.TestCase):
+    def make(self, **config):
+        cfg = VelocityLoopConfig(period=T, kp=0.01, ki=2.0, coulomb_smoothing_velocity=1.0,
+                                 hardstop_deceleration=5.0, hardstop_margin=0.02, **config)
+        return VelocityLoop([cfg, cfg], actuators())
+
+    def test_ports(self):
+        inputs, outputs = ports(self.make())
+        self.assertEqual(inputs, {"motor_velocity_desired": 2, "motor_acceleration_desired": 2,
+                                  "motor_position": 2, "motor_velocity": 2})
+        self.assertEqual(outputs, {"current_desired": 2, "velocity_limited": 2,
+                                   "hardstop_active": 2})
+
+    def test_one_update_speed_limit_and_hardstop(self):
+        loop = self.make()
+        context = loop.CreateDefaultContext()
+        # Joint 0 free: w_des 50 rad/s. Joint 1 at 0.48 rad = 0.5 - margin - 0 ... 0.005 rad
+        # room: w_up = 160 sqrt(2 * 5 * 0.005) = 35.78 rad/s < w_des = 150 (speed limit 160).
+        fix(loop, context, motor_velocity_desired=[50.0, 150.0],
+            motor_acceleration_desired=[1000.0, 1000.0],
+            motor_position=[0.0, 160.0 * 0.475], motor_velocity=[40.0, 30.0])
+        w_up = 160.0 * np.sqrt(2 * 5.0 * 0.005)
+        tau0 = 0.01 * 10.0 + 0.01 * np.tanh(50.0) + 1e-4 * 50.0 + 1e-5 * 1000.0
+        tau1 = 0.01 * (w_up - 30.0) + 0.02 * np.tanh(w_up) + 2e-4 * w_up  # alpha zeroed
+        current = loop.get_current_desired_output_port().Eval(context)
+        np.testing.assert_allclose(current, [tau0 / 0.05, tau1 / 0.1], rtol=1e-12)
+        np.testing.assert_array_equal(loop.get_hardstop_active_output_port().Eval(context),
+                                      [0.0, 1.0])
+        step(loop, context)
+        tau0 += 2.0 * T * 10.0
+        self.assertAlmostEqual(loop.get_current_desired_output_port().Eval(context)[0],
+                               tau0 / 0.05, places=12)
+        fix(loop, context, motor_velocity_desired=[250.0, -150.0])  # limits 200, 160 rad/s
+        np.testing.assert_array_equal(loop.get_velocity_limited_output_port().Eval(context),
+                                      [1.0, 0.0])
+
+    def test_hardstop_zero_at_limit(self):
+        loop = self.make(friction_feedforward=False)
+        context = loop.CreateDefaultContext()
+        fix(loop, context, motor_velocity_desired=[10.0, 10.0],
+            motor_acceleration_desired=[0.0, 0.0], motor_position=[100.0 * 0.99, 0.0],
+            motor_velocity=[0.0, 10.0])
+        current = loop.get_current_desired_output_port().Eval(context)
+        self.assertEqual(current[0], 0.0)  # past upper - margin: only moving away allowed
+        self.assertEqual(current[1], 0.0)  # on target, no friction feedforward
+
+
+class TorqueLoopTest(unittest.TestCase):
+    def test_ports_and_one_update(self):
+        cfg = TorqueLoopConfig(period=T, kp=50.0, ki=400.0)
+        loop = TorqueLoop([cfg, cfg], actuators())
+        inputs, outputs = ports(loop)
+        self.assertEqual(inputs, {"torque_desired": 2, "acceleration_desired": 2,
+                                  "spring_deflection": 2, "velocity_measured": 2})
+        self.assertEqual(outputs, {"motor_velocity_desired": 2,
+                                   "motor_acceleration_desired": 2, "torque_measured": 2})
+        context = loop.CreateDefaultContext()
+        fix(loop, context, torque_desired=[10.0, -20.0], acceleration_desired=[1.0, 2.0],
+            spring_deflection=[0.008, -0.004], velocity_measured=[0.5, -0.1])
+        np.testing.assert_allclose(loop.get_torque_measured_output_port().Eval(context),
+                                   [8.0, -16.0])
+        np.testing.assert_allclose(
+            loop.get_motor_acceleration_desired_output_port().Eval(context), [100.0, 320.0])
+        step(loop, context)  # now d tau_des/dt = 0, I = T e
+        expected = [100.0 * (0.5 + (50.0 * 2.0 + 400.0 * T * 2.0) / 1000.0),
+                    160.0 * (-0.1 + (50.0 * -4.0 + 400.0 * T * -4.0) / 4000.0)]
+        np.testing.assert_allclose(
+            loop.get_motor_velocity_desired_output_port().Eval(context), expected, rtol=1e-12)
+        fix(loop, context, torque_desired=[11.0, -20.0])  # rate feedforward (1 N m in one T)
+        self.assertAlmostEqual(
+            loop.get_motor_velocity_desired_output_port().Eval(context)[0],
+            100.0 * (0.5 + (1.0 / T + 50.0 * 3.0 + 400.0 * T * 2.0) / 1000.0), places=9)
+
+    def test_needs_springs(self):
+        with self.assertRaisesRegex(ValueError, "spring_stiffness"):
+            TorqueLoop([TorqueLoopConfig()] * 2, actuators(spring_stiffness=[1.0, 0.0]))
+
+
+class ImpedanceLoopTest(unittest.TestCase):
+    def make(self, n=2, **config):
+        cfg = ImpedanceLoopConfig(period=T, filter_time_constant=0.0, **config)
+        loop = ImpedanceLoop([cfg] * n)
+        context = loop.CreateDefaultContext()
+        fix(loop, context, position_measured=np.zeros(n), velocity_measured=np.zeros(n),
+            desired_state=np.zeros(2 * n), stiffness=np.full(n, 100.0),
+            damping=np.full(n, 5.0), torque_limit=np.full(n, 10.0),
+            torque_feedforward=np.full(n, 1.0), gravity_torque=np.full(n, 2.0))
+        return loop, context
+
+    def test_ports(self):
+        loop, _ = self.make(n=3)
+        inputs, outputs = ports(loop)
+        self.assertEqual(inputs, {"position_measured": 3, "velocity_measured": 3,
+                                  "desired_state": 6, "stiffness": 3, "damping": 3,
+                                  "torque_limit": 3, "torque_feedforward": 3,
+                                  "gravity_torque": 3})
+        self.assertEqual(outputs, {"torque_desired": 3, "acceleration_desired": 3,
+                                   "feedback_torque": 3, "feedback_saturated": 3,
+                                   "command_stale": 3})
+
+    def test_one_update_limit_and_filter(self):
+        loop, context = self.make()
+        fix(loop, context, desired_state=[0.05, 0.3, 0.0, 0.0], velocity_measured=[0.2, 0.0])
+        # joint 0: 100 * 0.05 - 5 * 0.2 = 4; joint 1: 100 * 0.3 = 30 -> limited to 10.
+        np.testing.assert_allclose(loop.get_feedback_torque_output_port().Eval(context),
+                                   [4.0, 10.0])
+        np.testing.assert_allclose(loop.get_torque_desired_output_port().Eval(context),
+                                   [7.0, 13.0])
+        np.testing.assert_array_equal(loop.get_feedback_saturated_output_port().Eval(context),
+                                      [0.0, 1.0])
+        smooth = ImpedanceLoop([ImpedanceLoopConfig(period=T, filter_time_constant=3 * T)])
+        c2 = smooth.CreateDefaultContext()
+        fix(smooth, c2, position_measured=[0.0], velocity_measured=[0.0],
+            desired_state=[0.05, 0.0], stiffness=[100.0], damping=[0.0], torque_limit=[10.0],
+            torque_feedforward=[1.0], gravity_torque=[3.0])
+        self.assertAlmostEqual(smooth.get_torque_desired_output_port().Eval(c2)[0], 9.0 / 4)
+        step(smooth, c2)  # tau = 9/4 + (9 - 9/4) / 4
+        self.assertAlmostEqual(smooth.get_torque_desired_output_port().Eval(c2)[0],
+                               9.0 / 4 + 6.75 / 4)
+
+    def test_feedback_never_above_limit(self):
+        loop, context = self.make(n=25, ki=50.0, integrator_enabled=True)
+        rng = np.random.default_rng(7)
+        for _ in range(200):
+            limit = rng.uniform(0.0, 50.0, 25)
+            fix(loop, context, position_measured=rng.normal(0, 1, 25),
+                velocity_measured=rng.normal(0, 3, 25), desired_state=rng.normal(0, 1, 50),
+                stiffness=rng.uniform(0, 2000, 25), damping=rng.uniform(0, 50, 25),
+                torque_limit=limit, torque_feedforward=rng.normal(0, 20, 25),
+                gravity_torque=rng.normal(0, 20, 25))
+            feedback = loop.get_feedback_torque_output_port().Eval(context)
+            self.assertTrue(np.all(np.abs(feedback) <= limit))
+            step(loop, context)
+
+    def test_integrator_switch(self):
+        results = {}
+        for enabled in (False, True):
+            loop, context = self.make(n=1, ki=40.0, integrator_enabled=enabled)
+            fix(loop, context, desired_state=[0.01, 0.0])
+            step(loop, context)
+            step(loop, context)
+            results[enabled] = loop.get_feedback_torque_output_port().Eval(context)[0]
+        self.assertAlmostEqual(results[False], 1.0)
+        self.assertAlmostEqual(results[True], 1.0 + 40.0 * 2 * T * 0.01)
+
+    def test_breadcrumb_extrapolation(self):
+        loop, context = self.make(n=1, max_extrapolation=0.04)
+        fix(loop, context, stiffness=[1.0], damping=[0.0], torque_limit=[1e9],
+            torque_feedforward=[0.0], gravity_torque=[0.0], desired_state=[1.0, 2.0])
+        tau = loop.get_feedback_torque_output_port()
+
+        def at(t):
+            context.SetTime(t)
+            value = tau.Eval(context)[0]
+            step(loop, context)
+            return value
+
+        self.assertAlmostEqual(at(0.0), 1.0)
+        self.assertAlmostEqual(at(0.01), 1.02)  # q + v dt (one crumb: no acceleration yet)
+        fix(loop, context, desired_state=[1.05, 3.0])
+        self.assertAlmostEqual(at(0.02), 1.05)
+        a = (3.0 - 2.0) / 0.02
+        self.assertAlmostEqual(loop.get_acceleration_desired_output_port().Eval(context)[0], a)
+        self.assertAlmostEqual(at(0.03), 1.05 + 3.0 * 0.01 + 0.5 * a * 0.01**2)
+        self.assertEqual(loop.get_command_stale_output_port().Eval(context)[0], 0.0)
+        self.assertAlmostEqual(at(0.1), 1.05 + 3.0 * 0.04 + 0.5 * a * 0.04**2)  # held
+        self.assertEqual(loop.get_command_stale_output_port().Eval(context)[0], 1.0)
+
+
+class PositionLoopTest(unittest.TestCase):
+    def test_ports_and_one_update(self):
+        cfg = PositionLoopConfig(period=0.002, kp=20.0, ki=10.0)
+        loop = PositionLoop([cfg, cfg], actuators())
+        inputs, outputs = ports(loop)
+        self.assertEqual(inputs, {"position_measured": 2, "desired_state": 4})
+        self.assertEqual(outputs, {"motor_velocity_desired": 2,
+                                   "motor_acceleration_desired": 2, "command_stale": 2})
+        context = loop.CreateDefaultContext()
+        fix(loop, context, position_measured=[0.1, -0.2], desired_state=[0.2, -0.2, 0.5, 0.0])
+        np.testing.assert_allclose(loop.get_motor_velocity_desired_output_port().Eval(context),
+                                   [100.0 * (0.5 + 2.0), 0.0])
+        step(loop, context)
+        context.SetTime(0.002)
+        np.testing.assert_allclose(
+            loop.get_motor_velocity_desired_output_port().Eval(context),
+            [100.0 * (0.5 + 20.0 * (0.101 - 0.1 + 0.1) + 10.0 * 0.002 * 0.1), 0.0])
+
+
+class ConfigTest(unittest.TestCase):
+    def test_gains_file(self):
+        gains = load_multiloop_gains()
+        for group in ("leg", "waist", "arm_shoulder", "arm_elbow"):
+            g = getattr(gains, group)
+            self.assertEqual({g.impedance.period, g.torque.period, g.velocity.period,
+                              g.current.period}, {0.0002}, group)  # 5 kHz on the driver
+        for group, period in (("neck", 0.0002), ("gripper", 0.0002), ("wrist", 0.002),
+                              ("finger", 0.002)):
+            g = getattr(gains, group)
+            self.assertEqual({g.position.period, g.velocity.period, g.current.period},
+                             {period}, group)
+        with self.assertRaisesRegex(ValueError, "joint group 'elbow' unknown"):
+            gains.for_groups(["leg", "elbow"])
+
+    def test_bad_arguments(self):
+        with self.assertRaisesRegex(ValueError, "period"):
+            CurrentLoop([CurrentLoopConfig(period=T), CurrentLoopConfig(period=0.002)],
+                        actuators())
+        with self.assertRaisesRegex(ValueError, "ActuatorModel.resistance"):
+            actuators(resistance=[0.5])
+        with self.assertRaisesRegex(ValueError, "kp"):
+            VelocityLoop([VelocityLoopConfig(kp=-1.0)] * 2, actuators())
+
+
+if __name__ == "__main__":
+    unittest.main()

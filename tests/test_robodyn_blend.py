@@ -7,8 +7,11 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from r2_drake.robodyn.blend import rate_limit
+from r2_drake.robodyn.desired_dynamics import DesiredDynamicsParams
 from r2_drake.robodyn.gravity_scale import GravityScale, GravityScaleParams, limb_of_joint
+from r2_drake.robodyn.inverse_dynamics import InverseDynamicsParams
 from r2_drake.robodyn.torque_limits import TorqueLimits, TorqueLimitsParams
+from r2_drake.yaml_config import load_typed
 
 LEG_JOINTS = [f"r2/{leg}_leg/joint{i}" for leg in ("left", "right") for i in range(7)]
 
@@ -118,6 +121,25 @@ class TestGravityScale(unittest.TestCase):
             simulator.get_mutable_context(), [0.5, 1.5])
         with self.assertRaisesRegex(ValueError, r"desired_gravity_scale.*\[0.0, 1.0\]"):
             simulator.Initialize()
+
+
+class TestParamsFromYaml(unittest.TestCase):
+    def test_every_robodyn_params_class_loads_with_load_typed(self):
+        cases = [
+            (TorqueLimitsParams, "{rate: 50.0}", "rate", 50.0),
+            (GravityScaleParams, "{period: 0.01}", "period", 0.01),
+            (DesiredDynamicsParams, "{min_damping: [1.0, 2.0]}", "min_damping", [1.0, 2.0]),
+            (InverseDynamicsParams, "{initial_base: r2/left_leg/gripper/tip}", "initial_base",
+             "r2/left_leg/gripper/tip"),
+        ]
+        for schema, data, field, value in cases:
+            with self.subTest(schema=schema.__name__):
+                params = load_typed(schema, data=data)
+                self.assertEqual(getattr(params, field), value)
+                with self.assertRaises(dataclasses.FrozenInstanceError):
+                    setattr(params, field, value)
+        with self.assertRaisesRegex(ValueError, "ratee"):
+            load_typed(TorqueLimitsParams, data="{ratee: 1.0}")
 
 
 if __name__ == "__main__":

@@ -84,17 +84,11 @@ def _damping_limits(m, zeta, k, d, d_min, d_max, status):
     return k, d, status | np.where(low, DAMPING_RAISED, 0) | np.where(high, DAMPING_LOWERED, 0)
 
 
-def stiffness_damping_status(m, wn, zeta, *, d_min, d_max, k_max):
-    """(k, d, status): equations (1)-(3) with the paper's limit order; see the module doc."""
-    m = require_positive("effective_inertia", m).reshape(-1)
-    wn = require_positive("natural_frequency", wn).reshape(-1)
-    zeta = require_positive("damping_ratio", zeta).reshape(-1)
-    n = max(m.size, wn.size, zeta.size)
-    m, wn, zeta = (np.broadcast_to(x, (n,)) for x in (m, wn, zeta))
-    d_min, d_max, k_max = _check_limits(d_min, d_max, k_max, n)
+def _limited(m, wn, zeta, d_min, d_max, k_max):
+    """The limit logic on checked arrays of one length (the system's per-step path)."""
     k = m * wn**2  # (1)
     d = 2.0 * zeta * np.sqrt(k * m)  # (2)
-    status = np.zeros(n, dtype=int)
+    status = np.zeros(m.shape, dtype=int)
     k, d, status = _damping_limits(m, zeta, k, d, d_min, d_max, status)
     over = k > k_max
     k = np.where(over, k_max, k)
@@ -105,6 +99,16 @@ def stiffness_damping_status(m, wn, zeta, *, d_min, d_max, k_max):
     k = np.where(over, k_max, k)
     status |= np.where(over, RATIO_GIVEN_UP, 0)
     return k, d, status
+
+
+def stiffness_damping_status(m, wn, zeta, *, d_min, d_max, k_max):
+    """(k, d, status): equations (1)-(3) with the paper's limit order; see the module doc."""
+    m = require_positive("effective_inertia", m).reshape(-1)
+    wn = require_positive("natural_frequency", wn).reshape(-1)
+    zeta = require_positive("damping_ratio", zeta).reshape(-1)
+    n = max(m.size, wn.size, zeta.size)
+    m, wn, zeta = (np.broadcast_to(x, (n,)) for x in (m, wn, zeta))
+    return _limited(m, wn, zeta, *_check_limits(d_min, d_max, k_max, n))
 
 
 def stiffness_damping(m, wn, zeta, *, d_min, d_max, k_max):
@@ -183,11 +187,8 @@ class DesiredDynamics(LeafSystem):
 
     def _calc_gains(self, context, value):
         blended = context.get_discrete_state(self._state).get_value()
-        d_min, d_max, k_max = self._limits
-        k, d, status = stiffness_damping_status(
-            self._effective_inertia_port.Eval(context),
-            blended[: self._n], blended[self._n :], d_min=d_min, d_max=d_max, k_max=k_max,
-        )
+        m = require_positive("effective_inertia", self._effective_inertia_port.Eval(context))
+        k, d, status = _limited(m, blended[: self._n], blended[self._n :], *self._limits)
         value.set_value(np.vstack([k, d, status]))
 
     def _calc_natural_frequency(self, context, output):

@@ -56,8 +56,8 @@ class DesiredDynamicsParams:
     damping_ratio_rate: float = 1.0  # 1/s, fastest change of the blended zeta
     # Per joint (one entry shared by all joints, or one per joint):
     min_damping: list[float] = dataclasses.field(default_factory=lambda: [2.0])  # N m s/rad
-    max_damping: list[float] = dataclasses.field(default_factory=lambda: [1.0e4])  # N m s/rad
-    max_stiffness: list[float] = dataclasses.field(default_factory=lambda: [1.0e5])  # N m/rad
+    max_damping: list[float] = dataclasses.field(default_factory=lambda: [1.0e5])  # N m s/rad
+    max_stiffness: list[float] = dataclasses.field(default_factory=lambda: [1.0e6])  # N m/rad
 
 
 def _check_limits(d_min, d_max, k_max, num_joints: int):

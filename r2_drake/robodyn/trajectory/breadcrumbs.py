@@ -29,14 +29,16 @@ class BreadcrumbTrajectory(JointTrajectory):
         if m < 2:
             raise ValueError(f"times has {m} entries; expected at least 2 breadcrumbs")
         if times[0] != 0.0:
-            raise ValueError(f"times[0] = {times[0]!r} must be 0 (the trajectory's start)")
+            raise ValueError(
+                f"times[0] = {float(times[0])!r} must be 0 (the trajectory's start)"
+            )
         steps = np.diff(times)
         bad = np.flatnonzero(steps <= 0.0)
         if bad.size:
             i = int(bad[0]) + 1
             raise ValueError(
-                f"times[{i}] = {times[i]!r} must be greater than times[{i - 1}] = "
-                f"{times[i - 1]!r} (strictly increasing)"
+                f"times[{i}] = {float(times[i])!r} must be greater than times[{i - 1}] = "
+                f"{float(times[i - 1])!r} (strictly increasing)"
             )
         q = _array("q", q, 2, m)
         n = q.shape[1]
@@ -99,7 +101,7 @@ def _array(name, value, ndim, *shape):
     bad = np.argwhere(~np.isfinite(array))
     if bad.size:
         index = tuple(int(i) for i in bad[0])
-        raise ValueError(f"{name}{list(index)} = {array[index]!r} must be finite")
+        raise ValueError(f"{name}{list(index)} = {float(array[index])!r} must be finite")
     return array
 
 

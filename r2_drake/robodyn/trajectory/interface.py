@@ -84,7 +84,7 @@ def joint_vector(name: str, value, size: int | None = None, *, broadcast: bool =
     bad = np.flatnonzero(~np.isfinite(array))
     if bad.size:
         i = int(bad[0])
-        raise ValueError(f"{name}[{i}] = {array[i]!r} must be finite")
+        raise ValueError(f"{name}[{i}] = {float(array[i])!r} must be finite")
     return array
 
 
@@ -94,7 +94,9 @@ def positive_limit(name: str, value, size: int):
     bad = np.flatnonzero(array <= 0.0)
     if bad.size:
         i = int(bad[0])
-        raise ValueError(f"{name}[{i}] = {array[i]!r} is outside the allowed range (0, inf)")
+        raise ValueError(
+            f"{name}[{i}] = {float(array[i])!r} is outside the allowed range (0, inf)"
+        )
     return array
 
 
@@ -104,8 +106,9 @@ def within_limit(name: str, value, limit, limit_name: str):
     if bad.size:
         i = int(bad[0])
         raise ValueError(
-            f"{name}[{i}] = {value[i]!r} is outside the allowed range "
-            f"[-{limit_name}[{i}], {limit_name}[{i}]] = [{-limit[i]!r}, {limit[i]!r}]"
+            f"{name}[{i}] = {float(value[i])!r} is outside the allowed range "
+            f"[-{limit_name}[{i}], {limit_name}[{i}]] = [{-float(limit[i])!r}, "
+            f"{float(limit[i])!r}]"
         )
 
 

@@ -9,8 +9,12 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import MultibodyForces
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
 
 from r2_drake.model import add_r2
+from r2_drake.robodyn.desired_dynamics import DesiredDynamics
+from r2_drake.robodyn.gravity_scale import GravityScale, limb_of_joint
 from r2_drake.robodyn.inverse_dynamics import InverseDynamics, InverseDynamicsParams
 from r2_drake.robodyn.rigid_models import R2_BASES, build_r2_rigid_models
 
@@ -256,6 +260,44 @@ class TestBaseSwitch(InverseDynamicsCase):
         self.run_switch(system, simulator, context, [2] * 12, 12)
         np.testing.assert_allclose(system.get_base_status_output_port().Eval(context),
                                    [2, 1, 0.05 * 2], atol=1e-12)
+
+
+class TestWiring(InverseDynamicsCase):
+    def test_dynamics_components_in_one_diagram(self):
+        # The intended wiring: GravityScale -> InverseDynamics -> DesiredDynamics, in one tick.
+        builder = DiagramBuilder()
+        models = self.models["legs"]
+        n, se = len(models.joint_names()), models.series_elastic_joint_names()
+        inverse = builder.AddSystem(InverseDynamics(models))
+        desired = builder.AddSystem(DesiredDynamics(len(se)))
+        scale = builder.AddSystem(GravityScale([limb_of_joint(j) for j in se]))
+        source = {
+            inverse.get_desired_state_input_port(): np.zeros(2 * n),
+            inverse.get_desired_acceleration_input_port(): np.zeros(n),
+            inverse.get_base_input_port(): [0.0],
+            desired.get_desired_natural_frequency_input_port(): np.full(len(se), 20.0),
+            desired.get_desired_damping_ratio_input_port(): np.full(len(se), 1.2),
+            scale.get_desired_gravity_scale_input_port(): [1.0, 0.0],
+        }
+        for port, value in source.items():
+            builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(),
+                            port)
+        builder.Connect(scale.get_gravity_scale_output_port(),
+                        inverse.get_gravity_scale_input_port())
+        builder.Connect(inverse.get_effective_inertia_output_port(),
+                        desired.get_effective_inertia_input_port())
+        diagram = builder.Build()
+        simulator = Simulator(diagram)
+        simulator.AdvanceTo(0.1)
+        context = simulator.get_context()
+        m = inverse.get_effective_inertia_output_port().Eval(
+            inverse.GetMyContextFromRoot(context))
+        k = desired.get_stiffness_output_port().Eval(desired.GetMyContextFromRoot(context))
+        np.testing.assert_allclose(k, m * 400.0, rtol=1e-12)  # (1), no limit binds
+        gravity = inverse.get_gravity_torque_output_port().Eval(
+            inverse.GetMyContextFromRoot(context))
+        self.assertTrue(np.all(gravity[7:] == 0.0))  # right leg uncompensated
+        self.assertGreater(np.max(np.abs(gravity[:7])), 1.0)
 
 
 class TestRefusals(InverseDynamicsCase):

@@ -17,7 +17,9 @@ config list); gains per joint group come from `diagrams/multiloop_gains.yaml`
 (`config.load_multiloop_gains`, schema `config.MultiLoopGains`), motor figures from the
 controller's `config.ActuatorModel`. Motor-side quantities carry a `motor_` prefix (or are
 currents/voltages); everything else is joint side. Motor angle = gear_ratio * joint-side
-motor coordinate; link angle = joint-side motor coordinate + spring deflection.
+motor coordinate; spring_deflection = joint-side motor coordinate - link angle (so that
+joint torque = spring_stiffness * spring_deflection; the model's `NAME/spring` joint
+coordinate is its negative).
 
 Firmware order in one tick (why the chain has one tick of latency, not four)
 ---------------------------------------------------------------------------

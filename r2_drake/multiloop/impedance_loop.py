@@ -30,7 +30,7 @@ class ImpedanceLoop(LeafSystem):
         - command_stale
 
     Ports (size N unless noted, joint side): position_measured [rad], velocity_measured
-    [rad/s] of the LINK (motor / N + spring deflection); desired_state (2N) = [q_cmd, v_cmd]
+    [rad/s] of the LINK (motor / N - spring_deflection); desired_state (2N) = [q_cmd, v_cmd]
     [rad, rad/s], RoboDyn's 50 Hz breadcrumbs; stiffness [N m/rad], damping [N m s/rad],
     torque_limit [N m] (>= 0, bounds the feedback part), torque_feedforward and
     gravity_torque [N m] (paper II-B). Outputs: torque_desired [N m] to the TorqueLoop;

@@ -30,8 +30,11 @@ class TorqueLoop(LeafSystem):
         - torque_measured
 
     Ports (size N): torque_desired [N m, joint], acceleration_desired [rad/s^2, joint] (the
-    ImpedanceLoop's reference acceleration), spring_deflection [rad] = link angle - motor
-    angle / N, velocity_measured [rad/s] LINK velocity. Outputs: motor_velocity_desired
+    ImpedanceLoop's reference acceleration), spring_deflection [rad] = motor angle / N - link
+    angle (positive when the motor leads, so k_s * deflection is the torque the actuator
+    applies to the link; it is MINUS the position of the model's `NAME/spring` joint, whose
+    coordinate is link - motor), velocity_measured [rad/s] LINK velocity. Outputs:
+    motor_velocity_desired
     [rad/s] and motor_acceleration_desired [rad/s^2], MOTOR side, to the VelocityLoop;
     torque_measured [N m] = k_s * deflection (k_s: the controller's spring belief).
 

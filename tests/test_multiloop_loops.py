@@ -5,6 +5,7 @@ import unittest
 
 import numpy as np
 
+from r2_drake.model.actuation import load_actuation
 from r2_drake.multiloop import (
     ActuatorModel,
     CurrentLoop,
@@ -310,6 +311,17 @@ class ConfigTest(unittest.TestCase):
                              {period}, group)
         with self.assertRaisesRegex(ValueError, "joint group 'elbow' unknown"):
             gains.for_groups(["leg", "elbow"])
+
+    def test_loops_build_from_model_actuation(self):
+        actuation = load_actuation()
+        groups = ["leg"] * 14 + ["waist"] + (["arm_shoulder"] * 2 + ["arm_elbow"] * 3) * 2
+        model = ActuatorModel.from_groups([actuation.groups[g] for g in groups],
+                                          position_lower=[-1.0] * 25, position_upper=[1.0] * 25)
+        self.assertEqual(model.size, 25)
+        self.assertEqual(model.spring_stiffness[0], actuation.groups["leg"].spring_stiffness)
+        gains = load_multiloop_gains().for_groups(groups)
+        loop = TorqueLoop([g.torque for g in gains], model)
+        self.assertEqual(loop.get_torque_desired_input_port().size(), 25)
 
     def test_bad_arguments(self):
         with self.assertRaisesRegex(ValueError, "period"):

@@ -276,6 +276,17 @@ class TestBadInputs(unittest.TestCase):
         self.assert_names("v0 has 1 entries", "expected 2", v0=[0.0])
         self.assert_names("duration = -1", "[0, inf)", duration=-1.0)
 
+    def test_ruckig_refuses_target_reachable_only_beyond_limits(self):
+        """Arriving at v_max while decelerating means exceeding v_max just before: Ruckig
+        refuses (ValueError naming the joint); the trapezoid steps the acceleration."""
+        problem = dict(q0=[0.0], qf=[1.0], v_max=1.0, a_max=1.0, vf=[1.0], af=[-0.5])
+        with self.assertRaisesRegex(ValueError, "ruckig refused.*joint 0.*velocity"):
+            plan_joint_trajectory(**problem, generator="ruckig")
+        trajectory = plan_joint_trajectory(**problem)
+        _, _, v, _ = dense(trajectory)
+        self.assertLessEqual(np.abs(v).max(), 1.0 + TOL)
+        np.testing.assert_array_equal(trajectory.sample(trajectory.duration)[2], [-0.5])
+
     def test_unknown_generator_lists_names(self):
         with self.assertRaisesRegex(ValueError, r"generator = 'bang'.*\['ruckig', 'trapezoid'\]"):
             plan_joint_trajectory([0.0], [1.0], v_max=1, a_max=1, generator="bang")

@@ -9,10 +9,12 @@ unless the limits need longer, as for the trapezoid.
 
 Limits: |v| <= v_max, |a| <= a_max, |jerk| <= j_max per joint (default j_max = a_max /
 DEFAULT_JERK_TIME). Ruckig enforces them on the whole trajectory only if the initial state
-allows it: an initial acceleration that cannot be removed before the velocity limit is
-reached (|v0| near v_max with a0 pushing outward) is first braked, with a short excursion.
-Ruckig refuses a target it cannot reach within limits (e.g. |vf| = v_max with af pushing
-outward); such refusals surface as ValueError with Ruckig's message.
+allows it: an initial acceleration that cannot be removed at the jerk limit before the
+velocity limit is passed (|v0| near v_max with a0 pushing outward) is braked first, and
+the velocity briefly exceeds v_max (by a0^2 / (2 j_max) at most). Ruckig refuses a
+target that can only be arrived at from beyond the limits (|vf| near v_max with af
+pointing back inward: the velocity just before the end exceeds v_max); the refusal is a
+ValueError carrying Ruckig's message (the trapezoid accepts it with an acceleration step).
 """
 
 import numpy as np
@@ -72,7 +74,8 @@ def plan_ruckig(
     try:
         result = ruckig.Ruckig(n).calculate(problem, trajectory)
     except ruckig.RuckigError as error:
-        raise ValueError(f"ruckig refused the boundary conditions: {error}".strip()) from None
+        message = " ".join(str(error).split()).replace("DoF", "joint")
+        raise ValueError(f"ruckig refused the boundary conditions: {message}") from None
     if result not in (ruckig.Result.Working, ruckig.Result.Finished):
         raise ValueError(f"ruckig could not plan this motion ({result}); check the "
                          "boundary conditions against v_max, a_max, j_max")

@@ -29,6 +29,8 @@ Parameters are computed once in `plan_trapezoid`; `sample` evaluates the stored
 polynomials for all joints with a few numpy operations (no solving).
 """
 
+import math
+
 import numpy as np
 
 from r2_drake.robodyn.trajectory import trapezoid_profile as profile
@@ -45,26 +47,28 @@ DEFAULT_RAMP_TIME = 0.05
 class TrapezoidTrajectory(JointTrajectory):
     """Piecewise-cubic joint trajectory; build it with `plan_trapezoid`.
 
-    The per-joint pieces are stored as arrays of shape (num_joints, 5): the start time of
-    each piece and a Taylor expansion (p, v, a, jerk) about an anchor time. The last two
-    pieces are anchored at their ends, so the final state is met by construction.
+    `starts` (num_joints, 5) holds the start time of each joint's pieces; `anchors`
+    and the Taylor coefficients p, v, a, jerk (each (num_joints, 5)) expand each piece
+    about an anchor time. The last two pieces are anchored at their ends, so the final
+    state is met by construction. Sampling gathers one row per joint from a flat table
+    [anchor, p, v, a/2, jerk/6] and evaluates the cubic.
     """
 
     def __init__(self, start, final, duration, starts, anchors, coefficients):
         super().__init__(start, final, duration)
+        p, v, a, j = coefficients
         self._starts = starts
-        self._anchors = anchors
-        self._p, self._v, self._a, self._j = coefficients
-        self._rows = np.arange(starts.shape[0])
+        self._table = np.stack([anchors, p, v, 0.5 * a, j / 6.0], axis=-1).reshape(-1, 5)
+        self._row_offsets = 5 * np.arange(starts.shape[0])
 
     def _evaluate(self, t):
         piece = np.count_nonzero(self._starts <= t, axis=1) - 1
-        index = (self._rows, piece)
-        dt = t - self._anchors[index]
-        a, j = self._a[index], self._j[index]
-        q = self._p[index] + dt * (self._v[index] + dt * (0.5 * a + dt * j / 6.0))
-        v = self._v[index] + dt * (a + 0.5 * dt * j)
-        return q, v, a + dt * j
+        row = np.take(self._table, self._row_offsets + piece, axis=0)
+        dt = t - row[:, 0]
+        c1, c2, c3 = row[:, 2], row[:, 3], row[:, 4]
+        q = row[:, 1] + dt * (c1 + dt * (c2 + dt * c3))
+        v = c1 + dt * (2.0 * c2 + 3.0 * dt * c3)
+        return q, v, 2.0 * c2 + 6.0 * dt * c3
 
 
 class _Joint:
@@ -95,8 +99,8 @@ class _Joint:
         middle = duration - t0 - tf
         vp = profile.peak_velocity(self.p2 - self.p1, v1, v2, accel, self.vel, middle)
         t1, t3 = abs(vp - v1) / accel, abs(v2 - vp) / accel
-        a1 = accel * np.sign(vp - v1)
-        a3 = accel * np.sign(v2 - vp)
+        a1 = math.copysign(accel, vp - v1) if vp != v1 else 0.0
+        a3 = math.copysign(accel, v2 - vp) if vp != v2 else 0.0
         cruise_p = self.p1 + 0.5 * (v1 + vp) * t1
         decel_start = max(t0 + t1, duration - tf - t3)
         starts = (0.0, t0, t0 + t1, decel_start, duration - tf)
@@ -135,13 +139,10 @@ def plan_trapezoid(
         if j_max is None
         else positive_limit("j_max", j_max, a_max.size)
     )
-    joints = [
-        _Joint(*values)
-        for values in zip(
-            problem.q0, problem.v0, problem.a0, problem.qf, problem.vf, problem.af,
-            problem.v_max, a_max, jerk, strict=True,
-        )
-    ]
+    # Python floats: the per-joint scalar math runs several times faster than on numpy's.
+    columns = (problem.q0, problem.v0, problem.a0, problem.qf, problem.vf, problem.af,
+               problem.v_max, a_max, jerk)
+    joints = [_Joint(*values) for values in zip(*(c.tolist() for c in columns), strict=True)]
     common = max([problem.duration] + [joint.intervals[0][0] for joint in joints])
     while True:
         raised = max(profile.earliest_feasible(joint.intervals, common) for joint in joints)

@@ -23,7 +23,9 @@ Nonzero boundary velocities/accelerations are accepted only with
 `under_cartesian_control=True`: a node coming from joint control must first stop (its
 Cartesian rates then start at zero), because a smooth Cartesian transition does not
 guarantee a smooth joint transition. Boundary rates must also keep the quaternion path
-clear of zero (checked at planning on a grid, |c| >= MIN_QUATERNION_NORM).
+clear of zero (checked at planning on a grid, |c| >= MIN_QUATERNION_NORM). Note that an
+angular velocity w alone implies the quaternion acceleration -|w|^2/4 q, which must lie
+within a_max_quaternion too.
 """
 
 import typing
@@ -33,7 +35,11 @@ from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 
-from r2_drake.robodyn.trajectory.interface import JointTrajectory, joint_vector
+from r2_drake.robodyn.trajectory.interface import (
+    JointTrajectory,
+    joint_vector,
+    positive_limit,
+)
 from r2_drake.robodyn.trajectory.planner import plan_joint_trajectory
 
 # Smallest |c| allowed on the (unnormalised) quaternion path, checked on this many samples.
@@ -169,7 +175,7 @@ def plan_cartesian_trajectory(
         ("v_max_quaternion", v_max_quaternion, 4),
         ("a_max_quaternion", a_max_quaternion, 4),
     ):
-        limits[name] = joint_vector(name, value, size, broadcast=True)
+        limits[name] = positive_limit(name, value, size)
     try:
         components = plan_joint_trajectory(
             np.concatenate((X0.translation(), c0)),

@@ -11,6 +11,9 @@ Profile of one joint (five pieces, each a polynomial of degree <= 3):
 4. full acceleration +-A from vp to v2 = vf - af*tauf/2;
 5. end ramp, duration tauf: the acceleration goes linearly from 0 to af.
 
+A longer (desired or synchronised) duration lowers |vp| (the accelerations stay +-A), so
+every joint of a synchronised set moves until the common end.
+
 Why the ramps: a trapezoid has piecewise-constant acceleration, so a boundary
 acceleration a0 != 0 can only be honoured as a value *at* t = 0. The ramps make the
 acceleration continuous at both ends, which is what an interruption needs (a replan from
@@ -18,7 +21,9 @@ acceleration continuous at both ends, which is what an interruption needs (a rep
 they do not depend on the duration, so the middle stays an exact trapezoid problem
 (`trapezoid_profile`). Ramp jerk J: `j_max` per joint, default A / DEFAULT_RAMP_TIME; tau
 = |a|/J, shortened (a steeper ramp, down to an acceleration step) when the velocity the
-ramp adds, a*tau/2, would exceed V. |a| <= A and |v| <= V hold throughout.
+ramp adds, a*tau/2, would exceed V. |a| <= A and |v| <= V hold throughout. The price:
+after a replan in mid-acceleration the acceleration dips to 0 over tau0 before the new
+profile's +-A, which costs at most about tau0/2 of extra time.
 
 Synchronisation (the paper's method): each joint's shortest duration is found, then all
 joints are recomputed to the longest (or to the desired duration if longer). A joint with

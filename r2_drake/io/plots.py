@@ -1,0 +1,145 @@
+"""PNG plots of a run's recorded time series (matplotlib, Agg: no display needed).
+
+Inputs are numpy arrays: `t` of shape (T,) [s] and per-joint series of shape (T, n), as
+Drake's VectorLogSink gives them transposed (`log.sample_times()`, `log.data().T`). With many
+joints only the `max_legend` largest are coloured and named; the rest are thin grey lines, so
+the plot still shows which joints matter. Every function returns the path it wrote.
+"""
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402 (after choosing the backend)
+import numpy as np  # noqa: E402
+
+_GREY = {"color": "0.75", "linewidth": 0.6}
+
+
+def _series(t, values, names, what: str) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    t = np.asarray(t, dtype=float).reshape(-1)
+    values = np.asarray(values, dtype=float)
+    if values.ndim == 1:
+        values = values[:, None]
+    if values.ndim != 2 or values.shape[0] != t.size:
+        raise ValueError(f"{what}: shape {values.shape}; must be ({t.size},) or ({t.size}, n)")
+    names = list(names) if names is not None else [f"{what}[{i}]" for i in range(values.shape[1])]
+    if len(names) != values.shape[1]:
+        raise ValueError(f"{what} names: {len(names)}; must be {values.shape[1]} (one per column)")
+    return t, values, names
+
+
+def _lines(ax, t, values, names, max_legend: int, score=None) -> None:
+    """Colours and names the `max_legend` columns of largest `score` (default max |value|)."""
+    score = np.nanmax(np.abs(values), axis=0, initial=0.0) if score is None else score
+    shown = set(np.argsort(-np.nan_to_num(score, nan=-np.inf))[:max_legend].tolist())
+    for j in range(values.shape[1]):
+        if j not in shown:
+            ax.plot(t, values[:, j], **_GREY)
+    for j in sorted(shown):
+        ax.plot(t, values[:, j], linewidth=1.2, label=names[j])
+    if len(shown) < values.shape[1]:
+        ax.plot([], [], **_GREY, label=f"{values.shape[1] - len(shown)} others")
+    ax.legend(fontsize="small", loc="best")
+    ax.grid(True, alpha=0.3)
+
+
+def _save(fig, path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_series(
+    path, t, values, names=None, *, ylabel: str, title: str, max_legend: int = 10
+) -> Path:
+    """Any (T, n) series against time; `ylabel` carries the unit, e.g. "position [rad]"."""
+    t, values, names = _series(t, values, names, "values")
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    _lines(ax, t, values, names, max_legend)
+    ax.set(xlabel="time [s]", ylabel=ylabel, title=title)
+    return _save(fig, path)
+
+
+def plot_tracking_error(
+    path, t, error, names, *, unit: str = "rad", title: str = "Tracking error (command - measured)",
+    max_legend: int = 10,
+) -> Path:
+    """Per-joint tracking error; the title states the largest |error| and its joint."""
+    t, error, names = _series(t, error, names, "error")
+    peak = np.nanmax(np.abs(error), axis=0, initial=0.0)
+    worst = int(np.argmax(peak))
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    _lines(ax, t, error, names, max_legend, score=peak)
+    ax.set(
+        xlabel="time [s]", ylabel=f"error [{unit}]",
+        title=f"{title}\nmax |error| {peak[worst]:.3g} {unit} ({names[worst]})",
+    )
+    return _save(fig, path)
+
+
+def plot_torque_against_limit(
+    path, t, torque, limit, names, *, title: str = "Feedback torque against its limit",
+    max_legend: int = 10,
+) -> Path:
+    """|torque| / limit per joint (limits may vary in time); 1 is the limit, drawn red.
+    Joints whose limit is 0 or not finite have no ratio there (gaps)."""
+    t, torque, names = _series(t, torque, names, "torque")
+    limit = np.broadcast_to(np.asarray(limit, dtype=float), torque.shape)
+    valid = np.isfinite(limit) & (limit > 0.0)
+    ratio = np.full(torque.shape, np.nan)
+    np.divide(np.abs(torque), limit, out=ratio, where=valid)
+    peak = np.nanmax(np.where(np.isnan(ratio), 0.0, ratio), axis=0, initial=0.0)
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    _lines(ax, t, ratio, names, max_legend, score=peak)
+    ax.axhline(1.0, color="red", linestyle="--", linewidth=1.0, label="limit")
+    ax.legend(fontsize="small", loc="best")
+    worst = int(np.argmax(peak))
+    ax.set(
+        xlabel="time [s]", ylabel="|torque| / limit [-]",
+        title=f"{title}\npeak {peak[worst]:.3g} of the limit ({names[worst]})",
+    )
+    return _save(fig, path)
+
+
+def plot_gains(
+    path, t, stiffness, damping, names, *, title: str = "Impedance gains blending",
+    max_legend: int = 10,
+) -> Path:
+    """Stiffness [N m/rad] above, damping [N m s/rad] below, on a shared time axis; joints
+    are ranked by how much their gains change."""
+    t, stiffness, names = _series(t, stiffness, names, "stiffness")
+    _, damping, _ = _series(t, damping, names, "damping")
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(9, 6))
+    for ax, values in ((top, stiffness), (bottom, damping)):
+        change = np.nanmax(values, axis=0, initial=-np.inf) - np.nanmin(
+            values, axis=0, initial=np.inf
+        )
+        _lines(ax, t, values, names, max_legend, score=change)
+    top.set(ylabel="stiffness [N m/rad]", title=title)
+    bottom.set(xlabel="time [s]", ylabel="damping [N m s/rad]")
+    return _save(fig, path)
+
+
+def plot_contact_force(
+    path, t, force, labels: Sequence[str] | None = None, *, title: str = "Contact force",
+    limit: float | None = None,
+) -> Path:
+    """Contact force [N] per column (e.g. x, y, z, or one norm per contact); an optional
+    `limit` [N] is drawn as a dashed line."""
+    t, force, labels = _series(t, force, labels, "force")
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    for j, label in enumerate(labels):
+        ax.plot(t, force[:, j], linewidth=1.2, label=label)
+    if limit is not None:
+        ax.axhline(limit, color="red", linestyle="--", linewidth=1.0, label=f"limit {limit:g} N")
+    ax.legend(fontsize="small", loc="best")
+    ax.grid(True, alpha=0.3)
+    ax.set(xlabel="time [s]", ylabel="force [N]", title=title)
+    return _save(fig, path)
+

@@ -1,0 +1,137 @@
+"""MotorElectrics: bridge, q-axis winding and motor friction of every actuator of a plant."""
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from r2_drake.model.actuation import ActuationConfig
+from r2_drake.plant.config import ElectricsConfig
+from r2_drake.plant.drive_index import actuator_names, drive_index
+
+
+class MotorElectrics(LeafSystem):
+    """Turns bridge voltages into the joint-side torques of a MultibodyPlant's actuators.
+
+    .. pydrake_system::
+
+        name: MotorElectrics
+        input_ports:
+        - bridge_voltage
+        - state
+        output_ports:
+        - actuation
+        - motor_current
+        - voltage_saturated
+
+    Ports (n = plant.num_actuators(), actuator-index order): bridge_voltage [V] the q-axis
+    voltage commanded to each bridge; state the plant's full state [q, v]. Outputs:
+    actuation [N m, JOINT side, on the actuated (motor) coordinate] for the plant's
+    actuation input; motor_current [A] the q-axis current i_q at this tick (the phase
+    current sensor's input); voltage_saturated 1.0 where |bridge_voltage| > bus voltage (the
+    bridge applied +-bus voltage instead), else 0.0.
+
+    Brushless DC motor in its torque-producing (q-axis) equivalent, motor speed
+    w = N * (motor-joint velocity), bridge voltage V = clip(bridge_voltage, +-V_bus):
+
+        L di/dt = V - R i - k_e w
+
+    discretised EXACTLY for V and w held over one period T (a = exp(-R T / L),
+    i_inf = (V - k_e w) / R):
+
+        i[k+1] = a i[k] + (1 - a) i_inf
+        i_avg  = i_inf + (i[k] - i_inf) (1 - a) L / (R T)      mean current over the period
+        actuation = N (k_t i_avg - F_c s_c tanh(w / w_s) - b s_b w)
+
+    so the torque impulse over the period is exact for the held voltage. Friction is motor
+    side and explicit (smooth Coulomb of width w_s, plus viscous); s_c, s_b are the plant's
+    mismatch factors against the actuation config the controllers believe. Explicit friction
+    is stable when its slope F_c s_c / w_s + b s_b is below 2 J_m / T (J_m: rotor inertia,
+    which Drake reflects as J_m N^2); the constructor checks this. The rotor inertia itself
+    is Drake's (JointActuator rotor inertia and gear ratio), not modelled here.
+
+    Latency: `actuation` depends on this tick's bridge_voltage (direct feedthrough), so a
+    discrete plant stepping at T applies the voltage sampled at t_k over [t_k, t_k+1);
+    `motor_current` is state only.
+    """
+
+    def __init__(self, plant, *, actuation: ActuationConfig, config: ElectricsConfig):
+        super().__init__()
+        config.check()
+        if plant.time_step() > 0 and plant.time_step() != config.period:
+            raise ValueError(f"MotorElectrics: ElectricsConfig.period = {config.period} s but "
+                             f"the plant steps at {plant.time_step()} s; they must be equal "
+                             "(the discretisation holds the voltage over one plant step)")
+        drives = drive_index(plant, actuator_names(plant), actuation, owner="MotorElectrics")
+        n, period = drives.size, config.period
+        self._period = period
+        self._velocity_index = drives.motor_v
+        self._gear = drives.column("gear_ratio")
+        self._kt = drives.column("torque_constant")
+        self._ke = drives.column("back_emf_constant")
+        resistance, inductance = drives.column("resistance"), drives.column("inductance")
+        self._inv_r = 1.0 / resistance
+        self._decay = np.exp(-resistance * period / inductance)
+        self._mean_factor = (1.0 - self._decay) * inductance / (resistance * period)
+        self._bus = drives.column("bus_voltage")
+        self._coulomb = config.coulomb_friction_scale * drives.column("coulomb_friction")
+        self._viscous = config.viscous_friction_scale * drives.column("viscous_friction")
+        self._inv_ws = 1.0 / config.coulomb_velocity_scale
+        slope = self._coulomb * self._inv_ws + self._viscous
+        limit = 2.0 * drives.column("rotor_inertia") / period
+        if np.any(slope >= limit):
+            bad = [name for name, s, m in zip(drives.names, slope, limit, strict=True) if s >= m]
+            raise ValueError(f"MotorElectrics: friction slope F_c/w_s + b >= 2 J_m / T for "
+                             f"{bad}; raise ElectricsConfig.coulomb_velocity_scale = "
+                             f"{config.coulomb_velocity_scale} rad/s (explicit friction would "
+                             "be unstable)")
+
+        self._bridge_voltage_port = self.DeclareVectorInputPort("bridge_voltage", n)
+        self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
+        self._current_index = self.DeclareDiscreteState(n)  # i_q [A]
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self._actuation_port = self.DeclareVectorOutputPort(
+            "actuation", n, self._calc_actuation,
+            {self.xd_ticket(), self._bridge_voltage_port.ticket(), self._state_port.ticket()})
+        self._motor_current_port = self.DeclareVectorOutputPort(
+            "motor_current", n, lambda c, out: out.SetFromVector(
+                c.get_discrete_state(self._current_index).value()), {self.xd_ticket()})
+        self._voltage_saturated_port = self.DeclareVectorOutputPort(
+            "voltage_saturated", n, lambda c, out: out.SetFromVector(
+                (np.abs(self._bridge_voltage_port.Eval(c)) > self._bus).astype(float)),
+            {self._bridge_voltage_port.ticket()})
+
+    @property
+    def period(self) -> float:
+        return self._period
+
+    def _terms(self, context):
+        """(i[k], i_inf, w) for this tick."""
+        voltage = np.clip(self._bridge_voltage_port.Eval(context), -self._bus, self._bus)
+        omega = self._gear * self._state_port.Eval(context)[self._velocity_index]
+        i_inf = (voltage - self._ke * omega) * self._inv_r
+        return context.get_discrete_state(self._current_index).value(), i_inf, omega
+
+    def _calc_actuation(self, context, output):
+        current, i_inf, omega = self._terms(context)
+        mean = i_inf + (current - i_inf) * self._mean_factor
+        friction = self._coulomb * np.tanh(omega * self._inv_ws) + self._viscous * omega
+        output.SetFromVector(self._gear * (self._kt * mean - friction))
+
+    def _update(self, context, discrete_state):
+        current, i_inf, _ = self._terms(context)
+        discrete_state.get_mutable_vector(self._current_index).SetFromVector(
+            self._decay * current + (1.0 - self._decay) * i_inf)
+
+    def get_bridge_voltage_input_port(self):
+        return self._bridge_voltage_port
+
+    def get_state_input_port(self):
+        return self._state_port
+
+    def get_actuation_output_port(self):
+        return self._actuation_port
+
+    def get_motor_current_output_port(self):
+        return self._motor_current_port
+
+    def get_voltage_saturated_output_port(self):
+        return self._voltage_saturated_port

@@ -39,6 +39,17 @@ class McapLogger(LeafSystem):
     The caller owns the log (opens it before the run, finishes it after); JSON topics by
     default write only when the record changed since the last sample (events stay single),
     and that memory is kept in this object, so use one logger per simulation.
+
+    Use::
+
+        with McapRunLog(out / "climb.mcap") as log:
+            logger = builder.AddSystem(McapLogger(log, McapLoggerParams(period=0.02)))
+            ports = logger.add_vector_topic("/joint_states", names)  # position, velocity, effort
+            builder.Connect(state_source, ports["position"])  # ... and the other fields
+            builder.Connect(plant.get_body_poses_output_port(),
+                            logger.add_transforms_topic(plant))
+            simulator = Simulator(builder.Build())
+            advance_with_progress(simulator, end_time)
     """
 
     def __init__(self, log: McapRunLog, params: McapLoggerParams | None = None):

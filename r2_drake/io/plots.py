@@ -42,8 +42,12 @@ def _lines(ax, t, values, names, max_legend: int, score=None) -> None:
         ax.plot(t, values[:, j], linewidth=1.2, label=names[j])
     if len(shown) < values.shape[1]:
         ax.plot([], [], **_GREY, label=f"{values.shape[1] - len(shown)} others")
-    ax.legend(fontsize="small", loc="best")
+    _legend(ax)
     ax.grid(True, alpha=0.3)
+
+
+def _legend(ax) -> None:
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
 
 
 def _save(fig, path) -> Path:
@@ -60,7 +64,7 @@ def plot_series(
 ) -> Path:
     """Any (T, n) series against time; `ylabel` carries the unit, e.g. "position [rad]"."""
     t, values, names = _series(t, values, names, "values")
-    fig, ax = plt.subplots(figsize=(9, 4.5))
+    fig, ax = plt.subplots(figsize=(10, 4.5))
     _lines(ax, t, values, names, max_legend)
     ax.set(xlabel="time [s]", ylabel=ylabel, title=title)
     return _save(fig, path)
@@ -74,7 +78,7 @@ def plot_tracking_error(
     t, error, names = _series(t, error, names, "error")
     peak = np.nanmax(np.abs(error), axis=0, initial=0.0)
     worst = int(np.argmax(peak))
-    fig, ax = plt.subplots(figsize=(9, 4.5))
+    fig, ax = plt.subplots(figsize=(10, 4.5))
     _lines(ax, t, error, names, max_legend, score=peak)
     ax.set(
         xlabel="time [s]", ylabel=f"error [{unit}]",
@@ -95,10 +99,10 @@ def plot_torque_against_limit(
     ratio = np.full(torque.shape, np.nan)
     np.divide(np.abs(torque), limit, out=ratio, where=valid)
     peak = np.nanmax(np.where(np.isnan(ratio), 0.0, ratio), axis=0, initial=0.0)
-    fig, ax = plt.subplots(figsize=(9, 4.5))
+    fig, ax = plt.subplots(figsize=(10, 4.5))
     _lines(ax, t, ratio, names, max_legend, score=peak)
     ax.axhline(1.0, color="red", linestyle="--", linewidth=1.0, label="limit")
-    ax.legend(fontsize="small", loc="best")
+    _legend(ax)
     worst = int(np.argmax(peak))
     ax.set(
         xlabel="time [s]", ylabel="|torque| / limit [-]",
@@ -111,16 +115,17 @@ def plot_gains(
     path, t, stiffness, damping, names, *, title: str = "Impedance gains blending",
     max_legend: int = 10,
 ) -> Path:
-    """Stiffness [N m/rad] above, damping [N m s/rad] below, on a shared time axis; joints
-    are ranked by how much their gains change."""
+    """Stiffness [N m/rad] above, damping [N m s/rad] below, on a shared time axis; the
+    joints named are those whose gains change most (relative to the largest change)."""
     t, stiffness, names = _series(t, stiffness, names, "stiffness")
     _, damping, _ = _series(t, damping, names, "damping")
-    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(9, 6))
+    score = np.zeros(len(names))
+    for values in (stiffness, damping):
+        change = np.nan_to_num(np.nanmax(values, axis=0) - np.nanmin(values, axis=0))
+        score += change / max(change.max(), np.finfo(float).tiny)
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(10, 6))
     for ax, values in ((top, stiffness), (bottom, damping)):
-        change = np.nanmax(values, axis=0, initial=-np.inf) - np.nanmin(
-            values, axis=0, initial=np.inf
-        )
-        _lines(ax, t, values, names, max_legend, score=change)
+        _lines(ax, t, values, names, max_legend, score=score)
     top.set(ylabel="stiffness [N m/rad]", title=title)
     bottom.set(xlabel="time [s]", ylabel="damping [N m s/rad]")
     return _save(fig, path)
@@ -133,12 +138,12 @@ def plot_contact_force(
     """Contact force [N] per column (e.g. x, y, z, or one norm per contact); an optional
     `limit` [N] is drawn as a dashed line."""
     t, force, labels = _series(t, force, labels, "force")
-    fig, ax = plt.subplots(figsize=(9, 4.5))
+    fig, ax = plt.subplots(figsize=(10, 4.5))
     for j, label in enumerate(labels):
         ax.plot(t, force[:, j], linewidth=1.2, label=label)
     if limit is not None:
         ax.axhline(limit, color="red", linestyle="--", linewidth=1.0, label=f"limit {limit:g} N")
-    ax.legend(fontsize="small", loc="best")
+    _legend(ax)
     ax.grid(True, alpha=0.3)
     ax.set(xlabel="time [s]", ylabel="force [N]", title=title)
     return _save(fig, path)

@@ -33,7 +33,9 @@ class McapLogger(LeafSystem):
 
     Ports are declared by `add_vector_topic`, `add_json_topic` and `add_transforms_topic`,
     which a builder may call after adding the logger, before building. The logger has no
-    state and only publishes, so adding it never changes a simulation's results. Every
+    state and only publishes, so adding it leaves discrete-time results (the SAP plant,
+    periodic controllers) bit-identical; with continuous state, the integrator also stops at
+    each publish time, which moves its steps (an integration-error-sized change). Every
     declared port must be connected (Drake raises at the first sample otherwise).
 
     The caller owns the log (opens it before the run, finishes it after); JSON topics by

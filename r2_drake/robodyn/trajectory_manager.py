@@ -134,17 +134,17 @@ class TrajectoryManager(LeafSystem):
         return context.get_abstract_state(self._motion).get_value()
 
     def _update(self, context, state):
-        motion = self._get_motion(context)
         t = context.get_time()
+        motion = self._planner.tick(self._get_motion(context), t)  # the commands at t
         if self._request_port.HasValue(context):
             request = self._request_port.Eval(context)
             if request.kind != "none" and request.request_id > motion.progress.request_id:
-                try:
-                    motion = self._planner.start(motion, request, t)
+                try:  # planned from the commands at t; sampled at 0 it gives them back
+                    motion = self._planner.tick(self._planner.start(motion, request, t), t)
                 except ValueError as error:  # reported, and the current commands go on
                     motion = dataclasses.replace(motion, progress=ManagerProgress(
                         request.request_id, "failed", t, t, f"refused: {error}"))
-        state.get_mutable_abstract_state(self._motion).set_value(self._planner.tick(motion, t))
+        state.get_mutable_abstract_state(self._motion).set_value(motion)
 
     def set_initial_positions(self, context, q) -> None:
         """Sets the command (rad, `joint_names()` order) at rest, e.g. to the measured posture

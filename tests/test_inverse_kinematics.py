@@ -1,0 +1,196 @@
+"""Multi-node pseudo-inverse IK on R2's rigid models: random reachable poses, ignored axes,
+joint limits, base switching, unreachable goals."""
+
+import unittest
+
+import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
+from pydrake.math import RigidTransform, RotationMatrix
+
+from r2_drake.model.posture import source_joint_names
+from r2_drake.robodyn.inverse_kinematics import (
+    IkNode,
+    IkParams,
+    InverseKinematics,
+    inverse_right_jacobian,
+    rotation_vector,
+)
+from r2_drake.robodyn.rigid_models import build_r2_rigid_plant
+
+POSITION_TOL = 1e-6  # m (issue 4)
+ROTATION_TOL = 1e-5  # rad
+LEFT_TIP, RIGHT_TIP = "r2/left_leg/gripper/tip", "r2/right_leg/gripper/tip"
+
+
+def leg(side):
+    return [f"r2/{side}_leg/joint{i}" for i in range(7)]
+
+
+def arm(side):
+    return [f"r2/{side}_arm/joint{i}" for i in range(5)] + [
+        f"r2/{side}_arm/wrist/pitch", f"r2/{side}_arm/wrist/yaw"]
+
+
+def angle_between(R1: RotationMatrix, R2: RotationMatrix) -> float:
+    return R1.InvertAndCompose(R2).ToAngleAxis().angle()
+
+
+class IkFixture:
+    def __init__(self, variant, base):
+        self.plant = build_r2_rigid_plant(variant, base)
+        self.names = source_joint_names(self.plant)
+        self.ik = InverseKinematics(self.plant, self.names)
+        self.lower, self.upper = self.ik.position_limits()
+
+    def random_pose(self, rng, joints, seed_spread=0.15):
+        """Random q (middle of the limits, capped at +-2 rad) and a perturbed seed."""
+        q = np.zeros(len(self.names))
+        seed = q.copy()
+        for name in joints:
+            i = self.names.index(name)
+            lo, hi = max(self.lower[i], -2.0), min(self.upper[i], 2.0)
+            mid, half = (lo + hi) / 2, 0.8 * (hi - lo) / 2
+            q[i] = rng.uniform(mid - half, mid + half)
+            seed[i] = np.clip(q[i] + rng.uniform(-seed_spread, seed_spread), self.lower[i],
+                              self.upper[i])
+        return q, seed
+
+
+class TestHelpers(unittest.TestCase):
+    def test_rotation_vector_matches_drake_angle_axis(self):
+        rng = np.random.default_rng(3)
+        for angle in (1e-9, 0.3, 2.0, np.pi - 1e-6, np.pi - 1e-3):
+            axis = rng.normal(size=3)
+            axis /= np.linalg.norm(axis)
+            R = RotationMatrix(AngleAxis(angle, axis))
+            np.testing.assert_allclose(rotation_vector(R.matrix()), angle * axis, atol=1e-8)
+
+    def test_inverse_right_jacobian_against_finite_differences(self):
+        e = np.array([0.4, -1.1, 0.7])
+
+        def exp(w):
+            n = np.linalg.norm(w)
+            return RotationMatrix(AngleAxis(n, w / n)).matrix()
+
+        h = 1e-6
+        numeric = np.column_stack([(rotation_vector(exp(e) @ exp(h * d)) - e) / h
+                                   for d in np.eye(3)])
+        np.testing.assert_allclose(inverse_right_jacobian(e), numeric, atol=1e-5)
+
+
+class TestLegsAtRobotBase(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.f = IkFixture("legs", "r2/robot_base")
+
+    def test_both_leg_tips_at_once(self):
+        f, rng = self.f, np.random.default_rng(0)
+        joints = leg("left") + leg("right")
+        for _ in range(15):
+            q, seed = f.random_pose(rng, joints)
+            nodes = [IkNode(tip, f.ik.frame_pose(q, tip)) for tip in (LEFT_TIP, RIGHT_TIP)]
+            result = f.ik.solve(seed, nodes, joints)
+            self.assertTrue(result.converged, result)
+            self.assertLess(result.iterations, 30)
+            for node in nodes:
+                X = f.ik.frame_pose(result.q, node.frame)
+                self.assertLess(np.linalg.norm(X.translation() - node.pose.translation()),
+                                POSITION_TOL)
+                self.assertLess(angle_between(X.rotation(), node.pose.rotation()), ROTATION_TOL)
+            others = [i for i, n in enumerate(f.names) if n not in joints]
+            np.testing.assert_array_equal(result.q[others], seed[others])  # fixed joints
+
+    def test_yaw_ignored_leaves_yaw_free_and_meets_the_rest(self):
+        f, rng = self.f, np.random.default_rng(1)
+        joints = leg("left")
+        for _ in range(10):
+            q, seed = f.random_pose(rng, joints)
+            X = f.ik.frame_pose(q, LEFT_TIP)
+            # The target's yaw about the base z axis is off by 0.7 rad: ignored.
+            target = RigidTransform(RotationMatrix.MakeZRotation(0.7) @ X.rotation(),
+                                    X.translation())
+            node = IkNode(LEFT_TIP, target, ("rx", "ry", "x", "y", "z"))
+            result = f.ik.solve(seed, [node], joints)
+            self.assertTrue(result.converged, result)
+            X_new = f.ik.frame_pose(result.q, LEFT_TIP)
+            self.assertLess(np.linalg.norm(X_new.translation() - X.translation()), POSITION_TOL)
+            e = rotation_vector(target.rotation().matrix() @ X_new.rotation().matrix().T)
+            self.assertLess(np.linalg.norm(e[:2]), ROTATION_TOL)  # a pure z rotation remains
+            # With all six axes the same target is a different (reachable) pose; ignoring
+            # yaw must not have solved it: the yaw residual stays.
+            self.assertGreater(abs(e[2]), 1e-3)
+
+    def test_position_only_node(self):
+        f, rng = self.f, np.random.default_rng(2)
+        q, seed = f.random_pose(rng, leg("right"))
+        target = f.ik.frame_pose(q, RIGHT_TIP)
+        node = IkNode(RIGHT_TIP, RigidTransform(target.translation()), ("x", "y", "z"))
+        result = f.ik.solve(seed, [node], leg("right"))
+        self.assertTrue(result.converged)
+        p = f.ik.frame_pose(result.q, RIGHT_TIP).translation()
+        self.assertLess(np.linalg.norm(p - target.translation()), POSITION_TOL)
+
+    def test_unreachable_goal_reports_residual(self):
+        f = self.f
+        q = np.zeros(len(f.names))
+        far = RigidTransform(f.ik.frame_pose(q, LEFT_TIP).translation() + [0.0, 0.0, 5.0])
+        result = f.ik.solve(q, [IkNode(LEFT_TIP, far, ("x", "y", "z"))], leg("left"))
+        self.assertFalse(result.converged)
+        self.assertGreater(result.position_residual, 3.0)  # m: the leg is ~1.5 m long
+        self.assertTrue(np.all(result.q >= f.lower) and np.all(result.q <= f.upper))
+
+    def test_iterates_stay_within_limits(self):
+        f = self.f
+        knee = f.names.index("r2/left_leg/joint3")
+        q, _ = f.random_pose(np.random.default_rng(4), leg("left"))
+        q[knee] = f.lower[knee] + 0.3
+        target = f.ik.frame_pose(q, LEFT_TIP)
+        seed = q.copy()
+        seed[knee] = f.upper[knee]  # start on the limit: a step outward must be refused
+        result = f.ik.solve(seed, [IkNode(LEFT_TIP, target)], leg("left"))
+        self.assertTrue(result.converged, result)
+        self.assertTrue(np.all(result.q >= f.lower) and np.all(result.q <= f.upper))
+
+    def test_bad_parameters(self):
+        with self.assertRaisesRegex(ValueError, "max_iterations"):
+            InverseKinematics(self.f.plant, self.f.names, IkParams(max_iterations=0))
+        with self.assertRaisesRegex(ValueError, "damping"):
+            InverseKinematics(self.f.plant, self.f.names, IkParams(damping=-1.0))
+        with self.assertRaisesRegex(ValueError, "not joints"):
+            InverseKinematics(self.f.plant, ["r2/nope"])
+
+
+class TestRootedAtGripper(unittest.TestCase):
+    def test_other_leg_tip_from_left_gripper_base(self):
+        f, rng = IkFixture("legs", LEFT_TIP), np.random.default_rng(5)
+        joints = leg("left") + leg("right")
+        for _ in range(8):
+            q, seed = f.random_pose(rng, joints)
+            node = IkNode(RIGHT_TIP, f.ik.frame_pose(q, RIGHT_TIP))
+            result = f.ik.solve(seed, [node], joints)
+            self.assertTrue(result.converged, result)
+            X = f.ik.frame_pose(result.q, RIGHT_TIP)
+            self.assertLess(np.linalg.norm(X.translation() - node.pose.translation()),
+                            POSITION_TOL)
+            self.assertLess(angle_between(X.rotation(), node.pose.rotation()), ROTATION_TOL)
+
+
+class TestArmAndLegOnNoHands(unittest.TestCase):
+    def test_palm_and_leg_tip_at_once(self):
+        f, rng = IkFixture("no_hands", "r2/robot_base"), np.random.default_rng(6)
+        joints = arm("left") + leg("right")
+        for _ in range(8):
+            q, seed = f.random_pose(rng, joints)
+            nodes = [IkNode(frame, f.ik.frame_pose(q, frame))
+                     for frame in ("r2/left_palm", RIGHT_TIP)]
+            result = f.ik.solve(seed, nodes, joints)
+            self.assertTrue(result.converged, result)
+            for node in nodes:
+                X = f.ik.frame_pose(result.q, node.frame)
+                self.assertLess(np.linalg.norm(X.translation() - node.pose.translation()),
+                                POSITION_TOL)
+                self.assertLess(angle_between(X.rotation(), node.pose.rotation()), ROTATION_TOL)
+
+
+if __name__ == "__main__":
+    unittest.main()

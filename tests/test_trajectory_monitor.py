@@ -1,0 +1,255 @@
+"""TrajectoryMonitor: exact deviation threshold, release and stop, plan resume, records,
+refused commands, the command input port, with a TrajectoryManager on R2's legs."""
+
+import math
+import unittest
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+from r2_drake.robodyn.inverse_kinematics import IkNode
+from r2_drake.robodyn.rigid_models import build_r2_rigid_models
+from r2_drake.robodyn.trajectory_goals import (
+    BreadcrumbGoal,
+    CartesianGoal,
+    JointGoal,
+    ManagerProgress,
+    Plan,
+)
+from r2_drake.robodyn.trajectory_manager import TrajectoryManager
+from r2_drake.robodyn.trajectory_monitor import TrajectoryMonitor, TrajectoryMonitorParams
+from r2_drake.robodyn.trajectory_records import MonitorCommand
+
+DT = 0.02  # s
+LEG = [f"r2/left_leg/joint{i}" for i in range(7)]
+K, TAU, SCALE = 200.0, 10.0, 1.5  # N m/rad, N m, unitless
+THRESHOLD = TAU / (K * SCALE)  # rad
+
+
+def params():
+    return TrajectoryMonitorParams(scale=SCALE, monitored_joints=LEG, stiffness=[K],
+                                   torque_limit=[TAU])
+
+
+class TestThresholdAlone(unittest.TestCase):
+    """The monitor alone, every input fixed: the replan fires exactly on crossing."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.spec = TrajectoryManager(build_r2_rigid_models("legs")).command_spec()
+
+    def check(self, error):
+        monitor = TrajectoryMonitor(self.spec, params())
+        simulator = Simulator(monitor)
+        context = simulator.get_mutable_context()
+        goal_id = monitor.submit_joint_goal(context, {LEG[3]: 1.0})
+        request = monitor.status(context).request
+        n = len(self.spec.joint_names)
+        command = np.zeros(n)
+        command[self.spec.joint_names.index(LEG[3])] = 0.5
+        monitor.get_trajectory_progress_input_port().FixValue(
+            context, ManagerProgress(request.request_id, "running", started=0.0))
+        monitor.get_position_command_input_port().FixValue(context, command)
+        measured = np.zeros(7)
+        measured[3] = 0.5 + error
+        monitor.get_position_measured_input_port().FixValue(context, measured)
+        simulator.AdvanceTo(DT)  # one tick (t = 0)
+        return monitor, monitor.status(context), goal_id
+
+    def test_ports(self):
+        monitor = TrajectoryMonitor(self.spec, params())
+        self.assertEqual(monitor.get_position_measured_input_port().size(), 7)
+        self.assertEqual(monitor.get_stiffness_input_port().size(), 7)
+        self.assertEqual(monitor.get_torque_limit_input_port().size(), 7)
+        self.assertEqual(monitor.get_position_command_input_port().size(), 20)
+        self.assertEqual(monitor.get_deviation_ratio_output_port().size(), 7)
+        for port, name in ((monitor.get_trajectory_request_output_port(), "trajectory_request"),
+                           (monitor.get_monitor_status_output_port(), "monitor_status"),
+                           (monitor.get_command_input_port(), "command"),
+                           (monitor.get_trajectory_progress_input_port(),
+                            "trajectory_progress")):
+            self.assertEqual(port.get_name(), name)
+        self.assertEqual(monitor.monitored_joints(), tuple(LEG))
+
+    def test_just_below_the_threshold_does_not_replan(self):
+        _, status, goal_id = self.check(-THRESHOLD * (1 - 1e-9))
+        self.assertEqual(status.goal(goal_id).state, "active")
+        self.assertEqual(status.request.kind, "goal")
+        self.assertAlmostEqual(status.deviation_ratio[3], 1.0, delta=1e-8)
+        self.assertLess(status.deviation_ratio[3], 1.0)
+
+    def test_just_above_the_threshold_replans_that_joint(self):
+        error = -THRESHOLD * (1 + 1e-9)
+        _, status, goal_id = self.check(error)
+        self.assertEqual(status.goal(goal_id).state, "interrupted")
+        self.assertIn(LEG[3], status.goal(goal_id).message)
+        self.assertEqual(status.request.kind, "release")
+        self.assertEqual(status.request.release_indices, (self.spec.joint_names.index(LEG[3]),))
+        self.assertAlmostEqual(status.request.release_positions[0], 0.5 + error, delta=1e-15)
+        self.assertTrue(status.halted)
+
+
+class LoopFixture(unittest.TestCase):
+    """Manager + monitor; the test plays the robot: measured = command, except that an
+    obstacle can stop the knee (LEG[3]) at `self.knee_stop`."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.models = build_r2_rigid_models("legs")
+
+    def setUp(self):
+        builder = DiagramBuilder()
+        self.manager = builder.AddSystem(TrajectoryManager(self.models))
+        self.monitor = builder.AddSystem(TrajectoryMonitor(self.manager.command_spec(),
+                                                           params()))
+        builder.Connect(self.monitor.get_trajectory_request_output_port(),
+                        self.manager.get_trajectory_request_input_port())
+        builder.Connect(self.manager.get_trajectory_progress_output_port(),
+                        self.monitor.get_trajectory_progress_input_port())
+        builder.Connect(self.manager.get_position_command_output_port(),
+                        self.monitor.get_position_command_input_port())
+        self.measured_port = builder.ExportInput(
+            self.monitor.get_position_measured_input_port(), "position_measured")
+        self.command_port = builder.ExportInput(self.monitor.get_command_input_port(),
+                                                "command")
+        self.diagram = builder.Build()
+        self.simulator = Simulator(self.diagram)
+        self.root = self.simulator.get_mutable_context()
+        self.context = self.monitor.GetMyMutableContextFromRoot(self.root)
+        self.names = self.manager.joint_names()
+        self.index = [self.names.index(n) for n in LEG]
+        self.knee_stop = math.inf
+        self.diagram.get_input_port(self.measured_port).FixValue(self.root, np.zeros(7))
+
+    def commands(self):
+        c = self.manager.GetMyContextFromRoot(self.root)
+        return (self.manager.get_position_command_output_port().Eval(c).copy(),
+                self.manager.get_velocity_command_output_port().Eval(c).copy())
+
+    def advance(self, until):
+        history = []
+        t = self.root.get_time()
+        while t < until - 1e-9:
+            t = round(t + DT, 9)
+            self.simulator.AdvanceTo(t)
+            q, v = self.commands()
+            measured = q[self.index].copy()
+            measured[3] = min(measured[3], self.knee_stop)
+            self.diagram.get_input_port(self.measured_port).FixValue(self.root, measured)
+            history.append((q, v))
+        return [np.array(x) for x in zip(*history, strict=True)]
+
+    def status(self):
+        return self.monitor.status(self.context)
+
+
+class TestReleaseAndResume(LoopFixture):
+    def test_obstacle_release_stop_and_hold(self):
+        self.knee_stop = 0.4
+        goal = self.monitor.submit_joint_goal(self.context, {LEG[3]: 1.0, LEG[1]: 0.6})
+        q, v = self.advance(4.0)
+        status = self.status()
+        self.assertEqual(status.goal(goal).state, "interrupted")
+        self.assertTrue(status.halted)
+        self.assertIn("release done", status.events[-1])
+        knee, hip = self.index[3], self.index[1]
+        # The knee's command comes back to where the obstacle holds it ...
+        self.assertAlmostEqual(q[-1, knee], 0.4, delta=1e-12)
+        # ... having gone past the obstacle by the threshold, plus two ticks of motion at
+        # 0.5 rad/s (the monitor sees the previous tick's command; the manager acts on the
+        # next tick), plus braking at the release's 8 rad/s^2 (and its 0.05 s end ramp).
+        overshoot = THRESHOLD + 2 * 0.5 * DT + 0.5**2 / (2 * 8.0) + 0.5 * 0.05 / 2
+        self.assertLess(np.max(q[:, knee]), 0.4 + overshoot)
+        self.assertGreater(np.max(q[:, knee]), 0.4 + THRESHOLD)
+        # The other joint of the trajectory stopped smoothly, short of its target, at rest.
+        self.assertLess(q[-1, hip], 0.6)
+        self.assertEqual(np.max(np.abs(v[-10:])), 0.0)
+        self.assertLessEqual(np.max(np.abs(np.diff(v[:, hip]))), 1.0 * DT * (1 + 1e-9))
+        self.assertLessEqual(np.max(np.abs(np.diff(q[:, hip]))), 0.5 * DT * (1 + 1e-9))
+
+    def test_plan_resumes_from_the_interrupted_step(self):
+        steps = [JointGoal({LEG[1]: 0.4}), JointGoal({LEG[3]: 0.8}), JointGoal({LEG[5]: 0.3})]
+        plan_id = self.monitor.submit_plan(self.context, steps, name="three")
+        self.knee_stop = 0.5
+        self.advance(5.0)
+        status = self.status()
+        plan = status.plan(plan_id)
+        self.assertEqual(plan.state, "interrupted")
+        self.assertEqual(plan.interrupted_step, 1)
+        self.assertEqual([status.goal(g).state for g in plan.goal_ids],
+                         ["done", "interrupted", "pending"])
+        first = status.goal(plan.goal_ids[0])
+        self.assertLess(first.started, first.finished)
+        self.knee_stop = math.inf
+        resumed = self.monitor.resume(self.context, plan_id)
+        q, _ = self.advance(10.0)
+        status = self.status()
+        plan = status.plan(plan_id)
+        self.assertEqual(plan.state, "done")
+        self.assertEqual(plan.resumed, 1)
+        self.assertEqual(plan.goal_ids[1], resumed)
+        self.assertEqual([status.goal(g).state for g in plan.goal_ids], ["done"] * 3)
+        # Step 0 was not re-run: it has one record; the interrupted attempt stays recorded.
+        self.assertEqual(len(status.goals), 4)
+        self.assertEqual(status.goal(2).state, "interrupted")
+        np.testing.assert_allclose(q[-1, [self.index[1], self.index[3], self.index[5]]],
+                                   [0.4, 0.8, 0.3], atol=1e-12)
+        with self.assertRaisesRegex(ValueError, "only an interrupted or failed"):
+            self.monitor.resume(self.context, plan_id)
+
+    def test_unreachable_cartesian_goal_fails_and_nothing_moves(self):
+        far = RigidTransform([0.0, 0.0, 5.0])
+        goal = self.monitor.submit_cartesian_goal(
+            self.context, [("r2/left_leg/gripper/tip", far, ("x", "y", "z"))], LEG)
+        q, v = self.advance(0.3)
+        record = self.status().goal(goal)
+        self.assertEqual(record.state, "failed")
+        self.assertGreater(record.position_residual, 1.0)
+        self.assertEqual(np.max(np.abs(q)), 0.0)
+
+
+class TestRefusals(LoopFixture):
+    def test_bad_commands_are_refused_and_change_nothing(self):
+        tip = "r2/left_leg/gripper/tip"
+        bad = [
+            (JointGoal({"r2/left_leg/joint9": 0.1}), "positions.*joint9"),
+            (JointGoal({LEG[3]: 3.0}), r"positions\['r2/left_leg/joint3'\].*limits"),
+            (JointGoal({LEG[0]: math.nan}), "positions.*finite"),
+            (JointGoal({LEG[0]: 0.1}, v_max=0.0), "v_max"),
+            (JointGoal({LEG[0]: 0.1}, a_max=-1.0), "a_max"),
+            (JointGoal({LEG[0]: 0.1}, duration=-1.0), "duration"),
+            (CartesianGoal((IkNode("r2/nowhere", RigidTransform()),), tuple(LEG)), "frame"),
+            (CartesianGoal((IkNode(tip, RigidTransform()),), tuple(LEG), base="r2/x"), "base"),
+            (CartesianGoal((IkNode(tip, RigidTransform(), ("q",)),), tuple(LEG)), "axes"),
+            (BreadcrumbGoal((LEG[0],), (0.1, 0.2), ((0.1,),)), "positions has shape"),
+            (BreadcrumbGoal((LEG[0],), (0.2, 0.1), ((0.1,), (0.2,))), "times"),
+            (Plan(()), "steps"),
+            (Plan((JointGoal({LEG[0]: 0.1}), JointGoal({}))), r"steps\[1\]"),
+        ]
+        self.monitor.submit_joint_goal(self.context, {LEG[0]: 0.2})
+        self.advance(0.4)
+        before_status, before_commands = self.status(), self.commands()
+        for command, field in bad:
+            with self.subTest(field=field), self.assertRaisesRegex(ValueError, field):
+                self.monitor.submit(self.context, command)
+        self.assertIs(self.status(), before_status)  # the state object was not replaced
+        self.advance(0.42)
+        np.testing.assert_array_less(before_commands[0][self.index[0]],
+                                     self.commands()[0][self.index[0]])  # still going on
+
+    def test_command_port_submits_once_and_records_refusals(self):
+        port = self.diagram.get_input_port(self.command_port)
+        good = MonitorCommand(1, JointGoal({LEG[2]: 0.1}, duration=0.5))
+        port.FixValue(self.root, [good, MonitorCommand(2, JointGoal({LEG[2]: 9.0}))])
+        q, _ = self.advance(1.5)
+        status = self.status()
+        self.assertEqual(len(status.goals), 1)  # the same list read 75 times: one goal
+        self.assertEqual(status.goal(1).state, "done")
+        self.assertTrue(any("command 2 refused" in e and "limits" in e for e in status.events))
+        self.assertAlmostEqual(q[-1, self.index[2]], 0.1, delta=1e-12)
+
+
+if __name__ == "__main__":
+    unittest.main()

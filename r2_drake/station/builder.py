@@ -1,0 +1,91 @@
+"""Builds the whole R2 station from a StationConfig: plant side, Multi-Loop, RoboDyn.
+
+`add_station` adds everything to a caller's DiagramBuilder (so a simulation can add its
+visualizer and logger before building); `build_station` returns a named Diagram on its own.
+`Station.initialize` sets the start: posture, grasp, and the commands equal to the posture.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from r2_drake.model.actuation import load_actuation
+from r2_drake.model.posture import link_angles, set_link_angles
+from r2_drake.multiloop.config import load_multiloop_gains
+from r2_drake.paths import DIAGRAMS_DIR
+from r2_drake.station.brainstem import Brainstem, add_brainstem, build_models
+from r2_drake.station.config import StationConfig
+from r2_drake.station.joint_control import Chain, add_joint_control
+from r2_drake.station.plant_side import PlantSide, add_plant_side
+
+
+@dataclasses.dataclass(frozen=True)
+class Station:
+    config: StationConfig
+    side: PlantSide
+    chains: tuple[Chain, ...]
+    brainstem: Brainstem
+
+    @property
+    def plant(self):
+        return self.side.plant
+
+    def chain(self, name: str) -> Chain:
+        return next(c for c in self.chains if c.name == name)
+
+    def initialize(self, root_context) -> None:
+        """Posture and grasp of the config at t = 0; commands start at the measured posture."""
+        robot = self.config.robot
+        plant, welds = self.plant, self.side.welds
+        plant_context = plant.GetMyMutableContextFromRoot(root_context)
+        set_link_angles(plant, plant_context, dict(robot.initial_posture), self.side.r2)
+        welds.release_all(plant, plant_context)
+        if robot.floating and robot.initial_grasp:
+            _place_on_target(self, plant_context, robot.base_frame, robot.initial_grasp)
+            welds.set_grasp(plant, plant_context, robot.base_frame, robot.initial_grasp)
+        brainstem = self.brainstem
+        angles = link_angles(plant, plant_context, self.side.r2)
+        q = np.array([angles[name] for name in brainstem.manager.joint_names()])
+        brainstem.manager.set_initial_positions(
+            brainstem.manager.GetMyMutableContextFromRoot(root_context), q)
+        X_WB = plant.GetFrameByName(robot.base_frame, self.side.r2).CalcPoseInWorld(
+            plant_context)
+        g_B = X_WB.rotation().inverse() @ plant.gravity_field().gravity_vector()
+        brainstem.inverse_dynamics.set_base(
+            brainstem.inverse_dynamics.GetMyMutableContextFromRoot(root_context),
+            robot.base_frame, g_B)
+
+
+def _place_on_target(station: Station, plant_context, gripper: str, target: str) -> None:
+    """Move the floating robot so that `gripper` sits on the target's grasp frame."""
+    plant, r2 = station.plant, station.side.r2
+    instance = plant.GetModelInstanceByName(station.side.world.grasp_targets[target])
+    X_WG = plant.GetFrameByName("grasp", instance).CalcPoseInWorld(plant_context)
+    root = plant.GetBodyByName("r2/robot_world", r2)
+    X_TR = root.body_frame().CalcPose(plant_context, plant.GetFrameByName(gripper, r2))
+    plant.SetFreeBodyPose(plant_context, root, X_WG @ X_TR)
+
+
+def add_station(builder: DiagramBuilder, config: StationConfig, *,
+                meshcat: Meshcat | None = None) -> Station:
+    config.check()
+    actuation = load_actuation()
+    gains = load_multiloop_gains(DIAGRAMS_DIR / config.multiloop_gains)
+    side = add_plant_side(builder, config, actuation)
+    models = build_models(config, actuation)
+    chains = add_joint_control(builder, side, config, actuation, gains,
+                               models.series_elastic_joint_names())
+    brainstem = add_brainstem(builder, config, models, chains)
+    if meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(builder, side.scene_graph, meshcat)
+    return Station(config, side, tuple(chains), brainstem)
+
+
+def build_station(config: StationConfig) -> tuple[Diagram, Station]:
+    builder = DiagramBuilder()
+    station = add_station(builder, config)
+    diagram = builder.Build()
+    diagram.set_name(config.name)
+    return diagram, station

@@ -1,0 +1,109 @@
+"""StationConfig: one typed YAML document describes a whole R2 diagram (`diagrams/*.yaml`).
+
+RoboDyn's components all run at `robodyn_period` (50 Hz by default, a config value so a user
+can compare with a faster brainstem); a sub-config that states another period is refused
+rather than silently overridden.
+"""
+
+import dataclasses
+from pathlib import Path
+
+from r2_drake.model.gravity import GRAVITY_MODES
+from r2_drake.model.variants import VARIANTS
+from r2_drake.model.world import WorldConfig
+from r2_drake.paths import DIAGRAMS_DIR
+from r2_drake.plant.config import PlantConfig
+from r2_drake.robodyn.desired_dynamics import DesiredDynamicsParams
+from r2_drake.robodyn.dynamics_commands import DynamicsTargets
+from r2_drake.robodyn.gravity_scale import GravityScaleParams
+from r2_drake.robodyn.inverse_dynamics import InverseDynamicsParams
+from r2_drake.robodyn.torque_limits import TorqueLimitsParams
+from r2_drake.robodyn.trajectory_manager import TrajectoryManagerParams
+from r2_drake.robodyn.trajectory_monitor import TrajectoryMonitorParams
+from r2_drake.yaml_config import load_typed
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotConfig:
+    variant: str = "legs"  # "full", "no_hands" or "legs"
+    # RoboDyn's initial base; on a floating robot also the gripper that holds `initial_grasp`.
+    base_frame: str = "r2/left_leg/gripper/tip"
+    floating: bool = True  # False: base_frame welded to the world at `stanchion_pose`
+    # [x, y, z (m), roll, pitch, yaw (rad)] of base_frame when welded
+    stanchion_pose: list[float] = dataclasses.field(
+        default_factory=lambda: [0.0, 0.0, 1.5, 0.0, 3.141592653589793, 3.141592653589793])
+    gravity: str = "argos"  # "earth", "zero" or "argos"
+    initial_grasp: str = "handrail_1"  # grasp target the base gripper holds at t = 0; "": none
+    # Link angles (rad) by source joint name at t = 0; unnamed joints start at 0.
+    initial_posture: dict[str, float] = dataclasses.field(default_factory=dict)
+
+
+@dataclasses.dataclass(frozen=True)
+class StationConfig:
+    name: str = "r2_station"
+    plant_time_step: float = 0.0002  # s, the discrete plant (5 kHz, the drivers' rate)
+    robodyn_period: float = 0.02  # s, every RoboDyn component's period (50 Hz)
+    robot: RobotConfig = dataclasses.field(default_factory=RobotConfig)
+    world: WorldConfig = dataclasses.field(default_factory=WorldConfig)
+    plant: PlantConfig = dataclasses.field(default_factory=PlantConfig)
+    multiloop_gains: str = "multiloop_gains.yaml"  # file name in diagrams/
+    dynamics_targets: DynamicsTargets = dataclasses.field(default_factory=DynamicsTargets)
+    desired_dynamics: DesiredDynamicsParams = dataclasses.field(
+        default_factory=DesiredDynamicsParams)
+    torque_limits: TorqueLimitsParams = dataclasses.field(default_factory=TorqueLimitsParams)
+    gravity_scale: GravityScaleParams = dataclasses.field(default_factory=GravityScaleParams)
+    inverse_dynamics: InverseDynamicsParams = dataclasses.field(
+        default_factory=InverseDynamicsParams)
+    trajectory_manager: TrajectoryManagerParams = dataclasses.field(
+        default_factory=TrajectoryManagerParams)
+    trajectory_monitor: TrajectoryMonitorParams = dataclasses.field(
+        default_factory=TrajectoryMonitorParams)
+
+    def check(self) -> None:
+        """ValueError naming the field for values the schema cannot rule out by type."""
+        for field in ("plant_time_step", "robodyn_period"):
+            value = getattr(self, field)
+            if not value > 0:
+                raise ValueError(f"{field} = {value}; must be > 0 (s)")
+        ratio = self.robodyn_period / self.plant_time_step
+        if abs(ratio - round(ratio)) > 1e-9:
+            raise ValueError(f"robodyn_period = {self.robodyn_period} s must be a whole "
+                             f"multiple of plant_time_step = {self.plant_time_step} s")
+        if self.robot.variant not in VARIANTS:
+            raise ValueError(f"robot.variant = {self.robot.variant!r}; allowed: {list(VARIANTS)}")
+        if self.robot.gravity not in GRAVITY_MODES:
+            raise ValueError(f"robot.gravity = {self.robot.gravity!r}; "
+                             f"allowed: {list(GRAVITY_MODES)}")
+        if len(self.robot.stanchion_pose) != 6:
+            raise ValueError(f"robot.stanchion_pose = {self.robot.stanchion_pose}; "
+                             "expected [x, y, z, roll, pitch, yaw]")
+        for name in _ROBODYN_PARTS:
+            period = getattr(self, name).period
+            if period not in (self.robodyn_period, _DEFAULT_PERIOD):
+                raise ValueError(f"{name}.period = {period} s differs from robodyn_period = "
+                                 f"{self.robodyn_period} s; set robodyn_period instead")
+
+    def robodyn(self, name: str):
+        """RoboDyn component `name`'s params with the station's period."""
+        return dataclasses.replace(getattr(self, name), period=self.robodyn_period)
+
+
+_ROBODYN_PARTS = ("desired_dynamics", "torque_limits", "gravity_scale", "inverse_dynamics",
+                  "trajectory_manager", "trajectory_monitor")
+_DEFAULT_PERIOD = 0.02
+
+
+def load_station_config(filename: str | Path) -> StationConfig:
+    """Load a station YAML (a bare name is looked up in diagrams/); unknown keys are refused
+    with the file named, bad values with the field named."""
+    path = Path(filename)
+    if not path.exists() and (DIAGRAMS_DIR / path).exists():
+        path = DIAGRAMS_DIR / path
+    if not path.exists():
+        raise ValueError(f"station config {str(filename)!r} not found (nor in {DIAGRAMS_DIR})")
+    config = load_typed(StationConfig, filename=path)
+    try:
+        config.check()
+    except ValueError as error:
+        raise ValueError(f"{path}: {error}") from error
+    return config

@@ -1,0 +1,129 @@
+"""The joint-level controllers of the station: one Multi-Loop chain per driver rate.
+
+Series-elastic joints (legs, waist, arm joint0..4) get impedance -> torque -> velocity ->
+current at 5 kHz; the others position -> velocity -> current, grouped by their configured
+period (neck and grippers at 5 kHz on their drivers, wrists and fingers at 500 Hz on the
+brainstem, latched by a zero-order hold). The chains' voltages are gathered into the plant's
+actuator order for the motor electrics.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.systems.primitives import MatrixGain, Multiplexer
+
+from r2_drake.model.actuation import ActuationConfig
+from r2_drake.multiloop.config import ActuatorModel, MultiLoopGains
+from r2_drake.multiloop.wiring import (
+    RigidLoops,
+    SeriesElasticLoops,
+    add_rigid_loops,
+    add_series_elastic_loops,
+)
+from r2_drake.plant.drive_index import actuator_names
+from r2_drake.station.config import StationConfig
+from r2_drake.station.plant_side import (
+    DriverSensors,
+    PlantSide,
+    add_driver_sensors,
+    selection_matrix,
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class Chain:
+    name: str
+    joint_names: tuple[str, ...]
+    loops: SeriesElasticLoops | RigidLoops
+    sensors: DriverSensors
+
+    @property
+    def series_elastic(self) -> bool:
+        return isinstance(self.loops, SeriesElasticLoops)
+
+    @property
+    def desired_state_input(self):
+        first = self.loops.impedance if self.series_elastic else self.loops.position
+        return first.get_desired_state_input_port()
+
+
+def _actuator_model(plant, names, actuation: ActuationConfig) -> ActuatorModel:
+    lower, upper = [], []
+    for name in names:
+        joint = plant.get_joint_actuator(plant.GetJointActuatorByName(name).index()).joint()
+        lower.append(joint.position_lower_limits()[0])
+        upper.append(joint.position_upper_limits()[0])
+    return ActuatorModel.from_groups([actuation.group_of(n) for n in names],
+                                     position_lower=lower, position_upper=upper)
+
+
+def add_joint_control(builder, side: PlantSide, config: StationConfig,
+                      actuation: ActuationConfig, gains: MultiLoopGains,
+                      series_elastic_names) -> list[Chain]:
+    """All chains, wired to their sensors and, through one gather, to the motor electrics."""
+    plant = side.plant
+    actuated = actuator_names(plant)
+    elastic = [n for n in series_elastic_names]
+    rigid = [n for n in actuated if n not in set(elastic)]
+    by_period: dict[float, list[str]] = {}
+    for name in rigid:
+        period = gains.for_groups([actuation.group_name_of(name)])[0].position.period
+        by_period.setdefault(period, []).append(name)
+    chains = []
+    if elastic:
+        chains.append(_chain(builder, side, config, actuation, gains, "multiloop", elastic,
+                             series_elastic=True))
+    for period, names in sorted(by_period.items()):
+        chains.append(_chain(builder, side, config, actuation, gains,
+                             f"multiloop_{round(1.0 / period)}hz", names, series_elastic=False))
+    order = [name for chain in chains for name in chain.joint_names]
+    gather = builder.AddNamedSystem(
+        "voltage_gather", Multiplexer([len(chain.joint_names) for chain in chains]))
+    for i, chain in enumerate(chains):
+        builder.Connect(chain.loops.voltage, gather.get_input_port(i))
+    permute = builder.AddNamedSystem(
+        "voltage_to_actuators", MatrixGain(selection_matrix(actuated, order)))
+    builder.Connect(gather.get_output_port(0), permute.get_input_port())
+    builder.Connect(permute.get_output_port(), side.electrics.get_bridge_voltage_input_port())
+    return chains
+
+
+def _chain(builder, side, config, actuation, gains, prefix, names, *, series_elastic) -> Chain:
+    groups = [actuation.group_name_of(n) for n in names]
+    model = _actuator_model(side.plant, names, actuation)
+    sensors = add_driver_sensors(builder, side, prefix, names, actuation=actuation,
+                                 config=config, series_elastic=series_elastic)
+    if series_elastic:
+        loops = add_series_elastic_loops(builder, gains.for_groups(groups), model,
+                                         prefix=prefix, latch=False)
+        _connect(builder, sensors.link.get_position_measured_output_port(),
+                 loops.impedance.get_position_measured_input_port())
+        _connect(builder, sensors.link.get_velocity_measured_output_port(),
+                 loops.impedance.get_velocity_measured_input_port(),
+                 loops.torque.get_velocity_measured_input_port())
+        _connect(builder, sensors.deflection.get_spring_deflection_output_port(),
+                 loops.torque.get_spring_deflection_input_port())
+    else:
+        period = gains.for_groups(groups[:1])[0].position.period
+        latch = not np.isclose(period, config.plant_time_step)
+        loops = add_rigid_loops(builder, gains.for_groups(groups), model, prefix=prefix,
+                                latch=latch)
+        _connect(builder, sensors.link.get_position_measured_output_port(),
+                 loops.position.get_position_measured_input_port())
+    _connect(builder, sensors.encoder.get_motor_position_output_port(),
+             loops.velocity.get_motor_position_input_port())
+    _connect(builder, sensors.encoder.get_motor_velocity_output_port(),
+             loops.velocity.get_motor_velocity_input_port(),
+             loops.current.get_motor_velocity_input_port())
+    _connect(builder, sensors.encoder.get_electrical_angle_output_port(),
+             loops.current.get_electrical_angle_input_port())
+    _connect(builder, sensors.phases.get_phase_current_a_output_port(),
+             loops.current.get_phase_current_a_input_port())
+    _connect(builder, sensors.phases.get_phase_current_b_output_port(),
+             loops.current.get_phase_current_b_input_port())
+    return Chain(prefix, tuple(names), loops, sensors)
+
+
+def _connect(builder, output, *inputs) -> None:
+    for port in inputs:
+        builder.Connect(output, port)

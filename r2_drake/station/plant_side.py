@@ -1,0 +1,104 @@
+"""The physical side of the station: R2's series-elastic plant in its world, the ARGOS
+offload, every motor's electrics and the drivers' sensors."""
+
+import dataclasses
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, DiscreteContactApproximation
+
+from r2_drake.model import add_r2
+from r2_drake.model.actuation import ActuationConfig
+from r2_drake.model.geometry import exclude_self_collisions
+from r2_drake.model.grasp import GraspWelds, add_grasp_welds
+from r2_drake.model.gravity import set_gravity_mode
+from r2_drake.model.world import World, add_world
+from r2_drake.plant.argos_offload import ArgosOffload
+from r2_drake.plant.link_position_sensor import LinkPositionSensor
+from r2_drake.plant.motor_electrics import MotorElectrics
+from r2_drake.plant.motor_encoder import MotorEncoder
+from r2_drake.plant.phase_current_sensor import PhaseCurrentSensor
+from r2_drake.plant.spring_deflection_sensor import SpringDeflectionSensor
+from r2_drake.station.config import StationConfig
+
+
+@dataclasses.dataclass(frozen=True)
+class DriverSensors:
+    """The sensors of one group of drives (one Multi-Loop chain), in the chain's order."""
+
+    encoder: MotorEncoder
+    link: LinkPositionSensor
+    phases: PhaseCurrentSensor
+    deflection: SpringDeflectionSensor | None
+
+
+@dataclasses.dataclass(frozen=True)
+class PlantSide:
+    plant: object
+    scene_graph: object
+    r2: object  # ModelInstanceIndex
+    world: World
+    welds: GraspWelds
+    electrics: MotorElectrics
+    offload: ArgosOffload | None
+
+
+def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -> PlantSide:
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=config.plant_time_step)
+    plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
+    world = add_world(plant, config.world)
+    robot = config.robot
+    X_WB = None
+    if not robot.floating:
+        pose = robot.stanchion_pose
+        X_WB = RigidTransform(RollPitchYaw(pose[3:]), pose[:3])
+    r2 = add_r2(plant, variant=robot.variant, series_elastic=True,
+                base_frame=None if robot.floating else robot.base_frame, X_WB=X_WB,
+                actuation=actuation)
+    welds = add_grasp_welds(plant, r2, world.grasp_targets)
+    exclude_self_collisions(plant, scene_graph, r2)
+    set_gravity_mode(plant, robot.gravity)
+    plant.Finalize()
+    offload = None
+    if robot.gravity == "argos":
+        offload = builder.AddNamedSystem("argos_offload", ArgosOffload(plant, r2))
+        builder.Connect(offload.get_spatial_forces_output_port(),
+                        plant.get_applied_spatial_force_input_port())
+    electrics = builder.AddNamedSystem(
+        "motor_electrics",
+        MotorElectrics(plant, actuation=actuation, config=config.plant.electrics))
+    builder.Connect(plant.get_state_output_port(), electrics.get_state_input_port())
+    builder.Connect(electrics.get_actuation_output_port(), plant.get_actuation_input_port())
+    return PlantSide(plant, scene_graph, r2, world, welds, electrics, offload)
+
+
+def add_driver_sensors(builder, side: PlantSide, prefix: str, joint_names, *,
+                       actuation: ActuationConfig, config: StationConfig,
+                       series_elastic: bool) -> DriverSensors:
+    """Encoder, link, phase-current (and spring) sensors for `joint_names`."""
+    plant, sensors = side.plant, config.plant.sensors
+
+    def add(kind, cls):
+        system = builder.AddNamedSystem(
+            f"{prefix}/{kind}", cls(plant, joint_names, actuation=actuation, config=sensors))
+        builder.Connect(plant.get_state_output_port(), system.get_state_input_port())
+        return system
+
+    encoder = add("motor_encoder", MotorEncoder)
+    link = add("link_sensor", LinkPositionSensor)
+    phases = add("phase_current_sensor", PhaseCurrentSensor)
+    builder.Connect(side.electrics.get_motor_current_output_port(),
+                    phases.get_motor_current_input_port())
+    deflection = add("spring_sensor", SpringDeflectionSensor) if series_elastic else None
+    return DriverSensors(encoder, link, phases, deflection)
+
+
+def selection_matrix(rows: list[str], columns: list[str]) -> np.ndarray:
+    """S with S[i, j] = 1 where rows[i] == columns[j]: picks `rows` out of a `columns` vector."""
+    index = {name: j for j, name in enumerate(columns)}
+    missing = [name for name in rows if name not in index]
+    if missing:
+        raise ValueError(f"joints {missing} are not in {columns}")
+    S = np.zeros((len(rows), len(columns)))
+    S[np.arange(len(rows)), [index[name] for name in rows]] = 1.0
+    return S

@@ -1,11 +1,14 @@
 """Microseconds per update of each Multi-Loop loop for 25 joints, and of the four-loop chain.
 
-One "update" = the periodic discrete update (`EvalUniquePeriodicDiscreteUpdate`), writing it
-back into the context, and evaluating the loop's main output once: what one 5 kHz tick costs
-in a simulation. Inputs are fixed random values (seeded). The chain row times one simulated
-tick of impedance -> torque -> velocity -> current (latched), i.e. 1/5000 s of AdvanceTo.
+One "update" = evaluating the loop's main output at the tick, then the periodic discrete
+update (`EvalUniquePeriodicDiscreteUpdate`) from the same context and writing it back: what
+one 5 kHz tick costs in a simulation (the simulator pulls the chain's outputs from the
+pre-update context, then computes every update from that same context). Inputs are fixed
+random values (seeded). The chain row times one simulated tick of impedance -> torque ->
+velocity -> current (latched), i.e. 1/5000 s of AdvanceTo. Each figure is the fastest of
+`--repeats` runs: the machine is shared, and the minimum is the least disturbed.
 
-    PYTHONPATH=. .venv/bin/python sims/bench_multiloop.py [--updates 2000]
+    PYTHONPATH=. .venv/bin/python sims/bench_multiloop.py [--updates 2000] [--repeats 5]
 """
 
 import argparse
@@ -68,8 +71,8 @@ def time_loop(system, output_name, updates, rng):
     start = time.perf_counter()
     for k in range(updates):
         context.SetTime(k * period)
-        context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context))
         output.Eval(context)
+        context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context))
     return (time.perf_counter() - start) / updates * 1e6
 
 
@@ -90,16 +93,23 @@ def time_chain(gains, model, updates, rng):
     return (time.perf_counter() - start) / updates * 1e6
 
 
+def fastest(repeats, timer, *args):
+    return min(timer(*args) for _ in range(repeats))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--updates", type=int, default=2000, help="updates timed per loop")
+    parser.add_argument("--repeats", type=int, default=5, help="runs per row (fastest kept)")
     args = parser.parse_args()
     gains, model, rng = load_multiloop_gains(), actuators(), np.random.default_rng(0)
-    rows = [(name, system.period, time_loop(system, output, args.updates, rng))
+    rows = [(name, system.period,
+             fastest(args.repeats, time_loop, system, output, args.updates, rng))
             for name, (system, output) in loops(gains, model).items()]
     rows.append(("chain (4 loops + hold), per tick", gains.leg.current.period,
-                 time_chain(gains, model, args.updates, rng)))
-    print(f"Multi-Loop microbenchmark, {N} joints per loop, {args.updates} updates each")
+                 fastest(args.repeats, time_chain, gains, model, args.updates, rng)))
+    print(f"Multi-Loop microbenchmark, {N} joints per loop, {args.updates} updates each, "
+          f"fastest of {args.repeats}")
     print(f"{'system':<34} {'period [ms]':>11} {'us/update':>10} {'cost/period':>12}")
     for name, period, micros in rows:
         print(f"{name:<34} {period * 1e3:>11.1f} {micros:>10.1f} "

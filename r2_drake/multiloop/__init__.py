@@ -42,6 +42,12 @@ in discrete state, Drake's simultaneous discrete updates would add a tick per lo
    it), or a `ZeroOrderHold(current_loop.period)` sits between `voltage` and a continuous or
    faster-stepping plant. Sample at t_k, voltage applied over [t_k, t_k+1): one tick.
 
+Each loop computes its law ONCE per tick, in a cache entry ("law") whose prerequisites are
+the loop's input ports, its discrete state and (outer loops, for the breadcrumbs) the time;
+its outputs and its update both read it, and each output declares the cache entry (or the
+one input it depends on) as its prerequisite, so Drake's feedthrough and invalidation are
+exact.
+
 Contract for the plant side: sensor outputs (encoder position/velocity, spring deflection,
 link position/velocity, phase currents via `phase_currents.phase_currents_from_q`,
 electrical angle = pole_pairs * motor angle) must be direct functions of the plant state at

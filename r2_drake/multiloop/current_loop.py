@@ -1,7 +1,8 @@
 """CurrentLoop: the innermost Multi-Loop loop, q-axis current to bridge voltage (paper II-A)."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from r2_drake.multiloop.config import (
     ActuatorModel,
@@ -49,7 +50,9 @@ class CurrentLoop(LeafSystem):
 
     R, L, k_e are the controller's belief (`ActuatorModel`); with them right the sensorless
     mode tracks with zero steady-state error (paper: "can also be used without direct current
-    sensing"). The phase inputs are not evaluated when every joint is sensorless.
+    sensing"). The phase inputs are not evaluated when every joint is sensorless (nor declared
+    as prerequisites: no feedthrough from them); current_limited depends on current_desired
+    only.
 
     Firmware order: `voltage` is a direct-feedthrough function of this tick's inputs and the
     state (I, i_cmd[k-1]) left by the previous tick, so the whole Multi-Loop chain is one
@@ -66,12 +69,17 @@ class CurrentLoop(LeafSystem):
         self._ki = nonnegative(configs, "ki", "CurrentLoop")
         self._sensed = stack(configs, "current_feedback").astype(bool)
         self._any_sensed = bool(self._sensed.any())
+        self._all_sensed = bool(self._sensed.all())
         feedforward = stack(configs, "electrical_feedforward")
         self._r_ff = feedforward * actuators.resistance
         self._l_ff = feedforward * actuators.inductance / self._period
         self._ke_ff = feedforward * actuators.back_emf_constant
         self._current_limit = actuators.current_limit
+        self._minus_current_limit = -actuators.current_limit
         self._bus_voltage = actuators.bus_voltage
+        self._minus_bus_voltage = -actuators.bus_voltage
+        self._no_error = np.zeros(n)
+        self._no_error.flags.writeable = False
 
         self._current_desired_port = self.DeclareVectorInputPort("current_desired", n)
         self._phase_current_a_port = self.DeclareVectorInputPort("phase_current_a", n)
@@ -81,44 +89,65 @@ class CurrentLoop(LeafSystem):
         self._integral_index = self.DeclareDiscreteState(n)  # integral of e [A s]
         self._previous_index = self.DeclareDiscreteState(n)  # i_cmd at the last tick [A]
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        # The law once per tick, shared by the outputs and the update.
+        inputs = [self._current_desired_port, self._motor_velocity_port]
+        if self._any_sensed:
+            inputs += [self._phase_current_a_port, self._phase_current_b_port,
+                       self._electrical_angle_port]
+        self._law = self.DeclareCacheEntry(
+            "law", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc_law),
+            {self.xd_ticket()} | {port.ticket() for port in inputs})
+        law = {self._law.ticket()}
         self._voltage_port = self.DeclareVectorOutputPort(
-            "voltage", n, lambda c, out: out.SetFromVector(self._compute(c)[0]))
+            "voltage", n, lambda c, out: out.SetFromVector(self._law.Eval(c)[0]), law)
         self._voltage_saturated_port = self.DeclareVectorOutputPort(
-            "voltage_saturated", n, lambda c, out: out.SetFromVector(self._compute(c)[1]))
+            "voltage_saturated", n,
+            lambda c, out: out.SetFromVector(self._law.Eval(c)[1].astype(float)), law)
         self._current_limited_port = self.DeclareVectorOutputPort(
-            "current_limited", n, lambda c, out: out.SetFromVector(self._compute(c)[2]))
+            "current_limited", n, self._calc_current_limited,
+            {self._current_desired_port.ticket()})
 
     @property
     def period(self) -> float:
         return self._period
 
-    def _compute(self, context):
-        """(voltage, saturated, limited, error, i_cmd, integral) at this tick."""
-        desired = self._current_desired_port.Eval(context)
-        i_cmd = np.clip(desired, -self._current_limit, self._current_limit)
-        limited = np.abs(desired) > self._current_limit
-        if self._any_sensed:
+    def _calc_law(self, context, value):
+        """(voltage, saturated, error, i_cmd) at this tick."""
+        i_cmd = self._current_desired_port.Eval(context).clip(
+            self._minus_current_limit, self._current_limit)
+        xd = context.get_discrete_state()
+        v = (self._r_ff * i_cmd + self._l_ff * (i_cmd - xd.value(self._previous_index))
+             + self._ke_ff * self._motor_velocity_port.Eval(context))
+        if self._any_sensed:  # else e = 0: no kp term, and I never changes
             i_hat = q_current_from_phases(self._phase_current_a_port.Eval(context),
                                           self._phase_current_b_port.Eval(context),
                                           self._electrical_angle_port.Eval(context))
-            error = np.where(self._sensed, i_cmd - i_hat, 0.0)
+            error = i_cmd - i_hat
+            if not self._all_sensed:
+                error = np.where(self._sensed, error, 0.0)
+            v = v + self._kp * error
         else:
-            error = np.zeros_like(i_cmd)
-        integral = context.get_discrete_state(self._integral_index).value()
-        previous = context.get_discrete_state(self._previous_index).value()
-        omega = self._motor_velocity_port.Eval(context)
-        v = (self._r_ff * i_cmd + self._l_ff * (i_cmd - previous) + self._ke_ff * omega
-             + self._kp * error + self._ki * integral)
+            error = self._no_error
+        v = v + self._ki * xd.value(self._integral_index)
         saturated = np.abs(v) > self._bus_voltage
-        v = np.clip(v, -self._bus_voltage, self._bus_voltage)
-        return v, saturated.astype(float), limited.astype(float), error, i_cmd, integral
+        value.set_value((v.clip(self._minus_bus_voltage, self._bus_voltage), saturated, error,
+                         i_cmd))
+
+    def _calc_current_limited(self, context, out):
+        desired = self._current_desired_port.Eval(context)
+        out.SetFromVector((np.abs(desired) > self._current_limit).astype(float))
 
     def _update(self, context, discrete_state):
-        v, saturated, _, error, i_cmd, integral = self._compute(context)
-        winding = (saturated > 0.0) & (error * v > 0.0)
-        step = np.where(winding, 0.0, self._period * error)
-        discrete_state.get_mutable_vector(self._integral_index).SetFromVector(integral + step)
-        discrete_state.get_mutable_vector(self._previous_index).SetFromVector(i_cmd)
+        # discrete_state starts as a copy of the context's: write only what changes.
+        v, saturated, error, i_cmd = self._law.Eval(context)
+        if self._any_sensed:
+            step = self._period * error
+            winding = saturated & (error * v > 0.0)
+            if winding.any():
+                step = np.where(winding, 0.0, step)
+            discrete_state.set_value(self._integral_index,
+                                     discrete_state.value(self._integral_index) + step)
+        discrete_state.set_value(self._previous_index, i_cmd)
 
     def get_current_desired_input_port(self):
         return self._current_desired_port

@@ -1,7 +1,8 @@
 """ImpedanceLoop: the outermost loop of the series-elastic joints (paper II-A)."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from r2_drake.multiloop import breadcrumbs
 from r2_drake.multiloop.config import ImpedanceLoopConfig, common_period, nonnegative, stack
@@ -60,9 +61,11 @@ class ImpedanceLoop(LeafSystem):
         enabled = stack(configs, "integrator_enabled")
         self._ki = enabled * nonnegative(configs, "ki", "ImpedanceLoop")
         self._enabled = enabled.astype(bool)
+        self._any_integrator = bool(self._enabled.any())
         time_constant = nonnegative(configs, "filter_time_constant", "ImpedanceLoop")
         self._alpha = self._period / (self._period + time_constant)
-        self._max_extrapolation = nonnegative(configs, "max_extrapolation", "ImpedanceLoop")
+        self._crumbs = breadcrumbs.Breadcrumbs(
+            nonnegative(configs, "max_extrapolation", "ImpedanceLoop"))
 
         self._position_measured_port = self.DeclareVectorInputPort("position_measured", n)
         self._velocity_measured_port = self.DeclareVectorInputPort("velocity_measured", n)
@@ -76,51 +79,66 @@ class ImpedanceLoop(LeafSystem):
         self._integral_index = self.DeclareDiscreteState(n)  # integral of e [rad s]
         self._previous_index = self.DeclareDiscreteState(n)  # tau at the last tick [N m]
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        # The law once per tick, shared by the outputs and the update.
+        self._law = self.DeclareCacheEntry(
+            "law", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc_law),
+            {self.time_ticket(), self.xd_ticket()}
+            | {self.get_input_port(i).ticket() for i in range(self.num_input_ports())})
+        law = {self._law.ticket()}
 
         def output(name, item):
             return self.DeclareVectorOutputPort(
-                name, n, lambda c, out: out.SetFromVector(self._compute(c)[item]))
+                name, n, lambda c, out: out.SetFromVector(self._law.Eval(c)[item]), law)
+
+        def flag(name, item):
+            return self.DeclareVectorOutputPort(
+                name, n, lambda c, out: out.SetFromVector(self._law.Eval(c)[item].astype(float)),
+                law)
 
         self._torque_desired_port = output("torque_desired", 0)
         self._acceleration_desired_port = output("acceleration_desired", 1)
         self._feedback_torque_port = output("feedback_torque", 2)
-        self._feedback_saturated_port = output("feedback_saturated", 3)
-        self._command_stale_port = output("command_stale", 4)
+        self._feedback_saturated_port = flag("feedback_saturated", 3)
+        self._command_stale_port = flag("command_stale", 4)
 
     @property
     def period(self) -> float:
         return self._period
 
-    def _compute(self, context):
-        """(tau, a_ref, tau_fb, saturated, stale, next integral, next breadcrumb state)."""
-        q_ref, v_ref, a_ref, stale, crumbs_next = breadcrumbs.reference(
-            context.get_discrete_state(self._crumbs_index).value(),
-            self._desired_state_port.Eval(context), context.get_time(),
-            self._max_extrapolation)
+    def _calc_law(self, context, value):
+        """(tau, a_ref, tau_fb, saturated, stale, error, feedback, next breadcrumb state)."""
+        xd = context.get_discrete_state()
+        q_ref, v_ref, a_ref, stale, crumbs_next = self._crumbs.reference(
+            xd.value(self._crumbs_index), self._desired_state_port.Eval(context),
+            context.get_time())
         limit = self._torque_limit_port.Eval(context)
-        if np.any(limit < 0):
+        if limit.min() < 0:
             raise ValueError(f"ImpedanceLoop: torque_limit input = {limit}; must be >= 0")
         error = q_ref - self._position_measured_port.Eval(context)
-        d_error = v_ref - self._velocity_measured_port.Eval(context)
-        integral = context.get_discrete_state(self._integral_index).value()
         feedback = (self._stiffness_port.Eval(context) * error
-                    + self._damping_port.Eval(context) * d_error + self._ki * integral)
+                    + self._damping_port.Eval(context)
+                    * (v_ref - self._velocity_measured_port.Eval(context)))
+        if self._any_integrator:  # else k_i = 0 and I stays 0
+            feedback = feedback + self._ki * xd.value(self._integral_index)
         saturated = np.abs(feedback) > limit
-        tau_fb = np.clip(feedback, -limit, limit)
+        tau_fb = feedback.clip(-limit, limit)
         raw = (tau_fb + self._torque_feedforward_port.Eval(context)
                + self._gravity_torque_port.Eval(context))
-        previous = context.get_discrete_state(self._previous_index).value()
+        previous = xd.value(self._previous_index)
         tau = previous + self._alpha * (raw - previous)
-        winding = saturated & (error * feedback > 0.0)
-        integral_step = np.where(self._enabled & ~winding, self._period * error, 0.0)
-        return (tau, a_ref, tau_fb, saturated.astype(float), stale.astype(float),
-                integral + integral_step, crumbs_next)
+        value.set_value((tau, a_ref, tau_fb, saturated, stale, error, feedback, crumbs_next))
 
     def _update(self, context, discrete_state):
-        tau, _, _, _, _, integral, crumbs_next = self._compute(context)
-        discrete_state.get_mutable_vector(self._crumbs_index).SetFromVector(crumbs_next)
-        discrete_state.get_mutable_vector(self._integral_index).SetFromVector(integral)
-        discrete_state.get_mutable_vector(self._previous_index).SetFromVector(tau)
+        # discrete_state starts as a copy of the context's: write only what changes.
+        tau, _, _, saturated, _, error, feedback, crumbs_next = self._law.Eval(context)
+        if crumbs_next is not None:
+            discrete_state.set_value(self._crumbs_index, crumbs_next)
+        if self._any_integrator:
+            winding = saturated & (error * feedback > 0.0)
+            step = np.where(self._enabled & ~winding, self._period * error, 0.0)
+            discrete_state.set_value(self._integral_index,
+                                     discrete_state.value(self._integral_index) + step)
+        discrete_state.set_value(self._previous_index, tau)
 
     def get_position_measured_input_port(self):
         return self._position_measured_port

@@ -1,6 +1,7 @@
 """PositionLoop: the outer loop of the non-series-elastic joints (paper II-C)."""
 
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from r2_drake.multiloop import breadcrumbs
 from r2_drake.multiloop.config import (
@@ -50,46 +51,60 @@ class PositionLoop(LeafSystem):
         self._period = common_period(configs, "PositionLoop")
         self._kp = nonnegative(configs, "kp", "PositionLoop")
         self._ki = nonnegative(configs, "ki", "PositionLoop")
+        self._any_ki = bool(self._ki.any())
         self._feedforward = stack(configs, "velocity_feedforward")
-        self._max_extrapolation = nonnegative(configs, "max_extrapolation", "PositionLoop")
+        self._crumbs = breadcrumbs.Breadcrumbs(
+            nonnegative(configs, "max_extrapolation", "PositionLoop"))
         self._gear = actuators.gear_ratio
+        self._gear_feedforward = self._gear * self._feedforward
 
         self._position_measured_port = self.DeclareVectorInputPort("position_measured", n)
         self._desired_state_port = self.DeclareVectorInputPort("desired_state", 2 * n)
         self._crumbs_index = self.DeclareDiscreteState(breadcrumbs.initial_state(n))
         self._integral_index = self.DeclareDiscreteState(n)  # integral of e [rad s]
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        # The law once per tick, shared by the outputs and the update.
+        self._law = self.DeclareCacheEntry(
+            "law", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc_law),
+            {self.time_ticket(), self.xd_ticket(), self._position_measured_port.ticket(),
+             self._desired_state_port.ticket()})
+        law = {self._law.ticket()}
 
         def output(name, item):
             return self.DeclareVectorOutputPort(
-                name, n, lambda c, out: out.SetFromVector(self._compute(c)[item]))
+                name, n, lambda c, out: out.SetFromVector(self._law.Eval(c)[item]), law)
 
         self._motor_velocity_desired_port = output("motor_velocity_desired", 0)
         self._motor_acceleration_desired_port = output("motor_acceleration_desired", 1)
-        self._command_stale_port = output("command_stale", 2)
+        self._command_stale_port = self.DeclareVectorOutputPort(
+            "command_stale", n,
+            lambda c, out: out.SetFromVector(self._law.Eval(c)[2].astype(float)), law)
 
     @property
     def period(self) -> float:
         return self._period
 
-    def _compute(self, context):
-        """(w_des, alpha, stale, error, integral, next breadcrumb state) at this tick."""
-        q_ref, v_ref, a_ref, stale, crumbs_next = breadcrumbs.reference(
-            context.get_discrete_state(self._crumbs_index).value(),
-            self._desired_state_port.Eval(context), context.get_time(),
-            self._max_extrapolation)
+    def _calc_law(self, context, value):
+        """(w_des, alpha, stale, error, next breadcrumb state) at this tick."""
+        xd = context.get_discrete_state()
+        q_ref, v_ref, a_ref, stale, crumbs_next = self._crumbs.reference(
+            xd.value(self._crumbs_index), self._desired_state_port.Eval(context),
+            context.get_time())
         error = q_ref - self._position_measured_port.Eval(context)
-        integral = context.get_discrete_state(self._integral_index).value()
-        w_des = self._gear * (self._feedforward * v_ref + self._kp * error
-                              + self._ki * integral)
-        alpha = self._gear * self._feedforward * a_ref
-        return w_des, alpha, stale.astype(float), error, integral, crumbs_next
+        rate = self._feedforward * v_ref + self._kp * error
+        if self._any_ki:  # else k_i I = 0
+            rate = rate + self._ki * xd.value(self._integral_index)
+        value.set_value((self._gear * rate, self._gear_feedforward * a_ref, stale, error,
+                         crumbs_next))
 
     def _update(self, context, discrete_state):
-        _, _, _, error, integral, crumbs_next = self._compute(context)
-        discrete_state.get_mutable_vector(self._crumbs_index).SetFromVector(crumbs_next)
-        discrete_state.get_mutable_vector(self._integral_index).SetFromVector(
-            integral + self._period * error)
+        # discrete_state starts as a copy of the context's: write only what changes.
+        _, _, _, error, crumbs_next = self._law.Eval(context)
+        if crumbs_next is not None:
+            discrete_state.set_value(self._crumbs_index, crumbs_next)
+        discrete_state.set_value(self._integral_index,
+                                 discrete_state.value(self._integral_index)
+                                 + self._period * error)
 
     def get_position_measured_input_port(self):
         return self._position_measured_port

@@ -1,7 +1,8 @@
 """TorqueLoop: joint torque from spring deflection to a motor velocity command (paper II-A)."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from r2_drake.multiloop.config import (
     ActuatorModel,
@@ -50,7 +51,9 @@ class TorqueLoop(LeafSystem):
     de/dt = -kp e - ki I: kp [1/s] is the torque bandwidth. The motor acceleration
     feedforward lets the VelocityLoop supply the rotor's inertial torque while the link
     accelerates instead of waiting for a velocity error. Direct feedthrough (see
-    `r2_drake/multiloop/__init__.py`).
+    `r2_drake/multiloop/__init__.py`): motor_velocity_desired from torque_desired,
+    spring_deflection and velocity_measured; motor_acceleration_desired from
+    acceleration_desired only and torque_measured from spring_deflection only.
     """
 
     def __init__(self, configs: list[TorqueLoopConfig], actuators: ActuatorModel):
@@ -76,35 +79,44 @@ class TorqueLoop(LeafSystem):
         self._integral_index = self.DeclareDiscreteState(n)  # integral of e [N m s]
         self._previous_index = self.DeclareDiscreteState(n)  # tau_des at the last tick [N m]
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        # The law once per tick, shared by the velocity output and the update.
+        self._law = self.DeclareCacheEntry(
+            "law", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc_law),
+            {self.xd_ticket(), self._torque_desired_port.ticket(),
+             self._spring_deflection_port.ticket(), self._velocity_measured_port.ticket()})
         self._motor_velocity_desired_port = self.DeclareVectorOutputPort(
-            "motor_velocity_desired", n, lambda c, out: out.SetFromVector(self._compute(c)[0]))
+            "motor_velocity_desired", n, lambda c, out: out.SetFromVector(self._law.Eval(c)[0]),
+            {self._law.ticket()})
         self._motor_acceleration_desired_port = self.DeclareVectorOutputPort(
             "motor_acceleration_desired", n, lambda c, out: out.SetFromVector(
-                self._accel_ff * self._acceleration_desired_port.Eval(c)))
+                self._accel_ff * self._acceleration_desired_port.Eval(c)),
+            {self._acceleration_desired_port.ticket()})
         self._torque_measured_port = self.DeclareVectorOutputPort(
             "torque_measured", n, lambda c, out: out.SetFromVector(
-                self._stiffness * self._spring_deflection_port.Eval(c)))
+                self._stiffness * self._spring_deflection_port.Eval(c)),
+            {self._spring_deflection_port.ticket()})
 
     @property
     def period(self) -> float:
         return self._period
 
-    def _compute(self, context):
-        """(motor velocity command, error, desired torque, integral) at this tick."""
+    def _calc_law(self, context, value):
+        """(motor velocity command, error, desired torque) at this tick."""
         tau_des = self._torque_desired_port.Eval(context)
         error = tau_des - self._stiffness * self._spring_deflection_port.Eval(context)
-        integral = context.get_discrete_state(self._integral_index).value()
-        previous = context.get_discrete_state(self._previous_index).value()
+        xd = context.get_discrete_state()
         link_rate = (self._rate_ff * self._velocity_measured_port.Eval(context)
-                     + self._torque_rate_gain * (tau_des - previous))
-        w_des = self._gear * (link_rate + self._kp_over_k * error + self._ki_over_k * integral)
-        return w_des, error, tau_des, integral
+                     + self._torque_rate_gain * (tau_des - xd.value(self._previous_index)))
+        w_des = self._gear * (link_rate + self._kp_over_k * error
+                              + self._ki_over_k * xd.value(self._integral_index))
+        value.set_value((w_des, error, tau_des))
 
     def _update(self, context, discrete_state):
-        _, error, tau_des, integral = self._compute(context)
-        discrete_state.get_mutable_vector(self._integral_index).SetFromVector(
-            integral + self._period * error)
-        discrete_state.get_mutable_vector(self._previous_index).SetFromVector(tau_des)
+        _, error, tau_des = self._law.Eval(context)
+        discrete_state.set_value(self._integral_index,
+                                 discrete_state.value(self._integral_index)
+                                 + self._period * error)
+        discrete_state.set_value(self._previous_index, tau_des)
 
     def get_torque_desired_input_port(self):
         return self._torque_desired_port

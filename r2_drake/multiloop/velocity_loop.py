@@ -1,7 +1,8 @@
 """VelocityLoop: motor velocity to desired q-axis current, with the virtual hardstop."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from r2_drake.multiloop.config import (
     ActuatorModel,
@@ -74,7 +75,9 @@ class VelocityLoop(LeafSystem):
         self._inv_smoothing = 1.0 / smoothing
         self._inertia = stack(configs, "inertia_feedforward") * actuators.rotor_inertia
         self._gear = actuators.gear_ratio
+        self._minus_gear = -actuators.gear_ratio
         self._speed_limit = actuators.gear_ratio * actuators.velocity_limit
+        self._minus_speed_limit = -self._speed_limit
         self._brake = 2.0 * deceleration  # 2 a_hs [rad/s^2, joint]
         self._upper = actuators.position_upper - margin
         self._lower = actuators.position_lower + margin
@@ -89,42 +92,58 @@ class VelocityLoop(LeafSystem):
         self._motor_velocity_port = self.DeclareVectorInputPort("motor_velocity", n)
         self._integral_index = self.DeclareDiscreteState(n)  # integral of e [rad, motor]
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        # The law once per tick, shared by the outputs and the update.
+        self._law = self.DeclareCacheEntry(
+            "law", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc_law),
+            {self.xd_ticket()}
+            | {self.get_input_port(i).ticket() for i in range(self.num_input_ports())})
+        law = {self._law.ticket()}
         self._current_desired_port = self.DeclareVectorOutputPort(
-            "current_desired", n, lambda c, out: out.SetFromVector(self._compute(c)[0]))
+            "current_desired", n, lambda c, out: out.SetFromVector(self._law.Eval(c)[0]), law)
         self._velocity_limited_port = self.DeclareVectorOutputPort(
-            "velocity_limited", n, lambda c, out: out.SetFromVector(self._compute(c)[1]))
+            "velocity_limited", n, self._calc_velocity_limited, law)
         self._hardstop_active_port = self.DeclareVectorOutputPort(
-            "hardstop_active", n, lambda c, out: out.SetFromVector(self._compute(c)[2]))
+            "hardstop_active", n, self._calc_hardstop_active, law)
 
     @property
     def period(self) -> float:
         return self._period
 
-    def _compute(self, context):
-        """(current, velocity_limited, hardstop_active, error, integral) at this tick."""
+    def _calc_law(self, context, value):
+        """(current, error, w_cmd, w_ref) at this tick."""
         desired = self._motor_velocity_desired_port.Eval(context)
-        w_cmd = np.clip(desired, -self._speed_limit, self._speed_limit)
+        w_cmd = desired.clip(self._minus_speed_limit, self._speed_limit)
         q_m = self._motor_position_port.Eval(context) / self._gear
         w_up = self._gear * np.sqrt(self._brake * np.maximum(self._upper - q_m, 0.0))
-        w_lo = -self._gear * np.sqrt(self._brake * np.maximum(q_m - self._lower, 0.0))
-        w_ref = np.clip(w_cmd, w_lo, w_up)
-        speed_limited = w_cmd != desired
-        hardstop = w_ref != w_cmd
-        alpha = np.where(speed_limited | hardstop, 0.0,
-                         self._motor_acceleration_desired_port.Eval(context))
+        w_lo = self._minus_gear * np.sqrt(self._brake * np.maximum(q_m - self._lower, 0.0))
+        w_ref = w_cmd.clip(w_lo, w_up)
+        alpha = self._motor_acceleration_desired_port.Eval(context)
+        limited = w_ref != desired  # = velocity_limited | hardstop_active
+        if limited.any():
+            alpha = np.where(limited, 0.0, alpha)
         error = w_ref - self._motor_velocity_port.Eval(context)
-        integral = context.get_discrete_state(self._integral_index).value()
-        torque = (self._kp * error + self._ki * integral
+        torque = (self._kp * error
+                  + self._ki * context.get_discrete_state().value(self._integral_index)
                   + self._coulomb * np.tanh(w_ref * self._inv_smoothing)
                   + self._viscous * w_ref + self._inertia * alpha)
-        current = torque * self._inv_kt
-        return current, speed_limited.astype(float), hardstop.astype(float), error, integral
+        value.set_value((torque * self._inv_kt, error, w_cmd, w_ref))
+
+    def _calc_velocity_limited(self, context, out):
+        w_cmd = self._law.Eval(context)[2]
+        out.SetFromVector((w_cmd != self._motor_velocity_desired_port.Eval(context)).astype(float))
+
+    def _calc_hardstop_active(self, context, out):
+        _, _, w_cmd, w_ref = self._law.Eval(context)
+        out.SetFromVector((w_ref != w_cmd).astype(float))
 
     def _update(self, context, discrete_state):
-        current, _, _, error, integral = self._compute(context)
+        current, error, _, _ = self._law.Eval(context)
+        step = self._period * error
         winding = (np.abs(current) > self._current_limit) & (error * current > 0.0)
-        step = np.where(winding, 0.0, self._period * error)
-        discrete_state.get_mutable_vector(self._integral_index).SetFromVector(integral + step)
+        if winding.any():
+            step = np.where(winding, 0.0, step)
+        discrete_state.set_value(self._integral_index,
+                                 discrete_state.value(self._integral_index) + step)
 
     def get_motor_velocity_desired_input_port(self):
         return self._motor_velocity_desired_port

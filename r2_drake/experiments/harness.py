@@ -1,0 +1,196 @@
+"""What every experiment shares: the station with its recorders, the supervised run loop,
+and the outputs (Meshcat HTML, MCAP log, recorded series for plots and metrics).
+
+A script builds an `ExperimentHarness`, then `run(end_time, supervisor)` advances the
+simulator in steps of `supervisor_period`, calling `supervisor(t)` between steps (the
+supervisory layer of the paper's Fig. 3, which talks to RoboDyn through the monitor and the
+dynamics commands). The MCAP log is written as the run goes, so a run stopped part-way
+leaves a readable file; `finish()` closes it and writes the HTML playback.
+"""
+
+import dataclasses
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from r2_drake.io.mcap_log import McapRunLog
+from r2_drake.io.mcap_logger_system import McapLogger, McapLoggerParams
+from r2_drake.io.meshcat_recording import headless_meshcat, write_html
+from r2_drake.io.monitor_json import MonitorStatusJson
+from r2_drake.io.progress import ProgressBar
+from r2_drake.plant.drive_index import actuator_names
+from r2_drake.plant.load_cell import LoadCell
+from r2_drake.station import Station, StationConfig, add_station
+
+
+@dataclasses.dataclass(frozen=True)
+class Series:
+    """A recorded signal: times (T,) and values (T, n) with the names of the n columns."""
+
+    t: np.ndarray
+    values: np.ndarray
+    names: tuple[str, ...]
+
+    def column(self, name: str) -> np.ndarray:
+        return self.values[:, self.names.index(name)]
+
+
+class ExperimentHarness:
+    def __init__(self, name: str, config: StationConfig, out: Path, *,
+                 load_cells: list[str] = (), record_html: bool = True,
+                 visual_period: float = 1.0 / 30.0):
+        self.name, self.out = name, Path(out)
+        self.out.mkdir(parents=True, exist_ok=True)
+        builder = DiagramBuilder()
+        self.meshcat = headless_meshcat() if record_html else None
+        self.station: Station = add_station(builder, config)
+        self._visualizer = None
+        if self.meshcat is not None:
+            params = MeshcatVisualizerParams(publish_period=visual_period, role=Role.kIllustration)
+            self._visualizer = MeshcatVisualizer.AddToBuilder(
+                builder, self.station.side.scene_graph, self.meshcat, params)
+        self.load_cell = None
+        if load_cells:
+            plant = self.station.plant
+            self.load_cell = builder.AddNamedSystem(
+                "load_cells", LoadCell(plant, list(load_cells), self.station.side.r2))
+            builder.Connect(plant.get_reaction_forces_output_port(),
+                            self.load_cell.get_reaction_forces_input_port())
+        self.log = McapRunLog(self.out / f"{name}.mcap")
+        self._sinks = {}
+        self._add_recorders(builder, config)
+        self.diagram = builder.Build()
+        self.diagram.set_name(config.name)
+        self.context = self.diagram.CreateDefaultContext()
+        self.station.initialize(self.context)
+        self.simulator = Simulator(self.diagram, self.context)
+        self.simulator.Initialize()
+        self.wall_seconds = 0.0
+
+    # --- wiring -------------------------------------------------------------------------
+    def _record(self, builder, key, port, names, period):
+        self._sinks[key] = (LogVectorOutput(port, builder, period), tuple(names))
+
+    def _add_recorders(self, builder, config: StationConfig) -> None:
+        station, brainstem = self.station, self.station.brainstem
+        elastic = list(brainstem.models.series_elastic_joint_names())
+        joints = list(brainstem.manager.joint_names())
+        chain = station.chain("multiloop")
+        impedance = chain.loops.impedance
+        period = config.robodyn_period
+        signals = {
+            "link_position": (chain.sensors.link.get_position_measured_output_port(), elastic),
+            "link_velocity": (chain.sensors.link.get_velocity_measured_output_port(), elastic),
+            "torque_measured": (chain.sensors.deflection.get_torque_measured_output_port(),
+                                elastic),
+            "position_command": (brainstem.manager.get_position_command_output_port(), joints),
+            "velocity_command": (brainstem.manager.get_velocity_command_output_port(), joints),
+            "acceleration_command": (
+                brainstem.manager.get_acceleration_command_output_port(), joints),
+            "feedback_torque": (impedance.get_feedback_torque_output_port(), elastic),
+            "torque_limit": (brainstem.torque_limits.get_torque_limit_output_port(), elastic),
+            "stiffness": (brainstem.desired_dynamics.get_stiffness_output_port(), elastic),
+            "damping": (brainstem.desired_dynamics.get_damping_output_port(), elastic),
+            "feedforward": (brainstem.inverse_dynamics.get_feedforward_torque_output_port(),
+                            elastic),
+            "gravity": (brainstem.inverse_dynamics.get_gravity_torque_output_port(), elastic),
+            "deviation_ratio": (brainstem.monitor.get_deviation_ratio_output_port(), elastic),
+        }
+        for key, (port, names) in signals.items():
+            self._record(builder, key, port, names, period)
+        # Every 5 kHz torque command, for the largest step between consecutive ticks.
+        self._record(builder, "torque_desired", impedance.get_torque_desired_output_port(),
+                     elastic, config.plant_time_step)
+        if self.load_cell is not None:
+            names = [f"{s}/{axis}" for s in self.load_cell.sensors()
+                     for axis in ("tx", "ty", "tz", "fx", "fy", "fz")]
+            self._record(builder, "load_cell", self.load_cell.get_wrench_output_port(), names,
+                         period)
+        self._add_mcap(builder, signals, period)
+
+    def _add_mcap(self, builder, signals, period) -> None:
+        station = self.station
+        logger = builder.AddNamedSystem("mcap_logger",
+                                        McapLogger(self.log, McapLoggerParams(period=period)))
+        topics = {
+            "/joint_states": {"position": "link_position", "velocity": "link_velocity",
+                              "effort": "torque_measured"},
+            "/commands": {"position": "position_command", "velocity": "velocity_command",
+                          "acceleration": "acceleration_command"},
+            "/torques": {"feedforward": "feedforward", "gravity": "gravity",
+                         "feedback": "feedback_torque", "limit": "torque_limit"},
+            "/gains": {"stiffness": "stiffness", "damping": "damping"},
+        }
+        for topic, fields in topics.items():
+            names = signals[next(iter(fields.values()))][1]
+            ports = logger.add_vector_topic(topic, names)
+            for field, key in fields.items():
+                builder.Connect(signals[key][0], ports[field])
+        electrics = station.side.electrics
+        ports = logger.add_vector_topic("/motor_currents", actuator_names(station.plant))
+        builder.Connect(electrics.get_motor_current_output_port(), ports["current"])
+        builder.Connect(builder.GetSubsystemByName("voltage_to_actuators").get_output_port(),
+                        ports["voltage"])
+        status = builder.AddNamedSystem("monitor_json", MonitorStatusJson())
+        builder.Connect(station.brainstem.monitor.get_monitor_status_output_port(),
+                        status.get_monitor_status_input_port())
+        builder.Connect(status.get_record_output_port(), logger.add_json_topic("/monitor"))
+        builder.Connect(station.plant.get_body_poses_output_port(),
+                        logger.add_transforms_topic(station.plant))
+        if self.load_cell is not None:
+            names = [f"{s}/{axis}" for s in self.load_cell.sensors()
+                     for axis in ("tx", "ty", "tz", "fx", "fy", "fz")]
+            port = logger.add_vector_topic("/load_cells", names, fields=("wrench",))["wrench"]
+            builder.Connect(self.load_cell.get_wrench_output_port(), port)
+
+    # --- running ------------------------------------------------------------------------
+    def context_of(self, system):
+        return system.GetMyMutableContextFromRoot(self.context)
+
+    @property
+    def time(self) -> float:
+        return self.context.get_time()
+
+    def run(self, end_time: float, supervisor, *, period: float | None = None) -> float:
+        """Advance to `end_time` calling `supervisor(t)` every `period` (default RoboDyn's);
+        stops early when the supervisor returns True. Returns the time reached."""
+        period = period or self.station.config.robodyn_period
+        if self._visualizer is not None and self.time == 0.0:
+            self._visualizer.StartRecording()
+        bar = ProgressBar(self.time, end_time, label=self.name)
+        start = time.perf_counter()
+        try:
+            while self.time < end_time - 1e-9:
+                if supervisor(self.time):
+                    break
+                self.simulator.AdvanceTo(min(self.time + period, end_time))
+                bar.update(self.time)
+        finally:
+            self.wall_seconds += time.perf_counter() - start
+            self.log.flush()
+            bar.close(self.time)
+        return self.time
+
+    def series(self, key: str) -> Series:
+        sink, names = self._sinks[key]
+        log = sink.FindLog(self.context)
+        return Series(log.sample_times().copy(), log.data().T.copy(), names)
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.time / self.wall_seconds if self.wall_seconds > 0 else float("nan")
+
+    def finish(self) -> dict[str, Path]:
+        """Close the log and write the playback; returns the files written."""
+        self.log.finish()
+        files = {"mcap": self.out / f"{self.name}.mcap"}
+        if self._visualizer is not None:
+            self._visualizer.StopRecording()
+            self._visualizer.PublishRecording()
+            files["html"] = write_html(self.meshcat, self.out / f"{self.name}.html")
+        return files

@@ -319,8 +319,11 @@ class SummaryTest(TempDirCase):
         self.assertEqual(lines[5].split(), ["rtf", "nan"])
         self.assertIn("all targets met", table)
         self.assertIn("note: rtf was nan", table)
-        with self.assertRaisesRegex(ValueError, "metric 'x': value of type list"):
-            format_table({"x": [1, 2]})
+        with self.assertRaisesRegex(ValueError, "metric 'x': list values must be numbers"):
+            format_table({"x": [1, "two"]})
+        with self.assertRaisesRegex(ValueError, "metric 'x': value of type dict"):
+            format_table({"x": {"a": 1}})
+        self.assertIn("[1, 0.25]", format_table({"per_step": [1, 0.25]}))
 
 
 class _Tty(io.StringIO):

@@ -41,11 +41,16 @@ def _metric(name: str, metric) -> Metric:
     if not isinstance(metric, Metric):
         metric = Metric(metric)
     value = metric.value
-    if isinstance(value, np.generic):
-        value = value.item()
-    if not isinstance(value, bool | int | float | str):
+    if isinstance(value, np.generic | np.ndarray):
+        value = value.tolist()
+    if isinstance(value, list | tuple):  # one number per step, per joint, ...
+        value = [v.item() if isinstance(v, np.generic) else v for v in value]
+        if not all(isinstance(v, bool | int | float) for v in value):
+            raise ValueError(f"metric {name!r}: list values must be numbers: {value}")
+    elif not isinstance(value, bool | int | float | str):
         raise ValueError(
-            f"metric {name!r}: value of type {type(value).__name__}; must be a number, bool or str"
+            f"metric {name!r}: value of type {type(value).__name__}; must be a number, bool, "
+            "str or a list of numbers"
         )
     return dataclasses.replace(metric, value=value)
 
@@ -61,6 +66,9 @@ def summary_record(metrics: Mapping[str, object], info: Mapping | None = None) -
         if isinstance(value, float) and not math.isfinite(value):
             notes.append(f"{name} was {value} (written as null)")
             value = None
+        elif isinstance(value, list) and not all(math.isfinite(v) for v in value):
+            notes.append(f"{name} had non-finite entries (written as null)")
+            value = [v if math.isfinite(v) else None for v in value]
         entry = {"value": value}
         if metric.unit:
             entry["unit"] = metric.unit
@@ -93,6 +101,8 @@ def read_summary(path) -> dict:
 def _format_value(value) -> str:
     if isinstance(value, float):
         return f"{value:.4g}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_format_value(v) for v in value) + "]"
     return str(value)
 
 

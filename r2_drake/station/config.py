@@ -36,6 +36,8 @@ class RobotConfig:
     initial_grasp: str = "handrail_1"  # grasp target the base gripper holds at t = 0; "": none
     # Link angles (rad) by source joint name at t = 0; unnamed joints start at 0.
     initial_posture: dict[str, float] = dataclasses.field(default_factory=dict)
+    # Gripper tip frame holding a whiteboard pen (r2_drake/model/pen.py); "": no pen.
+    pen_gripper: str = ""
 
 
 @dataclasses.dataclass(frozen=True)

@@ -12,6 +12,7 @@ from r2_drake.model.actuation import ActuationConfig
 from r2_drake.model.geometry import exclude_self_collisions
 from r2_drake.model.grasp import GraspWelds, add_grasp_welds
 from r2_drake.model.gravity import set_gravity_mode
+from r2_drake.model.pen import add_pen
 from r2_drake.model.world import World, add_world
 from r2_drake.plant.argos_offload import ArgosOffload
 from r2_drake.plant.link_position_sensor import LinkPositionSensor
@@ -55,6 +56,8 @@ def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -
     r2 = add_r2(plant, variant=robot.variant, series_elastic=True,
                 base_frame=None if robot.floating else robot.base_frame, X_WB=X_WB,
                 actuation=actuation)
+    if robot.pen_gripper:
+        add_pen(plant, plant.GetFrameByName(robot.pen_gripper, r2))
     welds = add_grasp_welds(plant, r2, world.grasp_targets)
     exclude_self_collisions(plant, scene_graph, r2)
     set_gravity_mode(plant, robot.gravity)

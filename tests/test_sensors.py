@@ -99,7 +99,7 @@ class SensorTest(unittest.TestCase):
         sensor, context = self.make(SpringDeflectionSensor, deflection_resolution=1e-5)
         sensor.get_state_input_port().FixValue(context, [0.7, 0.004321, 0.0, 0.0])
         deflection = sensor.get_spring_deflection_output_port().Eval(context)[0]
-        self.assertAlmostEqual(deflection, 0.00432, places=12)
+        self.assertAlmostEqual(deflection, -0.00432, places=12)  # motor - link
         self.assertAlmostEqual(sensor.get_torque_measured_output_port().Eval(context)[0],
                                self.group.spring_stiffness * deflection, places=9)
         with self.assertRaisesRegex(ValueError, "no series spring"):
@@ -138,7 +138,7 @@ class SensorNoiseTest(unittest.TestCase):
         builder = DiagramBuilder()
         sensor = builder.AddSystem(SpringDeflectionSensor(
             plant, [LEG], actuation=ACTUATION, config=config))
-        state = builder.AddSystem(ConstantVectorSource([0.0, 0.001, 0.0, 0.0]))
+        state = builder.AddSystem(ConstantVectorSource([0.0, -0.001, 0.0, 0.0]))
         builder.Connect(state.get_output_port(), sensor.get_state_input_port())
         log = LogVectorOutput(sensor.get_spring_deflection_output_port(), builder, T)
         simulator = Simulator(builder.Build())

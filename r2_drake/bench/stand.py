@@ -70,6 +70,22 @@ class StandJoint:
         return float(np.clip(0.0, self.lower + quarter, self.upper - quarter))
 
 
+    def unloaded_angle(self, gravity_W, margin: float) -> float:
+        """The angle nearest `start_angle` where gravity exerts no torque, at least `margin`
+        [rad] inside the limits; `start_angle` when there is none (or no gravity torque)."""
+        a, b = self.gravity_torque_coefficients(gravity_W)
+        start = self.start_angle()
+        if a == 0.0 and b == 0.0:
+            return start
+        root = np.arctan2(-a, b)  # a cos q + b sin q = 0
+        candidates = root + np.pi * np.arange(-4, 5)
+        inside = candidates[(candidates >= self.lower + margin)
+                            & (candidates <= self.upper - margin)]
+        if inside.size == 0:
+            return start
+        return float(inside[np.argmin(np.abs(inside - start))])
+
+
 def variant_for(joint_name: str) -> str:
     """The smallest model variant holding the joint (legs, no_hands or full)."""
     if "_leg/" in joint_name:

@@ -13,11 +13,11 @@ deviations 0) nothing is declared and the outputs are noise-free.
 import numpy as np
 
 
-def quantise(value, resolution):
-    """Round to the nearest multiple of `resolution` (elementwise; 0 leaves values as is)."""
-    resolution = np.asarray(resolution, dtype=float)
-    safe = np.where(resolution > 0, resolution, 1.0)
-    return np.where(resolution > 0, np.round(value / safe) * safe, value)
+def quantise(value, resolution: float):
+    """Round to the nearest multiple of `resolution` [same unit] (0 leaves values as is)."""
+    if resolution == 0.0:
+        return value
+    return np.round(value / resolution) * resolution
 
 
 class NoiseStream:

@@ -24,10 +24,13 @@ class SpringDeflectionSensor(LeafSystem):
         - torque_measured
 
     Input: the plant's full state [q, v]. Outputs (n = len(joint_names), series-elastic
-    joints only): spring_deflection [rad] = quantise(q_spring + noise,
-    deflection_resolution) = link angle - motor coordinate; torque_measured [N m] =
-    k_spring * spring_deflection (k_spring from the actuation config: the calibrated spring).
-    The plant's spring also has structural damping, which this torque does not see.
+    joints only): spring_deflection [rad] = quantise(-q_spring + noise,
+    deflection_resolution) = motor coordinate - link angle (positive when the motor leads:
+    the Multi-Loop's sign, `r2_drake/multiloop/__init__.py`; the model's `NAME/spring`
+    coordinate is link - motor); torque_measured [N m] = k_spring * spring_deflection, the
+    torque the actuator applies to the link (k_spring from the actuation config: the
+    calibrated spring). The plant's spring also has structural damping, which this torque
+    does not see.
     """
 
     def __init__(self, plant, joint_names, *, actuation: ActuationConfig,
@@ -52,7 +55,7 @@ class SpringDeflectionSensor(LeafSystem):
                 self._stiffness * self._deflection(c)), tickets)
 
     def _deflection(self, context):
-        raw = self._state_port.Eval(context)[self._index] + self._noise.sample(context)
+        raw = -self._state_port.Eval(context)[self._index] + self._noise.sample(context)
         return quantise(raw, self._resolution)
 
     def get_state_input_port(self):

@@ -8,6 +8,7 @@ import sys
 COMMANDS = {
     "model-info": "model_info",
     "render": "render",
+    "joint-bench": "joint_bench",
 }
 
 

@@ -86,6 +86,17 @@ class StandJoint:
         return float(inside[np.argmin(np.abs(inside - start))])
 
 
+def rest_angles(plant) -> dict[str, float]:
+    """Every source joint at the angle nearest 0 inside its limits [rad]."""
+    angles = {}
+    for name in source_joint_names(plant):
+        joint = plant.GetJointByName(name + _MOTOR if plant.HasJointNamed(name + _MOTOR)
+                                     else name)
+        angles[name] = float(np.clip(0.0, joint.position_lower_limits()[0],
+                                     joint.position_upper_limits()[0]))
+    return angles
+
+
 def variant_for(joint_name: str) -> str:
     """The smallest model variant holding the joint (legs, no_hands or full)."""
     if "_leg/" in joint_name:
@@ -114,12 +125,7 @@ def stand_joint(joint_name: str, *, actuation: ActuationConfig,
     motor = plant.GetJointByName(joint_name + _MOTOR if series_elastic else joint_name)
     outboard = plant.GetJointByName(joint_name + _SPRING) if series_elastic else motor
     context = plant.CreateDefaultContext()
-    angles = {}
-    for name in source_joint_names(plant):
-        joint = plant.GetJointByName(name + _MOTOR if plant.HasJointNamed(name + _MOTOR)
-                                     else name)
-        angles[name] = float(np.clip(0.0, joint.position_lower_limits()[0],
-                                     joint.position_upper_limits()[0]))
+    angles = rest_angles(plant)
     angles.update(posture or {})
     angles[joint_name] = 0.0
     set_link_angles(plant, context, angles)

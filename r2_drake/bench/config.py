@@ -1,0 +1,68 @@
+"""The joint bench's typed config: the plant it runs on, the test signals and the targets.
+
+Loaded from `diagrams/joint_bench.yaml` (schema `JointBenchConfig`, units in the comments);
+the reasons for the values are in models/README.md, "Plant electrics and sensors".
+"""
+
+import dataclasses
+
+from r2_drake.paths import DIAGRAMS_DIR
+from r2_drake.plant.config import PlantConfig
+from r2_drake.yaml_config import load_typed
+
+DEFAULT_BENCH_FILE = DIAGRAMS_DIR / "joint_bench.yaml"
+
+
+@dataclasses.dataclass(frozen=True)
+class BenchTargets:
+    current_rise_time: float = 0.001  # s, 10-90 % of a current step
+    current_overshoot_pct: float = 10.0  # % of the step
+
+
+@dataclasses.dataclass(frozen=True)
+class JointBenchConfig:
+    plant: PlantConfig = dataclasses.field(default_factory=PlantConfig)
+    targets: BenchTargets = dataclasses.field(default_factory=BenchTargets)
+    posture: dict[str, float] = dataclasses.field(default_factory=dict)  # rad, other joints
+    settle: float = 0.3  # s, held still before each measurement starts
+    current_step_fraction: float = 0.25  # of the group's current_limit
+    current_window: float = 0.01  # s, measured after the current step
+    velocity_amplitude_fraction: float = 0.3  # of the velocity limit (a motor-speed sine)
+    velocity_frequency: float = 1.0  # Hz
+    velocity_duration: float = 1.0  # s, measured after the fade-in
+    natural_frequency: float = 2.0  # Hz, impedance tests: k = I (2 pi f)^2
+    hold_damping_ratio: float = 0.7  # zeta of the sweep and stiffness tests
+    step_damping_ratio: float = 0.4  # zeta commanded in the step test
+    sweep_start: float = 1.0  # Hz
+    sweep_stop: float = 80.0  # Hz
+    sweep_duration: float = 2.5  # s
+    sweep_amplitude_fraction: float = 0.05  # of the group's torque_limit
+    stiffness_deflection: float = 0.05  # rad, expected deflection under the test load
+    stiffness_hold: float = 1.2  # s, per load direction (the last 0.1 s are averaged)
+    step_size: float = 0.05  # rad
+    step_duration: float = 1.2  # s
+    limit_torque_fraction: float = 0.2  # feedback torque limit / group torque_limit
+    hardstop_start_offset: float = 0.3  # rad inside the upper limit, at the start
+    hardstop_command_offset: float = 0.2  # rad beyond the upper limit, commanded
+    hardstop_duration: float = 1.2  # s
+    latency_perturbation: float = 1e-3  # rad, link angle jump
+    position_step: float = 0.1  # rad, rigid joints
+    position_duration: float = 1.0  # s
+
+    def check(self) -> None:
+        """ValueError naming the field unless every time, size and fraction is positive."""
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            if field.type is float and not value > 0:
+                raise ValueError(f"JointBenchConfig.{field.name} = {value}; must be > 0")
+        if not self.sweep_stop > self.sweep_start:
+            raise ValueError(f"JointBenchConfig.sweep_stop = {self.sweep_stop} must exceed "
+                             f"sweep_start = {self.sweep_start}")
+        self.plant.electrics.check()
+        self.plant.sensors.check()
+
+
+def load_bench_config(filename=DEFAULT_BENCH_FILE) -> JointBenchConfig:
+    config = load_typed(JointBenchConfig, filename=filename)
+    config.check()
+    return config

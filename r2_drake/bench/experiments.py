@@ -1,0 +1,298 @@
+"""The joint bench's tests: each runs the stand in one mode and returns metrics and traces.
+
+A test returns `Outcome(metrics, traces)`: metrics are the JSON figures (SI units, names as
+in `joint_bench.json`), traces are the plotted signals, `{panel: {label: (t, y)}}`.
+Tracking errors are measured on the plant's TRUE state, not on the (noisy) sensors.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.multibody.tree import UniformGravityFieldElement
+
+from r2_drake.bench import analysis
+from r2_drake.bench.config import JointBenchConfig
+from r2_drake.bench.stand import StandJoint
+from r2_drake.bench.stand_diagram import StandDiagram
+from r2_drake.model.actuation import ActuationConfig
+
+
+@dataclasses.dataclass(frozen=True)
+class Outcome:
+    metrics: dict
+    traces: dict
+
+
+@dataclasses.dataclass(frozen=True)
+class Bench:
+    """Everything a test needs: the stand joint, its gains and the bench config."""
+
+    stand: StandJoint
+    gains: object  # SeriesElasticGains or RigidJointGains of the joint's group
+    actuation: ActuationConfig
+    config: JointBenchConfig
+    simulators: list = dataclasses.field(default_factory=list)  # of every diagram made
+
+    @property
+    def period(self) -> float:
+        return self.config.plant.electrics.period
+
+    def ticks(self, duration) -> np.ndarray:
+        return self.period * np.arange(int(round(duration / self.period)) + 1)
+
+    def diagram(self, mode, signals, *, angle=None, gains=None, log=("state",)):
+        diagram = StandDiagram(
+            self.stand, mode=mode, gains=gains or self.gains, actuation=self.actuation,
+            plant_config=self.config.plant, signals=signals, log=log,
+            initial_angle=self.stand.start_angle() if angle is None else angle)
+        self.simulators.append(diagram.simulator)
+        return diagram
+
+    def simulated_time(self) -> float:
+        """Simulated seconds summed over every diagram this bench has run [s]."""
+        return sum(s.get_context().get_time() for s in self.simulators)
+
+    def impedance(self, zeta):
+        """(k [N m/rad], d [N m s/rad]) from the link inertia, natural frequency and zeta."""
+        inertia = self.stand.link_inertia
+        k = inertia * (2.0 * np.pi * self.config.natural_frequency) ** 2
+        return k, 2.0 * zeta * np.sqrt(k * inertia)
+
+    def with_gains(self, loop, **changes):
+        return dataclasses.replace(self.gains, **{
+            loop: dataclasses.replace(getattr(self.gains, loop), **changes)})
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """The stand's gravity [m/s^2, world]: MultibodyPlant's default field."""
+        return np.array([0.0, 0.0, -UniformGravityFieldElement.kDefaultStrength])
+
+    def link(self, record):
+        x = record["state"]
+        return x[:, 0] + x[:, 1] if self.stand.series_elastic else x[:, 0]
+
+
+def current_step(bench: Bench) -> Outcome:
+    """A q-axis current step through the CurrentLoop alone, with and without sensing."""
+    c, group = bench.config, bench.stand.group
+    t = bench.ticks(c.current_window + 0.002)
+    step = c.current_step_fraction * group.current_limit
+    command = np.where(t >= 0.002, step, 0.0)[:, None]
+    after = t >= 0.002
+    runs = {}
+    for label, feedback in (("sensed", True), ("sensorless", False)):
+        gains = bench.with_gains("current", current_feedback=feedback)
+        record = bench.diagram("current", {"current_desired": command}, gains=gains,
+                               log=("motor_current",)).run(t[-1])
+        runs[label] = record["motor_current"][:, 0]
+    rise, overshoot = analysis.step_metrics(t[after], runs["sensed"][after], 0.0, step)
+    error = runs["sensorless"][after] - step
+    return Outcome(
+        metrics={"current_rise_time_s": rise, "current_overshoot_pct": overshoot,
+                 "current_sensorless_rms_error_pct": analysis.rms(error) / step * 100.0},
+        traces={"q-axis current [A]": {"command": (t, command[:, 0]),
+                                       "sensed loop": (t, runs["sensed"]),
+                                       "sensorless": (t, runs["sensorless"])}})
+
+
+def velocity_tracking(bench: Bench) -> Outcome:
+    """A motor-speed sine through Velocity + Current loops, friction feedforward on/off.
+
+    Run where gravity exerts no torque on the link, faded in over about `settle` (sin^2
+    envelope; measured after it): a series spring with its lightly damped link rings for
+    seconds once jolted, and that ringing, not friction, would dominate the speed error.
+    """
+    c, group = bench.config, bench.stand.group
+    # The fade ends on a zero of the sine, so the command's second derivative is continuous.
+    fade_time = np.ceil(2.0 * c.settle * c.velocity_frequency) / (2.0 * c.velocity_frequency)
+    t = bench.ticks(fade_time + c.velocity_duration)
+    amplitude = c.velocity_amplitude_fraction * group.gear_ratio * group.velocity_limit
+    w = 2.0 * np.pi * c.velocity_frequency
+    fading = t < fade_time
+    fade = np.where(fading, np.sin(0.5 * np.pi * t / fade_time) ** 2, 1.0)
+    fade_rate = np.where(fading, 0.5 * np.pi / fade_time * np.sin(np.pi * t / fade_time), 0.0)
+    command = amplitude * np.sin(w * t) * fade
+    signals = {"motor_velocity_desired": command[:, None],
+               "motor_acceleration_desired": (amplitude * (
+                   w * np.cos(w * t) * fade + np.sin(w * t) * fade_rate))[:, None]}
+    excursion = c.velocity_amplitude_fraction * group.velocity_limit / w  # rad, joint side
+    angle = bench.stand.unloaded_angle(bench.gravity, margin=excursion + 0.1)
+    measured = ~fading
+    traces = {"motor velocity [rad/s]": {"command": (t, command)},
+              "tracking error [rad/s]": {}}
+    metrics = {}
+    for label, on in (("with", True), ("without", False)):
+        gains = bench.with_gains("velocity", friction_feedforward=on)
+        record = bench.diagram("velocity", signals, gains=gains, angle=angle).run(t[-1])
+        speed = group.gear_ratio * record["state"][:, 2 if bench.stand.series_elastic else 1]
+        error = speed - command
+        metrics[f"velocity_rms_error_{label}_friction_ff"] = analysis.rms(error[measured])
+        traces["motor velocity [rad/s]"][f"{label} friction ff"] = (t, speed)
+        traces["tracking error [rad/s]"][f"{label} friction ff"] = (t, error)
+    return Outcome(metrics, traces)
+
+
+def _hold_signals(bench, angle, zeta, *, torque_limit=None, feedforward=(0.0,),
+                  stiffness=None):
+    k, d = bench.impedance(zeta)
+    if stiffness is not None:
+        k, d = stiffness, d * np.sqrt(stiffness / k)  # same zeta at the new stiffness
+    limit = bench.stand.group.torque_limit if torque_limit is None else torque_limit
+    return {"desired_state": np.array([angle, 0.0]), "stiffness": np.array([k]),
+            "damping": np.array([d]), "torque_limit": np.array([limit]),
+            "torque_feedforward": np.asarray(feedforward, dtype=float)}
+
+
+def torque_sweep(bench: Bench) -> Outcome:
+    """Torque-loop tracking (spring torque / torque command) over an exponential sweep."""
+    c, group = bench.config, bench.stand.group
+    angle = bench.stand.start_angle()
+    t = bench.ticks(c.settle + c.sweep_duration)
+    sweep = t >= c.settle
+    phase = analysis.exponential_chirp_phase(np.maximum(t - c.settle, 0.0), c.sweep_start,
+                                             c.sweep_stop, c.sweep_duration)
+    chirp = np.where(sweep, c.sweep_amplitude_fraction * group.torque_limit * np.sin(phase), 0)
+    signals = _hold_signals(bench, angle, c.hold_damping_ratio, feedforward=chirp[:, None])
+    record = bench.diagram("impedance", signals,
+                           log=("torque_desired", "torque_measured")).run(t[-1])
+    desired, measured = record["torque_desired"][:, 0], record["torque_measured"][:, 0]
+    freqs, gains = analysis.frequency_response(desired[sweep], measured[sweep], bench.period,
+                                               c.sweep_start, c.sweep_stop)
+    hz, reached = analysis.bandwidth(freqs, gains)
+    return Outcome(
+        metrics={"torque_bandwidth_hz": hz, "torque_bandwidth_reached": reached},
+        traces={"joint torque [N m]": {"desired": (t, desired), "measured": (t, measured)},
+                "|measured / desired|": {"gain": (freqs, gains), "-3 dB": (
+                    freqs, np.full_like(freqs, 1.0 / np.sqrt(2.0)))}})
+
+
+def stiffness(bench: Bench) -> Outcome:
+    """Static stiffness: the link's deflection under +- an external torque, integrator off."""
+    c = bench.config
+    angle = bench.stand.start_angle()
+    k, _ = bench.impedance(c.hold_damping_ratio)
+    load = k * c.stiffness_deflection
+    t = bench.ticks(c.settle + 2 * c.stiffness_hold)
+    plus = (t >= c.settle) & (t < c.settle + c.stiffness_hold)
+    minus = t >= c.settle + c.stiffness_hold
+    external = np.where(plus, load, np.where(minus, -load, 0.0))
+    signals = _hold_signals(bench, angle, c.hold_damping_ratio)
+    signals["external_torque"] = external[:, None]
+    gains = bench.with_gains("impedance", integrator_enabled=False)
+    record = bench.diagram("impedance", signals, gains=gains).run(t[-1])
+    q = bench.link(record)
+
+    def settled(mask):
+        return float(np.mean(q[mask & (t >= t[mask][-1] - 0.1)]))
+
+    measured = 2.0 * load / (settled(plus) - settled(minus))
+    return Outcome(
+        metrics={"stiffness_commanded": k, "stiffness_measured": measured,
+                 "stiffness_error_pct": abs(measured - k) / k * 100.0},
+        traces={"link angle [rad]": {"measured": (t, q), "reference": (
+                    t, np.full_like(t, angle))},
+                "external torque [N m]": {"load": (t, external)}})
+
+
+def damping_step(bench: Bench) -> Outcome:
+    """A position step through all four loops; zeta from the overshoot vs commanded zeta."""
+    c = bench.config
+    angle = bench.stand.start_angle()
+    t = bench.ticks(c.settle + c.step_duration)
+    after = t >= c.settle
+    reference = np.where(after, angle + c.step_size, angle)
+    signals = _hold_signals(bench, angle, c.step_damping_ratio)
+    signals["desired_state"] = np.stack((reference, np.zeros_like(t)), axis=1)
+    gains = bench.with_gains("impedance", integrator_enabled=False)
+    q = bench.link(bench.diagram("impedance", signals, gains=gains).run(t[-1]))
+    rise, overshoot = analysis.step_metrics(t[after], q[after], angle, angle + c.step_size)
+    zeta = analysis.damping_ratio_from_overshoot(overshoot)
+    return Outcome(
+        metrics={"damping_ratio_commanded": c.step_damping_ratio,
+                 "damping_ratio_measured": zeta, "impedance_step_rise_time_s": rise,
+                 "damping_ratio_error_pct": abs(zeta - c.step_damping_ratio)
+                 / c.step_damping_ratio * 100.0},
+        traces={"link angle [rad]": {"reference": (t, reference), "measured": (t, q)}})
+
+
+def limits(bench: Bench) -> Outcome:
+    """Driven past the upper limit: feedback torque against its limit, and the hardstop."""
+    c, stand = bench.config, bench.stand
+    start = stand.upper - c.hardstop_start_offset
+    target = stand.upper + c.hardstop_command_offset
+    t = bench.ticks(c.hardstop_duration)
+    if stand.series_elastic:
+        limit = c.limit_torque_fraction * stand.group.torque_limit
+        # Stiff enough that the initial error asks for twice the limit: the run saturates.
+        stiffness = max(bench.impedance(c.hold_damping_ratio)[0], 2.0 * limit / (target - start))
+        signals = _hold_signals(bench, target, c.hold_damping_ratio, torque_limit=limit,
+                                stiffness=stiffness)
+        record = bench.diagram("impedance", signals, angle=start,
+                               log=("feedback_torque",)).run(t[-1])
+        feedback = record["feedback_torque"][:, 0]
+        ratio = float(np.max(np.abs(feedback)) / limit)
+        extra = {"feedback torque [N m]": {"feedback": (t, feedback),
+                                           "limit": (t, np.full_like(t, limit))}}
+    else:
+        record = bench.diagram("position", {"desired_state": np.array([target, 0.0])},
+                               angle=start).run(t[-1])
+        ratio, extra = None, {}
+    q = bench.link(record)
+    return Outcome(
+        metrics={"max_feedback_torque_ratio": ratio,
+                 "hardstop_overshoot_rad": max(0.0, float(np.max(q) - stand.upper)),
+                 "hardstop_stop_distance_rad": max(0.0, float(stand.upper - np.max(q)))},
+        traces={"link angle [rad]": {"measured": (t, q),
+                                     "upper limit": (t, np.full_like(t, stand.upper)),
+                                     "command": (t, np.full_like(t, target))}, **extra})
+
+
+def latency(bench: Bench) -> Outcome:
+    """Ticks from a sensor sample to the bridge voltage that applies it (firmware: 1)."""
+    c, stand = bench.config, bench.stand
+    angle, window = stand.start_angle(), 8
+    k0 = int(round(0.1 / bench.period))
+    voltages = []
+    for perturb in (False, True):
+        if stand.series_elastic:
+            diagram = bench.diagram("impedance", _hold_signals(bench, angle,
+                                                               c.hold_damping_ratio))
+        else:
+            diagram = bench.diagram("position", {"desired_state": np.array([angle, 0.0])})
+        simulator = diagram.simulator
+        simulator.Initialize()
+        simulator.AdvanceTo(k0 * bench.period)
+        if perturb:  # the link jumps between ticks k0-1 and k0: the sample at k0 sees it
+            context = diagram.plant_context()
+            q = diagram.plant.GetPositions(context)
+            q[-1] += c.latency_perturbation
+            diagram.plant.SetPositions(context, q)
+        sequence = []
+        for k in range(k0, k0 + window):
+            simulator.AdvanceTo(k * bench.period)
+            sequence.append(diagram.electrics.get_bridge_voltage_input_port().Eval(
+                diagram.electrics_context())[0])
+        voltages.append(np.array(sequence))
+    changed = np.nonzero(np.abs(voltages[1] - voltages[0]) > 1e-9)[0]
+    ticks = int(changed[0]) + 1 if changed.size else None
+    tick_axis = np.arange(window, dtype=float)
+    return Outcome(
+        metrics={"sample_to_voltage_ticks": ticks},
+        traces={"bridge voltage [V] (ticks after the sample)": {
+            "unperturbed": (tick_axis, voltages[0]), "perturbed": (tick_axis, voltages[1])}})
+
+
+def position_step(bench: Bench) -> Outcome:
+    """A rigid joint's position step through Position + Velocity + Current (paper II-C)."""
+    c = bench.config
+    angle = bench.stand.start_angle()
+    t = bench.ticks(c.settle + c.position_duration)
+    after = t >= c.settle
+    reference = np.where(after, angle + c.position_step, angle)
+    signals = {"desired_state": np.stack((reference, np.zeros_like(t)), axis=1)}
+    q = bench.link(bench.diagram("position", signals).run(t[-1]))
+    rise, overshoot = analysis.step_metrics(t[after], q[after], angle, angle + c.position_step)
+    return Outcome(
+        metrics={"position_step_rise_time_s": rise, "position_step_overshoot_pct": overshoot,
+                 "position_step_final_error_rad": abs(float(q[-1] - reference[-1]))},
+        traces={"link angle [rad]": {"reference": (t, reference), "measured": (t, q)}})

@@ -1,0 +1,27 @@
+"""Run the one-joint test bench: the Multi-Loop loops on one R2 joint's stand.
+
+Writes DIR/joint_bench.json and a PNG per test, and prints the metrics table.
+"""
+
+from r2_drake.bench.config import DEFAULT_BENCH_FILE, load_bench_config
+from r2_drake.bench.joint_bench import TESTS, run_joint_bench, table, write_outputs
+
+
+def configure(parser) -> None:
+    parser.add_argument("--joint", required=True, help="source joint name, e.g. "
+                        "r2/left_leg/joint3 (series-elastic) or r2/neck/joint0 (rigid)")
+    parser.add_argument("--out", required=True, help="output directory (created)")
+    parser.add_argument("--tests", default=None,
+                        help=f"comma-separated subset of {','.join(TESTS)} "
+                             "(default: every test that applies to the joint)")
+    parser.add_argument("--config", default=str(DEFAULT_BENCH_FILE),
+                        help="bench config YAML (schema r2_drake.bench.config.JointBenchConfig)")
+
+
+def run(args) -> int:
+    tests = None if args.tests is None else [t for t in args.tests.split(",") if t]
+    result = run_joint_bench(args.joint, config=load_bench_config(args.config), tests=tests)
+    paths = write_outputs(result, args.out)
+    print(table(result))
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 0

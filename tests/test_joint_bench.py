@@ -1,0 +1,164 @@
+"""The joint bench: the stand against the full model, errors, the command, and the four
+loops closed on a leg joint, an arm joint (series-elastic) and the neck (rigid).
+
+The closed-loop benches run once per joint (setUpClass, ~25 s each); the assertions are the
+issue's acceptance figures with the tolerances stated there.
+"""
+
+import json
+import tempfile
+import unittest
+from pathlib import Path
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+
+from r2_drake import cli
+from r2_drake.bench.config import load_bench_config
+from r2_drake.bench.joint_bench import METRICS, run_joint_bench
+from r2_drake.bench.stand import rest_angles, stand_joint
+from r2_drake.model import add_r2
+from r2_drake.model.actuation import load_actuation
+from r2_drake.model.posture import set_link_angles
+
+ACTUATION = load_actuation()
+CONFIG = load_bench_config()
+LEG, ARM, NECK = "r2/left_leg/joint3", "r2/left_arm/joint2", "r2/neck/joint0"
+
+
+class StandTest(unittest.TestCase):
+    """The one-joint stand reproduces the full model with every other joint locked."""
+
+    def test_gravity_and_inertia_match_the_full_model(self):
+        for name, variant in ((LEG, "legs"), (ARM, "no_hands")):
+            stand = stand_joint(name, actuation=ACTUATION)
+            plant = MultibodyPlant(0.0)
+            add_r2(plant, variant=variant, actuation=ACTUATION)
+            plant.Finalize()
+            context = plant.CreateDefaultContext()
+            others = rest_angles(plant)  # the stand's default posture
+            spring = plant.GetJointByName(name + "/spring")
+            a, b = stand.gravity_torque_coefficients(plant.gravity_field().gravity_vector())
+            for angle in (stand.lower + 0.1, stand.start_angle(), stand.upper - 0.1):
+                set_link_angles(plant, context, {**others, name: angle})
+                tau_g = plant.CalcGravityGeneralizedForces(context)[spring.velocity_start()]
+                self.assertAlmostEqual(a * np.cos(angle) + b * np.sin(angle), tau_g,
+                                       delta=1e-9 * max(1.0, abs(tau_g)))
+                mass_matrix = plant.CalcMassMatrix(context)
+                self.assertAlmostEqual(stand.link_inertia, mass_matrix[
+                    spring.velocity_start(), spring.velocity_start()], places=9)
+            self.assertTrue(stand.series_elastic)
+        self.assertFalse(stand_joint(NECK, actuation=ACTUATION).series_elastic)
+
+    def test_unloaded_angle_has_no_gravity_torque(self):
+        stand = stand_joint(LEG, actuation=ACTUATION)
+        gravity = [0.0, 0.0, -9.81]
+        angle = stand.unloaded_angle(gravity, margin=0.1)
+        a, b = stand.gravity_torque_coefficients(gravity)
+        self.assertAlmostEqual(a * np.cos(angle) + b * np.sin(angle), 0.0, places=9)
+        self.assertTrue(stand.lower + 0.1 <= angle <= stand.upper - 0.1)
+
+
+class BenchErrorTest(unittest.TestCase):
+    def test_unknown_joint(self):
+        with self.assertRaisesRegex(ValueError, "not an actuated R2 joint"):
+            run_joint_bench("r2/left_leg/joint7", config=CONFIG, tests=["latency"])
+
+    def test_torque_test_needs_a_spring(self):
+        for test in ("torque", "stiffness", "damping"):
+            with self.assertRaisesRegex(ValueError, "has no series spring"):
+                run_joint_bench(NECK, config=CONFIG, tests=[test])
+        with self.assertRaisesRegex(ValueError, "series-elastic"):
+            run_joint_bench(LEG, config=CONFIG, tests=["position"])
+        with self.assertRaisesRegex(ValueError, "unknown"):
+            run_joint_bench(LEG, config=CONFIG, tests=["bandwidth"])
+
+    def test_command_writes_json_and_plots(self):
+        with tempfile.TemporaryDirectory() as out:
+            code = cli.main(["joint-bench", "--joint", NECK, "--out", out,
+                             "--tests", "current,latency"])
+            self.assertEqual(code, 0)
+            data = json.loads((Path(out) / "joint_bench.json").read_text())
+            for key in METRICS:
+                self.assertIn(key, data)
+            self.assertEqual(data["sample_to_voltage_ticks"], 1)
+            self.assertIsNone(data["torque_bandwidth_hz"])
+            self.assertGreater(data["real_time_factor"], 0.0)
+            for test in ("current", "latency"):
+                self.assertGreater((Path(out) / f"{test}.png").stat().st_size, 1000)
+            self.assertEqual(cli.main(["joint-bench", "--joint", "r2/nope", "--out", out]), 2)
+
+
+class SeriesElasticBench:
+    """Mixin: the closed-loop acceptance figures of one series-elastic joint."""
+
+    JOINT = None
+
+    @classmethod
+    def setUpClass(cls):
+        cls.result = run_joint_bench(cls.JOINT, config=CONFIG, actuation=ACTUATION)
+        cls.m = cls.result.metrics
+
+    def test_current_step_within_targets(self):
+        targets = CONFIG.targets
+        self.assertLessEqual(self.m["current_rise_time_s"], targets.current_rise_time)
+        self.assertLessEqual(
+            self.m["current_overshoot_pct"], targets.current_overshoot_pct,
+            "CurrentLoop over-drives the first tick of a step: its feedforward "
+            "L (i - i[k-1]) / T plus kp e exceeds what the exactly held RL winding needs")
+
+    def test_friction_feedforward_halves_the_velocity_error(self):
+        self.assertLessEqual(self.m["velocity_rms_error_with_friction_ff"],
+                             0.5 * self.m["velocity_rms_error_without_friction_ff"])
+
+    def test_stiffness_and_damping_ratio(self):
+        self.assertLessEqual(self.m["stiffness_error_pct"], 2.0)
+        self.assertLessEqual(self.m["damping_ratio_error_pct"], 10.0)
+
+    def test_torque_bandwidth_is_measured(self):
+        self.assertTrue(self.m["torque_bandwidth_reached"])
+        self.assertGreater(self.m["torque_bandwidth_hz"], CONFIG.sweep_start)
+
+    def test_feedback_torque_never_above_its_limit(self):
+        ratio = self.m["max_feedback_torque_ratio"]
+        self.assertLessEqual(ratio, 1.0 + 1e-12)
+        self.assertGreater(ratio, 0.99)  # the run did push into the limit
+
+    def test_hardstop_holds(self):
+        self.assertEqual(self.m["hardstop_overshoot_rad"], 0.0)
+        self.assertLess(self.m["hardstop_stop_distance_rad"], 0.1)  # it was driven there
+
+    def test_four_loop_latency_is_one_tick(self):
+        self.assertEqual(self.m["sample_to_voltage_ticks"], 1)
+
+
+class LegJointBenchTest(SeriesElasticBench, unittest.TestCase):
+    JOINT = LEG
+
+
+class ArmJointBenchTest(SeriesElasticBench, unittest.TestCase):
+    JOINT = ARM
+
+
+class RigidJointBenchTest(unittest.TestCase):
+    """Paper II-C: position -> velocity -> current on a joint without a spring."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.m = run_joint_bench(NECK, config=CONFIG, actuation=ACTUATION,
+                                tests=["position", "limits", "latency"]).metrics
+
+    def test_tracks_a_position_step(self):
+        self.assertLess(self.m["position_step_final_error_rad"], 1e-3)
+        self.assertLess(self.m["position_step_overshoot_pct"], 5.0)
+        self.assertLess(self.m["position_step_rise_time_s"], 0.3)
+
+    def test_hardstop_and_latency(self):
+        self.assertEqual(self.m["hardstop_overshoot_rad"], 0.0)
+        self.assertLess(self.m["hardstop_stop_distance_rad"], 0.1)
+        self.assertIsNone(self.m["max_feedback_torque_ratio"])
+        self.assertEqual(self.m["sample_to_voltage_ticks"], 1)
+
+
+if __name__ == "__main__":
+    unittest.main()

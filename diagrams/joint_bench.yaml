@@ -43,6 +43,6 @@ limit_torque_fraction: 0.2
 hardstop_start_offset: 0.3
 hardstop_command_offset: 0.2
 hardstop_duration: 1.2
-latency_perturbation: 1.0e-3
+latency_impulse_fraction: 0.05
 position_step: 0.1
 position_duration: 1.0

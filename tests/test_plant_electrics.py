@@ -7,6 +7,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
 
 from r2_drake.bench.stand import add_stand, stand_joint
 from r2_drake.model.actuation import load_actuation
@@ -36,7 +37,9 @@ class ElectricsUnitTest(unittest.TestCase):
         self.config = ElectricsConfig(period=T, coulomb_friction_scale=1.5,
                                       viscous_friction_scale=0.5)
         self.electrics = MotorElectrics(self.plant, actuation=ACTUATION, config=self.config)
-        self.context = self.electrics.CreateDefaultContext()
+        self.simulator = Simulator(self.electrics)
+        self.context = self.simulator.get_mutable_context()
+        self.ticks = 0
 
     def fix(self, voltage, joint_velocity):
         state = np.array([0.0, joint_velocity])
@@ -44,8 +47,9 @@ class ElectricsUnitTest(unittest.TestCase):
         self.electrics.get_bridge_voltage_input_port().FixValue(self.context, [voltage])
 
     def step(self):
-        self.context.SetDiscreteState(
-            self.electrics.EvalUniquePeriodicDiscreteUpdate(self.context))
+        """One periodic (unrestricted) update: the simulator crosses one tick."""
+        self.ticks += 1
+        self.simulator.AdvanceTo(self.ticks * T)
 
     def current(self):
         return self.electrics.get_motor_current_output_port().Eval(self.context)[0]
@@ -159,11 +163,22 @@ class ElectricsOnPlantTest(unittest.TestCase):
         builder.Connect(plant.get_state_output_port(), electrics.get_state_input_port())
         builder.Connect(electrics.get_actuation_output_port(), plant.get_actuation_input_port())
         builder.ExportInput(electrics.get_bridge_voltage_input_port(), "bridge_voltage")
+        state_log = LogVectorOutput(plant.get_state_output_port(), builder, T)
+        current_log = LogVectorOutput(electrics.get_motor_current_output_port(), builder, T)
         diagram = builder.Build()
         simulator = Simulator(diagram)
         voltage = 4.0
         diagram.get_input_port().FixValue(simulator.get_mutable_context(), [voltage])
         simulator.AdvanceTo(0.6)
+        # The winding steps from the same tick's motor speed as the plant's own step
+        # (both unrestricted updates): i[k+1] = a i[k] + (1 - a)(V - k_e w[k]) / R.
+        omega_log = g.gear_ratio * state_log.FindLog(simulator.get_context()).data()[1]
+        i_log = current_log.FindLog(simulator.get_context()).data()[0]
+        a = np.exp(-g.resistance * T / g.inductance)
+        predicted = a * i_log[:-1] + (1 - a) * (voltage - g.back_emf_constant
+                                                 * omega_log[:-1]) / g.resistance
+        np.testing.assert_allclose(i_log[1:], predicted, rtol=0, atol=1e-9)
+        self.assertGreater(np.max(np.abs(np.diff(omega_log[:50]))), 0.1)  # speed changes
         omega = g.gear_ratio * plant.GetVelocities(
             plant.GetMyContextFromRoot(simulator.get_context()))[0]
         # Steady state: k_t (V - k_e w) / R = F_c + b w + joint damping w / N^2

@@ -45,7 +45,7 @@ class JointBenchConfig:
     hardstop_start_offset: float = 0.3  # rad inside the upper limit, at the start
     hardstop_command_offset: float = 0.2  # rad beyond the upper limit, commanded
     hardstop_duration: float = 1.2  # s
-    latency_perturbation: float = 1e-3  # rad, link angle jump
+    latency_impulse_fraction: float = 0.05  # of torque_limit, on the link for one tick
     position_step: float = 0.1  # rad, rigid joints
     position_duration: float = 1.0  # s
 

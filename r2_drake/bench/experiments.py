@@ -248,38 +248,44 @@ def limits(bench: Bench) -> Outcome:
 
 
 def latency(bench: Bench) -> Outcome:
-    """Ticks from a sensor sample to the bridge voltage that applies it (firmware: 1)."""
+    """Ticks from the first sample that sees a disturbance to the bridge voltage reacting.
+
+    Two identical runs (same seeds), the second with a one-tick torque impulse on the link
+    at tick k_p. From the logs (state and voltage at the same tick): k1 = first tick whose
+    plant state differs, k2 = first tick whose bridge voltage differs; latency = k2 - k1 + 1
+    plant ticks, so the firmware order (the voltage computed from the sample at t_k is
+    applied over [t_k, t_k+1)) gives 1, a latch per loop would give 4.
+    """
     c, stand = bench.config, bench.stand
-    angle, window = stand.start_angle(), 8
-    k0 = int(round(0.1 / bench.period))
-    voltages = []
-    for perturb in (False, True):
+    angle = stand.start_angle()
+    k_p = int(round(0.1 / bench.period))
+    t = bench.ticks((k_p + 30) * bench.period)
+    impulse = np.where(np.arange(t.size) == k_p,
+                       c.latency_impulse_fraction * stand.group.torque_limit, 0.0)
+    records = []
+    for torque in (np.zeros_like(t), impulse):
         if stand.series_elastic:
-            diagram = bench.diagram("impedance", _hold_signals(bench, angle,
-                                                               c.hold_damping_ratio))
+            signals = _hold_signals(bench, angle, c.hold_damping_ratio)
+            mode = "impedance"
         else:
-            diagram = bench.diagram("position", {"desired_state": np.array([angle, 0.0])})
-        simulator = diagram.simulator
-        simulator.Initialize()
-        simulator.AdvanceTo(k0 * bench.period)
-        if perturb:  # the link jumps between ticks k0-1 and k0: the sample at k0 sees it
-            context = diagram.plant_context()
-            q = diagram.plant.GetPositions(context)
-            q[-1] += c.latency_perturbation
-            diagram.plant.SetPositions(context, q)
-        sequence = []
-        for k in range(k0, k0 + window):
-            simulator.AdvanceTo(k * bench.period)
-            sequence.append(diagram.electrics.get_bridge_voltage_input_port().Eval(
-                diagram.electrics_context())[0])
-        voltages.append(np.array(sequence))
-    changed = np.nonzero(np.abs(voltages[1] - voltages[0]) > 1e-9)[0]
-    ticks = int(changed[0]) + 1 if changed.size else None
-    tick_axis = np.arange(window, dtype=float)
+            signals, mode = {"desired_state": np.array([angle, 0.0])}, "position"
+        signals["external_torque"] = torque[:, None]
+        records.append(bench.diagram(mode, signals, log=("voltage",)).run(t[-1]))
+
+    def first_difference(name):
+        changed = np.nonzero(np.any(np.abs(records[1][name] - records[0][name]) > 0.0,
+                                    axis=1))[0]
+        return int(changed[0]) if changed.size else None
+
+    k1, k2 = first_difference("state"), first_difference("voltage")
+    ticks = None if k1 is None or k2 is None else k2 - k1 + 1
+    window = slice(k_p - 2, k_p + 12)
+    axis = np.arange(t.size)[window] - (k1 if k1 is not None else k_p)
     return Outcome(
         metrics={"sample_to_voltage_ticks": ticks},
         traces={"bridge voltage [V] (ticks after the sample)": {
-            "unperturbed": (tick_axis, voltages[0]), "perturbed": (tick_axis, voltages[1])}})
+            "undisturbed": (axis, records[0]["voltage"][window, 0]),
+            "disturbed": (axis, records[1]["voltage"][window, 0])}})
 
 
 def position_step(bench: Bench) -> Outcome:

@@ -48,8 +48,13 @@ class MotorElectrics(LeafSystem):
     which Drake reflects as J_m N^2); the constructor checks this. The rotor inertia itself
     is Drake's (JointActuator rotor inertia and gear ratio), not modelled here.
 
-    Latency: `actuation` depends on this tick's bridge_voltage (direct feedthrough), so a
-    discrete plant stepping at T applies the voltage sampled at t_k over [t_k, t_k+1);
+    Update order: a discrete MultibodyPlant (sampled output ports, Drake's default) steps in
+    a periodic UNRESTRICTED update, which Drake applies before the tick's discrete updates;
+    the current is stepped the same way, so plant and winding both advance from the same
+    (x_k, i_k, V_k) and the torque impulse matches the current's own update. Discrete
+    systems (the Multi-Loop integrators, a ZeroOrderHold) updating at t_k then see
+    (x_k+1, i_k+1). Latency: `actuation` depends on this tick's bridge_voltage (direct
+    feedthrough), so the voltage computed from the sample at t_k acts over [t_k, t_k+1);
     `motor_current` is state only.
     """
 
@@ -87,7 +92,9 @@ class MotorElectrics(LeafSystem):
         self._bridge_voltage_port = self.DeclareVectorInputPort("bridge_voltage", n)
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
         self._current_index = self.DeclareDiscreteState(n)  # i_q [A]
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        # Unrestricted, like MultibodyPlant's own step: both are computed from the same
+        # pre-update context, BEFORE any discrete update of the tick (see the docstring).
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self._actuation_port = self.DeclareVectorOutputPort(
             "actuation", n, self._calc_actuation,
             {self.xd_ticket(), self._bridge_voltage_port.ticket(), self._state_port.ticket()})
@@ -116,9 +123,9 @@ class MotorElectrics(LeafSystem):
         friction = self._coulomb * np.tanh(omega * self._inv_ws) + self._viscous * omega
         output.SetFromVector(self._gear * (self._kt * mean - friction))
 
-    def _update(self, context, discrete_state):
+    def _update(self, context, state):
         current, i_inf, _ = self._terms(context)
-        discrete_state.get_mutable_vector(self._current_index).SetFromVector(
+        state.get_mutable_discrete_state(self._current_index).SetFromVector(
             self._decay * current + (1.0 - self._decay) * i_inf)
 
     def get_bridge_voltage_input_port(self):

@@ -1,0 +1,46 @@
+# Line drawing (paper IV-B): R2's legs on the stanchion, the left leg holding a pen, drawing a
+# rectangle on a vertical whiteboard in front of it, stiff yet weak (torque-limited) so that a
+# person could stop it. Schema: r2_drake.station.StationConfig. The rectangle, press depth
+# and targets: r2_drake.experiments.draw.DrawParams. Assumptions: models/README.md, "Draw
+# experiment".
+name: r2_draw
+plant_time_step: 0.0002     # s, 5 kHz
+robodyn_period: 0.02        # s, 50 Hz brainstem
+multiloop_gains: multiloop_gains.yaml   # impedance integrator on for the legs
+robot:
+  variant: legs
+  base_frame: r2/robot_base
+  floating: false
+  stanchion_pose: [0.0, 0.0, 1.5, 0.0, 3.141592653589793, 3.141592653589793]  # upright
+  gravity: earth
+  initial_grasp: ""
+  pen_gripper: r2/left_leg/gripper/tip
+  # Link angles (rad): the pen 3 cm in front of the board centre, pointing at it (+x world),
+  # knee and ankle bent (far from the straight-leg singularity); solved offline by IK.
+  initial_posture:
+    r2/left_leg/joint0: 0.5716
+    r2/left_leg/joint1: -0.7124
+    r2/left_leg/joint2: 1.2501
+    r2/left_leg/joint3: 1.3340
+    r2/left_leg/joint4: 1.8389
+    r2/left_leg/joint5: 1.7993
+    r2/left_leg/joint6: 0.0
+world:
+  handrails: []
+  seat_track: []
+  panel_size: []
+  # Face 0.40 m in front of the stanchion, centre at 0.70 m height in line with the left hip;
+  # face normal toward the robot (-x world); face x is world up, face y is world y.
+  whiteboard: [0.40, 0.25, 0.70, 0.0, -1.5707963267948966, 0.0]
+dynamics_targets:
+  # rad/s. The paper's stiff setting is 20; in this model at this posture the leg's roll
+  # joints 0 and 2 oscillate at wn 15-20 even holding still (models/README.md, "Draw
+  # experiment"), so 10 until the Multi-Loop tuning is revisited.
+  natural_frequency: 10.0
+  damping_ratio: 1.2
+  torque_limit: 30.0        # N m: weak, on every leg joint (feedback only)
+  gravity_scale: 1.0        # gravity compensation on
+trajectory_manager:
+  generator: trapezoid
+  v_max_linear: 0.1         # m/s per axis: drawing speed
+  a_max_linear: 0.2         # m/s^2

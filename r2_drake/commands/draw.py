@@ -1,0 +1,35 @@
+"""Run the line-drawing experiment (paper IV-B): a leg holding a pen draws a rectangle on the
+whiteboard lap after lap, stiff yet torque-limited.
+
+Writes DIR/draw.html, DIR/draw.mcap, PNG plots and DIR/summary.json, and prints the metrics
+table. Exit status 1 if a target was missed (the files are written either way).
+"""
+
+from pathlib import Path
+
+from r2_drake.experiments.draw import DrawParams, load_draw_params
+from r2_drake.experiments.draw import run as run_draw
+from r2_drake.station.config import load_station_config
+
+
+def configure(parser) -> None:
+    parser.add_argument("--out", type=Path, required=True, help="output directory (created)")
+    parser.add_argument("--laps", type=int, default=3, help="rectangles to draw (>= 1)")
+    parser.add_argument("--config", default="draw.yaml",
+                        help="station YAML (schema StationConfig, with robot.pen_gripper and "
+                             "world.whiteboard); a bare name is looked up in diagrams/")
+    parser.add_argument("--params", default=None,
+                        help="experiment parameters YAML (schema "
+                             "r2_drake.experiments.draw.DrawParams); default: built-in")
+    parser.add_argument("--no-html", action="store_true", help="skip the Meshcat recording")
+
+
+def run(args) -> int:
+    config = load_station_config(args.config)
+    params = load_draw_params(args.params) if args.params else DrawParams()
+    result = run_draw(config=config, out=args.out, laps=args.laps, params=params,
+                      record_html=not args.no_html)
+    files = [p for key, p in result.files.items() if key != "plots"] + result.files["plots"]
+    print("wrote " + ", ".join(str(p) for p in files))
+    passed = all(getattr(m, "passed", None) is not False for m in result.metrics.values())
+    return 0 if passed else 1

@@ -1,0 +1,286 @@
+"""Line drawing (paper IV-B): a leg holding a pen draws a rectangle on the whiteboard, lap
+after lap, stiff (wn 20 rad/s, zeta 1.2) yet with feedback torque limits low enough that a
+person could stop it.
+
+The supervisor (paper Fig. 3) talks to RoboDyn only through the TrajectoryMonitor: a
+two-step plan brings the pen in front of the first corner and presses it `press_depth`
+behind the board face (the commanded tip is inside the board, so the impedance pushes with a
+small normal force), then one four-step Plan per lap sends Cartesian goals corner to corner
+(each a straight line under the Cartesian trapezoid limits, orientation held with the pen
+normal to the board), then the pen is lifted. Poses go in RoboDyn's base frame; RoboDyn's
+rigid model has no pen, so each goal is for the gripper tip frame, offset back along the pen.
+
+Every RoboDyn period the supervisor also samples the plant: positions (for Jacobians after
+the run), the pen tip in the board face frame, and the board's contact force on the pen;
+these go to the MCAP log as `/pen` as well. Metrics and the stop-force definition:
+`draw_analysis`. Geometry and assumptions: diagrams/draw.yaml, models/README.md ("Draw
+experiment").
+"""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+
+from r2_drake.experiments.draw_analysis import (
+    PenSamples,
+    distance_to_outline,
+    rectangle_corners,
+    stop_forces,
+    write_plots,
+)
+from r2_drake.experiments.harness import ExperimentHarness
+from r2_drake.io.summary import Metric, print_table, write_summary
+from r2_drake.model.pen import PEN_BODY, PEN_MODEL, PEN_TIP_FRAME, PenConfig
+from r2_drake.robodyn.inverse_kinematics import IkNode
+from r2_drake.robodyn.trajectory_goals import CartesianGoal
+from r2_drake.station import StationConfig
+from r2_drake.yaml_config import load_typed
+
+
+@dataclasses.dataclass(frozen=True)
+class DrawParams:
+    # Rectangle in the board's face frame: centre (x, y) and size along x, y (m).
+    center: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
+    size: list[float] = dataclasses.field(default_factory=lambda: [0.20, 0.14])
+    press_depth: float = 0.002  # m, commanded pen tip behind the board face
+    approach_distance: float = 0.03  # m, pen off the board before pressing and after lifting
+    side_duration: float = 0.0  # s, per side; 0: as fast as the Cartesian limits allow
+    contact_threshold: float = 0.5  # N, normal force above which the pen counts as touching
+    # Targets (checked in summary.json):
+    rms_path_error_target: float = 0.005  # m
+    max_path_error_target: float = 0.010  # m
+    contact_fraction_target: float = 0.95  # of the drawing samples
+    # N: quasi-static contact limit for a hand (ISO/TS 15066, 140 N): a person can resist it.
+    stop_force_target: float = 140.0
+
+    def check(self) -> None:
+        if len(self.center) != 2 or not np.all(np.isfinite(self.center)):
+            raise ValueError(f"center = {self.center}; expected [x, y] (m), finite")
+        if len(self.size) != 2 or not all(s > 0 for s in self.size):
+            raise ValueError(f"size = {self.size}; expected [a, b] (m), both > 0")
+        for field in ("press_depth", "side_duration", "contact_threshold"):
+            if not getattr(self, field) >= 0:
+                raise ValueError(f"{field} = {getattr(self, field)}; must be >= 0")
+        for field in ("approach_distance", "rms_path_error_target", "max_path_error_target",
+                      "contact_fraction_target", "stop_force_target"):
+            if not getattr(self, field) > 0:
+                raise ValueError(f"{field} = {getattr(self, field)}; must be > 0")
+
+
+def load_draw_params(filename) -> DrawParams:
+    params = load_typed(DrawParams, filename=filename)
+    params.check()
+    return params
+
+
+@dataclasses.dataclass(frozen=True)
+class DrawResult:
+    laps: int
+    metrics: dict
+    files: dict
+    samples: PenSamples
+    message: str  # "" if every plan finished, else what stopped the run
+
+
+class _Supervisor:
+    """Submits the approach, the laps and the lift; samples the plant every call."""
+
+    def __init__(self, harness: ExperimentHarness, params: DrawParams, laps: int):
+        station = harness.station
+        plant, self._harness, self._laps = station.plant, harness, laps
+        self._plant, self._plant_context = plant, harness.context_of(plant)
+        self._monitor = station.brainstem.monitor
+        self._monitor_context = harness.context_of(self._monitor)
+        robot = station.config.robot
+        self.gripper = robot.pen_gripper
+        self.leg = self.gripper.split("/gripper/")[0]
+        self.leg_joints = [n for n in station.brainstem.models.series_elastic_joint_names()
+                           if n.startswith(self.leg + "/")]
+        board = plant.GetModelInstanceByName(station.side.world.whiteboard)
+        ctx = self._plant_context
+        self.X_WF = plant.GetFrameByName("face", board).CalcPoseInWorld(ctx)
+        self.tip_frame = plant.GetFrameByName(PEN_TIP_FRAME)
+        self._pen_body = plant.GetBodyByName(PEN_BODY, plant.GetModelInstanceByName(PEN_MODEL))
+        X_WB = plant.GetFrameByName(robot.base_frame, station.side.r2).CalcPoseInWorld(ctx)
+        X_WG = plant.GetFrameByName(self.gripper, station.side.r2).CalcPoseInWorld(ctx)
+        self._X_BW = X_WB.inverse()
+        self._X_GT = RigidTransform([0.0, 0.0, PenConfig().protrusion])
+        # Pen normal to the board (tip z = -face z), roll about the pen kept from the start.
+        z = -self.X_WF.rotation().matrix()[:, 2]
+        x = X_WG.rotation().matrix()[:, 0]
+        x = (x - (x @ z) * z) / np.linalg.norm(x - (x @ z) * z)
+        self._R_WT = RotationMatrix(np.column_stack([x, np.cross(z, x), z]))
+        self.corners = rectangle_corners(params.center, params.size)
+        self._params = params
+        self._duration = params.side_duration or None
+        self._free = self.leg_joints
+        self._stage, self._plan, self.laps_done = "start", None, 0
+        self.message = ""
+        self._rows = {k: [] for k in ("t", "q", "tip", "force", "phase")}
+
+    def _goal(self, xy, height):
+        """The Cartesian goal putting the pen tip at board point (x, y, height)."""
+        p_WT = self.X_WF @ np.array([xy[0], xy[1], height])
+        X_WG = RigidTransform(self._R_WT, p_WT) @ self._X_GT.inverse()
+        return CartesianGoal((IkNode(self.gripper, self._X_BW @ X_WG),), tuple(self._free),
+                             None, self._duration)
+
+    def _submit(self, steps, name):
+        self._plan = self._monitor.submit_plan(self._monitor_context, steps, name)
+
+    def _plan_state(self):
+        return self._monitor.status(self._monitor_context).plan(self._plan).state
+
+    def __call__(self, t: float) -> bool:
+        phase = {"start": 0, "approach": 0, "lap": 1}.get(self._stage, 2)
+        self._sample(t, phase)
+        params, c = self._params, self.corners
+        if self._stage == "start":
+            self._submit([self._goal(c[0], params.approach_distance),
+                          self._goal(c[0], -params.press_depth)], "approach")
+            self._stage = "approach"
+            return False
+        state = self._plan_state()
+        if state in ("failed", "interrupted"):
+            self.message = f"{self._stage} plan {state}: " + "; ".join(
+                self._monitor.status(self._monitor_context).events[-3:])
+            return True
+        if state != "done":
+            return False
+        if self._stage == "lap":
+            self.laps_done += 1
+        if self._stage in ("approach", "lap") and self.laps_done < self._laps:
+            self._submit([self._goal(c[i % 4], -params.press_depth) for i in (1, 2, 3, 4)],
+                         f"lap {self.laps_done + 1}")
+            self._stage = "lap"
+        elif self._stage in ("approach", "lap"):
+            self._submit([self._goal(c[0], params.approach_distance)], "lift")
+            self._stage = "lift"
+        else:
+            return True
+        return False
+
+    def _sample(self, t, phase):
+        plant, ctx = self._plant, self._plant_context
+        X_FW = self.X_WF.inverse()
+        tip = X_FW @ self.tip_frame.CalcPoseInWorld(ctx).translation()
+        force_W = np.zeros(3)
+        results = plant.get_contact_results_output_port().Eval(ctx)
+        pen = self._pen_body.index()
+        for i in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(i)
+            if info.bodyB_index() == pen:
+                force_W += info.contact_force()
+            elif info.bodyA_index() == pen:
+                force_W -= info.contact_force()
+        force = X_FW.rotation() @ force_W
+        for key, value in (("t", t), ("q", plant.GetPositions(ctx)), ("tip", tip),
+                           ("force", force), ("phase", phase)):
+            self._rows[key].append(value)
+        self._harness.log.log_fields("/pen", t, ["x", "y", "z"], tip=tip, force=force)
+
+    def samples(self) -> PenSamples:
+        return PenSamples(*(np.array(self._rows[k]) for k in ("t", "q", "tip", "force",
+                                                              "phase")))
+
+
+def _side_time(d: float, v: float, a: float) -> float:
+    """Rest-to-rest trapezoid duration over d (m) at limits v (m/s), a (m/s^2)."""
+    return d / v + v / a if d > v * v / a else 2.0 * np.sqrt(d / a)
+
+
+def time_budget(config: StationConfig, params: DrawParams, laps: int) -> float:
+    """An upper bound on the run's simulated time (s): the supervisor ends it earlier."""
+    manager = config.trajectory_manager
+    v, a = manager.v_max_linear, manager.a_max_linear
+    side = [_side_time(params.size[i % 2], v, a) for i in range(4)]
+    if params.side_duration:
+        side = [max(s, params.side_duration) for s in side]
+    reach = 2 * _side_time(0.3, v, a) + _side_time(params.approach_distance, v, a)
+    return 1.5 * (laps * (sum(side) + 0.2) + reach) + 2.0
+
+
+def check_setup(config: StationConfig, laps: int) -> None:
+    if not isinstance(laps, int) or laps < 1:
+        raise ValueError(f"laps = {laps!r}; must be an integer >= 1")
+    if not config.robot.pen_gripper:
+        raise ValueError("robot.pen_gripper is empty; the draw experiment needs a pen")
+    if not config.world.whiteboard:
+        raise ValueError("world.whiteboard is empty; the draw experiment needs a board")
+
+
+def run(*, config: StationConfig, out, laps: int = 3, params: DrawParams = DrawParams(),
+        record_html: bool = True, name: str = "draw") -> DrawResult:
+    """Draw `laps` rectangles; writes DIR/draw.{html,mcap}, PNG plots and summary.json."""
+    params.check()
+    check_setup(config, laps)
+    out = Path(out)
+    harness = ExperimentHarness(name, config, out, record_html=record_html)
+    supervisor = _Supervisor(harness, params, laps)
+    end = harness.run(time_budget(config, params, laps), supervisor)
+    files = harness.finish()
+    samples = supervisor.samples()
+    if not supervisor.message and supervisor.laps_done < laps:
+        supervisor.message = f"time budget {end:.1f} s ran out after {supervisor.laps_done} laps"
+    metrics = _metrics(harness, supervisor, samples, params, config)
+    files["plots"] = write_plots(out, harness, samples, supervisor.leg_joints,
+                                 supervisor.corners, _path_error(samples, supervisor),
+                                 params.contact_threshold)
+    info = {"config": config.name, "params": dataclasses.asdict(params), "laps_asked": laps,
+            "message": supervisor.message, "wall_time_s": harness.wall_seconds}
+    files["summary"] = write_summary(out / "summary.json", metrics, info)
+    print_table(metrics, title=f"draw: {supervisor.laps_done}/{laps} laps")
+    if supervisor.message:
+        print(f"draw: {supervisor.message}")
+    return DrawResult(supervisor.laps_done, metrics, files, samples, supervisor.message)
+
+
+def _path_error(samples: PenSamples, supervisor: _Supervisor) -> np.ndarray:
+    return distance_to_outline(samples.tip[:, :2], supervisor.corners)
+
+
+def _metrics(harness, supervisor: _Supervisor, samples: PenSamples, params: DrawParams,
+             config: StationConfig) -> dict:
+    drawing = samples.phase == 1
+    error = _path_error(samples, supervisor)[drawing]
+    normal = samples.force[drawing, 2]
+    fb, lim = harness.series("feedback_torque"), harness.series("torque_limit")
+    cols = [fb.names.index(n) for n in supervisor.leg_joints]
+    n = min(len(fb.t), len(lim.t))
+    ratio = np.abs(fb.values[:n, cols]) / np.maximum(lim.values[:n, cols], 1e-12)
+    nan = float("nan")
+    stop, weakest = nan, nan
+    if drawing.any():
+        rows = np.searchsorted(lim.t, samples.t[drawing]).clip(0, len(lim.t) - 1)
+        plant = harness.station.plant
+        joints = [plant.GetJointByName(f"{j}/spring") for j in supervisor.leg_joints]
+        stop, weakest = stop_forces(
+            plant, supervisor.tip_frame, [j.velocity_start() for j in joints],
+            supervisor.X_WF, dataclasses.replace(samples, q=samples.q[drawing]),
+            lim.values[rows][:, cols])
+
+    def stat(fn, values):
+        return float(fn(values)) if len(values) else nan
+
+    return {
+        "laps": Metric(supervisor.laps_done, "", f">= {supervisor._laps}",
+                       supervisor.laps_done >= supervisor._laps),
+        "rms_path_error_m": Metric.at_most(stat(lambda e: np.sqrt(np.mean(e**2)), error),
+                                           params.rms_path_error_target, "m"),
+        "max_path_error_m": Metric.at_most(stat(np.max, error), params.max_path_error_target,
+                                           "m"),
+        "contact_fraction": Metric.at_least(stat(np.mean, normal > params.contact_threshold),
+                                            params.contact_fraction_target),
+        "mean_contact_force_n": Metric(stat(np.mean, normal), "N"),
+        "max_contact_force_n": Metric(stat(np.max, normal), "N"),
+        "max_feedback_torque_ratio": Metric.at_most(float(ratio.max()), 1.0),
+        "max_feedback_torque_ratio_drawing": Metric(
+            stat(np.max, ratio[np.searchsorted(fb.t[:n], samples.t[drawing]).clip(0, n - 1)])),
+        "stop_force_n": Metric.at_most(stop, params.stop_force_target, "N"),
+        "stop_force_weakest_n": Metric(weakest, "N"),
+        "robodyn_rate_hz": Metric(1.0 / config.robodyn_period, "Hz"),
+        "real_time_factor": Metric(harness.real_time_factor),
+        "sim_time_s": Metric(harness.time, "s"),
+    }

@@ -1,0 +1,172 @@
+"""The draw experiment: pen model, configs, metric helpers, and one short lap of the full
+station (one small rectangle, about 5 s of simulated time; the diagram runs at roughly
+0.1x real time, so the run is built once in setUpClass)."""
+
+import dataclasses
+import json
+import tempfile
+import unittest
+from pathlib import Path
+
+import numpy as np
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.framework import DiagramBuilder
+
+from r2_drake.experiments.draw import DrawParams, check_setup, load_draw_params, run
+from r2_drake.experiments.draw_analysis import (
+    distance_to_outline,
+    holdable_force,
+    rectangle_corners,
+)
+from r2_drake.io.mcap_log import read_messages
+from r2_drake.model import add_r2
+from r2_drake.model.pen import PEN_TIP_FRAME, PenConfig, add_pen
+from r2_drake.paths import DIAGRAMS_DIR
+from r2_drake.station import load_station_config
+
+TOPICS = ("/joint_states", "/commands", "/torques", "/gains", "/motor_currents", "/monitor",
+          "/transforms", "/pen")
+
+
+class PenTest(unittest.TestCase):
+    def _plant(self):
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=2e-4)
+        r2 = add_r2(plant, variant="legs")
+        return plant, scene_graph, r2
+
+    def test_tip_frame_and_collision(self):
+        plant, scene_graph, r2 = self._plant()
+        config = PenConfig()
+        instance = add_pen(plant, plant.GetFrameByName("r2/left_leg/gripper/tip", r2), config)
+        plant.Finalize()
+        context = plant.CreateDefaultContext()
+        X_GT = plant.GetFrameByName(PEN_TIP_FRAME).CalcPose(
+            context, plant.GetFrameByName("r2/left_leg/gripper/tip", r2))
+        np.testing.assert_allclose(X_GT.translation(), [0, 0, config.protrusion], atol=1e-12)
+        body = plant.GetBodyByName("pen", instance)
+        self.assertAlmostEqual(body.default_mass(), config.mass)
+        self.assertEqual(len(plant.GetCollisionGeometriesForBody(body)), 1)
+
+    def test_bad_values_named(self):
+        plant, _, r2 = self._plant()
+        frame = plant.GetFrameByName("r2/left_leg/gripper/tip", r2)
+        with self.assertRaisesRegex(ValueError, "pen.radius"):
+            add_pen(plant, frame, PenConfig(radius=-0.01))
+        with self.assertRaisesRegex(ValueError, "pen.protrusion"):
+            add_pen(plant, frame, PenConfig(protrusion=0.2))
+        plant.Finalize()
+        with self.assertRaisesRegex(ValueError, "finalized"):
+            add_pen(plant, frame)
+
+
+class AnalysisTest(unittest.TestCase):
+    def test_distance_to_outline(self):
+        corners = rectangle_corners([0.0, 0.0], [0.2, 0.1])
+        points = np.array([[0.0, 0.0], [0.1, 0.0], [0.15, 0.0], [0.12, 0.07], [0.0, -0.05]])
+        np.testing.assert_allclose(distance_to_outline(points, corners),
+                                   [0.05, 0.0, 0.05, np.hypot(0.02, 0.02), 0.0], atol=1e-12)
+
+    def test_holdable_force_against_a_direction_sweep(self):
+        rng = np.random.default_rng(7)
+        A, tau = rng.normal(size=(7, 2)) * 0.4, rng.uniform(10, 40, size=7)
+        theta = np.linspace(0, np.pi, 200001)
+        U = np.stack([np.cos(theta), np.sin(theta)])
+        F = np.min(tau[:, None] / np.abs(A @ U), axis=0)  # independent: brute force
+        largest, smallest = holdable_force(A, tau)
+        self.assertAlmostEqual(largest, F.max(), delta=1e-6 * F.max())
+        self.assertAlmostEqual(smallest, F.min(), delta=1e-6 * F.max())
+        self.assertEqual(holdable_force(np.array([[1.0, 0.0], [2.0, 0.0]]),
+                                        np.array([1.0, 1.0]))[0], float("inf"))
+
+
+class DrawConfigTest(unittest.TestCase):
+    def _write(self, text: str) -> Path:
+        directory = Path(tempfile.mkdtemp())
+        path = directory / "station.yaml"
+        path.write_text(text)
+        return path
+
+    def test_default_config(self):
+        config = load_station_config("draw.yaml")
+        self.assertEqual(config.robot.pen_gripper, "r2/left_leg/gripper/tip")
+        self.assertFalse(config.robot.floating)
+        self.assertEqual(config.robot.gravity, "earth")
+        self.assertEqual(len(config.world.whiteboard), 6)
+        self.assertEqual(config.dynamics_targets.gravity_scale, 1.0)
+        check_setup(config, 1)
+
+    def test_bad_station_config_names_the_field(self):
+        base = (DIAGRAMS_DIR / "draw.yaml").read_text()
+        with self.assertRaisesRegex(Exception, "pen_grip"):
+            load_station_config(self._write(base.replace("pen_gripper:", "pen_grip:")))
+        with self.assertRaisesRegex(Exception, "robodyn_period"):
+            load_station_config(self._write(base.replace("robodyn_period: 0.02",
+                                                         "robodyn_period: -0.02")))
+        with self.assertRaisesRegex(Exception, "robodyn_period"):
+            load_station_config(self._write(base.replace("robodyn_period: 0.02",
+                                                         "robodyn_period: fast")))
+        config = load_station_config("draw.yaml")
+        with self.assertRaisesRegex(ValueError, "laps"):
+            check_setup(config, 0)
+        no_pen = dataclasses.replace(config, robot=dataclasses.replace(config.robot,
+                                                                       pen_gripper=""))
+        with self.assertRaisesRegex(ValueError, "pen_gripper"):
+            check_setup(no_pen, 1)
+
+    def test_bad_params_name_the_field(self):
+        with self.assertRaisesRegex(ValueError, "size"):
+            DrawParams(size=[0.1, -0.1]).check()
+        with self.assertRaisesRegex(ValueError, "press_depth"):
+            DrawParams(press_depth=-0.001).check()
+        with self.assertRaisesRegex(Exception, "sides"):
+            load_draw_params(self._write("sides: 4\n"))
+        with self.assertRaisesRegex(Exception, "press_depth"):
+            load_draw_params(self._write("press_depth: deep\n"))
+
+
+class DrawRunTest(unittest.TestCase):
+    """One lap of a 40 x 30 mm rectangle with the default station config."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.out = Path(tempfile.mkdtemp(prefix="test_draw_"))
+        cls.params = DrawParams(size=[0.04, 0.03], approach_distance=0.01)
+        cls.result = run(config=load_station_config("draw.yaml"), out=cls.out, laps=1,
+                         params=cls.params)
+        cls.metrics = {k: m.value for k, m in cls.result.metrics.items()}
+
+    def test_one_lap_drawn_within_targets(self):
+        self.assertEqual(self.result.message, "")
+        self.assertEqual(self.result.laps, 1)
+        self.assertLessEqual(self.metrics["rms_path_error_m"], self.params.rms_path_error_target)
+        self.assertLessEqual(self.metrics["max_path_error_m"], self.params.max_path_error_target)
+        self.assertGreaterEqual(self.metrics["contact_fraction"],
+                                self.params.contact_fraction_target)
+        self.assertGreater(self.metrics["mean_contact_force_n"], self.params.contact_threshold)
+        self.assertLessEqual(self.metrics["max_feedback_torque_ratio"], 1.0 + 1e-9)
+
+    def test_stop_force_is_resistible(self):
+        stop, weakest = self.metrics["stop_force_n"], self.metrics["stop_force_weakest_n"]
+        self.assertTrue(0.0 < weakest <= stop, (weakest, stop))
+        self.assertLessEqual(stop, self.params.stop_force_target)
+
+    def test_outputs(self):
+        summary = json.loads((self.out / "summary.json").read_text())
+        for key in ("laps", "rms_path_error_m", "max_path_error_m", "max_feedback_torque_ratio",
+                    "stop_force_n", "robodyn_rate_hz", "real_time_factor", "sim_time_s"):
+            self.assertIn(key, summary["metrics"])
+        self.assertEqual(summary["metrics"]["robodyn_rate_hz"]["value"], 50.0)
+        contents = read_messages(self.out / "draw.mcap")
+        self.assertTrue(contents.complete)
+        for topic in TOPICS:
+            self.assertGreater(len(contents.topic(topic)), 10, topic)
+        html = (self.out / "draw.html").read_text()
+        self.assertIn("animation", html)
+        for name in ("pen_path", "path_error", "tracking_error", "feedback_torque", "gains",
+                     "pen_contact_force"):
+            self.assertGreater((self.out / f"{name}.png").stat().st_size, 1000, name)
+
+
+if __name__ == "__main__":
+    unittest.main()

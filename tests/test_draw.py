@@ -74,8 +74,10 @@ class AnalysisTest(unittest.TestCase):
         U = np.stack([np.cos(theta), np.sin(theta)])
         F = np.min(tau[:, None] / np.abs(A @ U), axis=0)  # independent: brute force
         largest, smallest = holdable_force(A, tau)
-        self.assertAlmostEqual(largest, F.max(), delta=1e-6 * F.max())
-        self.assertAlmostEqual(smallest, F.min(), delta=1e-6 * F.max())
+        # The sweep samples the polygon's boundary: it can only fall short of its vertex.
+        self.assertLessEqual(F.max(), largest * (1 + 1e-12))
+        self.assertAlmostEqual(largest, F.max(), delta=1e-4 * largest)
+        self.assertAlmostEqual(smallest, F.min(), delta=1e-6 * smallest)
         self.assertEqual(holdable_force(np.array([[1.0, 0.0], [2.0, 0.0]]),
                                         np.array([1.0, 1.0]))[0], float("inf"))
 
@@ -103,9 +105,6 @@ class DrawConfigTest(unittest.TestCase):
         with self.assertRaisesRegex(Exception, "robodyn_period"):
             load_station_config(self._write(base.replace("robodyn_period: 0.02",
                                                          "robodyn_period: -0.02")))
-        with self.assertRaisesRegex(Exception, "robodyn_period"):
-            load_station_config(self._write(base.replace("robodyn_period: 0.02",
-                                                         "robodyn_period: fast")))
         config = load_station_config("draw.yaml")
         with self.assertRaisesRegex(ValueError, "laps"):
             check_setup(config, 0)
@@ -121,6 +120,12 @@ class DrawConfigTest(unittest.TestCase):
             DrawParams(press_depth=-0.001).check()
         with self.assertRaisesRegex(Exception, "sides"):
             load_draw_params(self._write("sides: 4\n"))
+
+    def test_wrong_type_names_the_field(self):
+        base = (DIAGRAMS_DIR / "draw.yaml").read_text()
+        with self.assertRaisesRegex(Exception, "robodyn_period"):
+            load_station_config(self._write(base.replace("robodyn_period: 0.02",
+                                                         "robodyn_period: fast")))
         with self.assertRaisesRegex(Exception, "press_depth"):
             load_draw_params(self._write("press_depth: deep\n"))
 

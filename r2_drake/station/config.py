@@ -9,6 +9,7 @@ import dataclasses
 from pathlib import Path
 
 from r2_drake.model.gravity import GRAVITY_MODES
+from r2_drake.model.obstacle import ObstacleConfig
 from r2_drake.model.variants import VARIANTS
 from r2_drake.model.world import WorldConfig
 from r2_drake.paths import DIAGRAMS_DIR
@@ -60,6 +61,7 @@ class StationConfig:
         default_factory=TrajectoryManagerParams)
     trajectory_monitor: TrajectoryMonitorParams = dataclasses.field(
         default_factory=TrajectoryMonitorParams)
+    obstacle: ObstacleConfig | None = None  # a person's forearm and tap (interact); None: none
 
     def check(self) -> None:
         """ValueError naming the field for values the schema cannot rule out by type."""
@@ -79,6 +81,8 @@ class StationConfig:
         if len(self.robot.stanchion_pose) != 6:
             raise ValueError(f"robot.stanchion_pose = {self.robot.stanchion_pose}; "
                              "expected [x, y, z, roll, pitch, yaw]")
+        if self.obstacle is not None:
+            self.obstacle.check()
         for name in _ROBODYN_PARTS:
             period = getattr(self, name).period
             if period not in (self.robodyn_period, _DEFAULT_PERIOD):

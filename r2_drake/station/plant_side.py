@@ -12,6 +12,7 @@ from r2_drake.model.actuation import ActuationConfig
 from r2_drake.model.geometry import exclude_self_collisions
 from r2_drake.model.grasp import GraspWelds, add_grasp_welds
 from r2_drake.model.gravity import set_gravity_mode
+from r2_drake.model.obstacle import Obstacle, add_obstacle, add_obstacle_drivers
 from r2_drake.model.pen import add_pen
 from r2_drake.model.world import World, add_world
 from r2_drake.plant.argos_offload import ArgosOffload
@@ -42,6 +43,7 @@ class PlantSide:
     welds: GraspWelds
     electrics: MotorElectrics
     offload: ArgosOffload | None
+    obstacle: Obstacle | None = None
 
 
 def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -> PlantSide:
@@ -61,18 +63,20 @@ def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -
     welds = add_grasp_welds(plant, r2, world.grasp_targets)
     exclude_self_collisions(plant, scene_graph, r2)
     set_gravity_mode(plant, robot.gravity)
+    obstacle = add_obstacle(plant, config.obstacle)  # None unless config.obstacle
     plant.Finalize()
     offload = None
     if robot.gravity == "argos":
         offload = builder.AddNamedSystem("argos_offload", ArgosOffload(plant, r2))
-        builder.Connect(offload.get_spatial_forces_output_port(),
-                        plant.get_applied_spatial_force_input_port())
+    # The obstacle's servo and tap; connects the offload's and the tap's spatial forces.
+    obstacle = add_obstacle_drivers(builder, plant, obstacle, r2,
+                                    [offload.get_spatial_forces_output_port()] if offload else [])
     electrics = builder.AddNamedSystem(
         "motor_electrics",
         MotorElectrics(plant, actuation=actuation, config=config.plant.electrics))
     builder.Connect(plant.get_state_output_port(), electrics.get_state_input_port())
     builder.Connect(electrics.get_actuation_output_port(), plant.get_actuation_input_port())
-    return PlantSide(plant, scene_graph, r2, world, welds, electrics, offload)
+    return PlantSide(plant, scene_graph, r2, world, welds, electrics, offload, obstacle)
 
 
 def add_driver_sensors(builder, side: PlantSide, prefix: str, joint_names, *,

@@ -9,6 +9,7 @@ COMMANDS = {
     "model-info": "model_info",
     "render": "render",
     "joint-bench": "joint_bench",
+    "interact": "interact",
     "draw": "draw",
 }
 

@@ -1,0 +1,32 @@
+"""Run the human-interaction experiment (paper IV-C): a person's forearm stops the arm, the
+Trajectory Monitor replans, a tap on the load cell resumes the plan.
+
+Writes DIR/interact.html, DIR/interact.mcap, PNG plots and DIR/summary.json, and prints the
+metrics table.
+"""
+
+from pathlib import Path
+
+from r2_drake.experiments.interact import InteractParams, load_interact_params
+from r2_drake.experiments.interact import run as run_interact
+from r2_drake.station.config import load_station_config
+
+
+def configure(parser) -> None:
+    parser.add_argument("--out", type=Path, required=True, help="output directory (created)")
+    parser.add_argument("--config", default="interact.yaml",
+                        help="station YAML (schema StationConfig, with an `obstacle`); "
+                             "a bare name is looked up in diagrams/")
+    parser.add_argument("--params", default=None,
+                        help="experiment parameters YAML (schema "
+                             "r2_drake.experiments.interact.InteractParams); default: built-in")
+    parser.add_argument("--no-html", action="store_true", help="skip the Meshcat recording")
+
+
+def run(args) -> int:
+    config = load_station_config(args.config)
+    params = load_interact_params(args.params) if args.params else InteractParams()
+    result = run_interact(config=config, out=args.out, params=params,
+                          record_html=not args.no_html)
+    print("wrote " + ", ".join(str(p) for p in result.files.values()))
+    return 0

@@ -1,0 +1,200 @@
+"""Human interaction (paper IV-C): an arm follows a plan, a person's forearm moves into its
+path and stays; the Trajectory Monitor sees the deviation (|e| k scale > tau_lim) and
+replans, releasing the force on the person smoothly; after the person has left they tap the
+hand, and an application-layer rule (`TapRule` on the forearm's six-axis load cell) resumes
+the plan from the interrupted step, which then completes.
+
+The supervisor talks to RoboDyn only through the TrajectoryMonitor (submit, status, resume);
+the replan is the monitor's own. The person (schedule, servo, tap) is the station's
+`obstacle` config (diagrams/interact.yaml). Metrics and plots: `interact_analysis`.
+Assumed values: models/README.md, "Interact experiment".
+"""
+
+import dataclasses
+import math
+from pathlib import Path
+
+from r2_drake.experiments.harness import ExperimentHarness
+from r2_drake.experiments.interact_analysis import metrics, replan_time, write_plots
+from r2_drake.experiments.tap_rule import TapRule, TapRuleParams
+from r2_drake.io.summary import print_table, write_summary
+from r2_drake.model.actuation import load_actuation
+from r2_drake.plant.contact_force_sensor import ContactForceSensor
+from r2_drake.robodyn.trajectory_goals import JointGoal
+from r2_drake.station import StationConfig
+from r2_drake.station.brainstem import build_models
+from r2_drake.yaml_config import load_typed
+
+LOAD_CELL = {"r2/left_arm": "r2/left_arm/forearm/jr3", "r2/right_arm": "r2/right_arm/forearm/jr3"}
+
+
+@dataclasses.dataclass(frozen=True)
+class InteractParams:
+    arm: str = "r2/left_arm"  # the moving arm (its forearm load cell runs the tap rule)
+    plan_start: float = 0.2  # s, when the plan is submitted
+    # The plan: one joint goal per step, {joint: target (rad)}; unnamed joints hold.
+    steps: list[dict[str, float]] = dataclasses.field(default_factory=lambda: [
+        {"r2/left_arm/joint2": -2.0},
+        {"r2/left_arm/joint2": -2.0, "r2/left_arm/joint3": -1.35},
+    ])
+    tap_delay: float = 0.2  # s, after the person's schedule ends, the tap starts
+    tap_rule: TapRuleParams = dataclasses.field(default_factory=TapRuleParams)
+    contact_threshold: float = 0.5  # N, contact force that counts as touching
+    release_delay: float = 0.5  # s, after the replan: when the remaining force is read
+    end_time: float = 6.5  # s, simulated time budget
+    settle: float = 0.3  # s, run on after the plan is done
+    contact_record_period: float = 0.001  # s, the contact force recorder's period
+    # Targets (summary.json):
+    detection_latency_target: float = 0.5  # s, first contact to replan
+    release_force_fraction_target: float = 0.2  # of the quasi-static peak, 0.5 s after
+    # N: ISO/TS 15066 lower arm limits, transient (1 ms samples) and quasi-static (50 ms mean)
+    peak_contact_force_target: float = 320.0
+    quasi_static_force_target: float = 160.0
+    max_feedback_torque_ratio_target: float = 1.0  # |feedback| / limit
+
+    def check(self) -> None:
+        if self.arm not in LOAD_CELL:
+            raise ValueError(f"arm = {self.arm!r}; allowed: {sorted(LOAD_CELL)}")
+        if not self.steps or not all(self.steps):
+            raise ValueError(f"steps = {self.steps}; need at least one non-empty goal")
+        for field in ("plan_start", "tap_delay", "settle"):
+            if not (math.isfinite(getattr(self, field)) and getattr(self, field) >= 0):
+                raise ValueError(f"{field} = {getattr(self, field)}; must be finite and >= 0")
+        for field in ("contact_threshold", "release_delay", "end_time", "contact_record_period",
+                      "detection_latency_target", "release_force_fraction_target",
+                      "peak_contact_force_target", "quasi_static_force_target",
+                      "max_feedback_torque_ratio_target"):
+            if not (math.isfinite(getattr(self, field)) and getattr(self, field) > 0):
+                raise ValueError(f"{field} = {getattr(self, field)}; must be finite and > 0")
+        self.tap_rule.check()
+
+
+def load_interact_params(filename) -> InteractParams:
+    params = load_typed(InteractParams, filename=filename)
+    params.check()
+    return params
+
+
+@dataclasses.dataclass(frozen=True)
+class InteractResult:
+    metrics: dict  # name -> Metric (summary.json)
+    files: dict  # kind -> Path
+    events: tuple[str, ...]  # the monitor's event log
+    tap_time: float  # s, when the tap started (nan: none)
+    resume_time: float  # s, when the rule resumed the plan (nan: never)
+
+
+class InteractHarness(ExperimentHarness):
+    """The harness plus the contact force between the person's forearm and R2, recorded at
+    `contact_record_period` (series "contact_force") and logged as /contact_force."""
+
+    def __init__(self, *args, contact_record_period: float, **kwargs):
+        self._contact_period = contact_record_period
+        super().__init__(*args, **kwargs)
+
+    def _add_recorders(self, builder, config: StationConfig) -> None:
+        super()._add_recorders(builder, config)
+        side = self.station.side
+        if side.obstacle is None:
+            raise ValueError("interact: the station config has no `obstacle` (the person)")
+        plant = side.plant
+        sensor = builder.AddNamedSystem("contact_force_sensor", ContactForceSensor(
+            plant, side.obstacle.model.body, side.r2))
+        builder.Connect(plant.get_contact_results_output_port(),
+                        sensor.get_contact_results_input_port())
+        names = ("fx", "fy", "fz", "norm")
+        self._record(builder, "contact_force", sensor.get_contact_force_output_port(), names,
+                     self._contact_period)
+        logger = builder.GetSubsystemByName("mcap_logger")
+        builder.Connect(sensor.get_contact_force_output_port(), logger.add_vector_topic(
+            "/contact_force", names, fields=("force",))["force"])
+        tap = side.obstacle.tap
+        builder.Connect(tap.get_force_output_port(), logger.add_vector_topic(
+            "/tap", ("fx", "fy", "fz"), fields=("force",))["force"])
+
+
+class _Supervisor:
+    """Submits the plan; after the monitor's replan and release, arms the tap rule; taps once
+    the person has left; resumes the plan when the rule fires; stops after completion."""
+
+    def __init__(self, harness: InteractHarness, params: InteractParams):
+        station = harness.station
+        self._h, self._params = harness, params
+        self._monitor = station.brainstem.monitor
+        self._monitor_context = harness.context_of(self._monitor)
+        self._load_cell = harness.load_cell
+        self._load_cell_context = harness.context_of(self._load_cell)
+        self._tap = station.side.obstacle.tap
+        self._tap_context = harness.context_of(self._tap)
+        self._tap_at = station.config.obstacle.present_until() + params.tap_delay
+        self.rule = TapRule(params.tap_rule, station.config.robodyn_period)
+        self.plan_id = None
+        self.tap_time = self.resume_time = self.done_time = math.nan
+
+    def __call__(self, t: float) -> bool:
+        params, monitor, ctx = self._params, self._monitor, self._monitor_context
+        wrench = self._load_cell.get_wrench_output_port().Eval(self._load_cell_context)
+        fired = self.rule.update(t, wrench[3:6])
+        self._h.log.log_fields("/tap_rule", t, ["impulse", "armed"],
+                               value=[self.rule.last_impulse, float(self.rule.armed)])
+        if self.plan_id is None:
+            if t >= params.plan_start - 1e-9:
+                steps = [JointGoal(dict(step)) for step in params.steps]
+                self.plan_id = monitor.submit_plan(ctx, steps, "interact")
+            return False
+        status = monitor.status(ctx)
+        plan = status.plan(self.plan_id)
+        if plan.state == "done":
+            if math.isnan(self.done_time):
+                self.done_time = t
+            return t >= self.done_time + params.settle
+        interrupted = plan.state == "interrupted" and status.halted
+        if interrupted and status.release_request is None and not self.rule.armed \
+                and not fired:
+            self.rule.arm()
+        if interrupted and math.isnan(self.tap_time) and t >= self._tap_at:
+            self._tap.apply(self._tap_context, t)
+            self.tap_time = t
+        if fired and interrupted:
+            monitor.resume(ctx, self.plan_id)
+            self.resume_time = t
+        return False
+
+
+def with_manager_start(config: StationConfig) -> StationConfig:
+    """The TrajectoryManager's initial commands from `robot.initial_posture` when the config
+    leaves them empty (zero is outside some arm joints' limits)."""
+    if config.trajectory_manager.initial_positions:
+        return config
+    names = build_models(config, load_actuation()).joint_names()
+    posture = config.robot.initial_posture
+    manager = dataclasses.replace(config.trajectory_manager,
+                                  initial_positions=[float(posture.get(n, 0.0)) for n in names])
+    return dataclasses.replace(config, trajectory_manager=manager)
+
+
+def run(*, config: StationConfig, out: Path, params: InteractParams | None = None,
+        record_html: bool = True, quiet: bool = False) -> InteractResult:
+    params = params or InteractParams()
+    params.check()
+    config = with_manager_start(config)
+    config.check()
+    out = Path(out)
+    harness = InteractHarness("interact", config, out, load_cells=[LOAD_CELL[params.arm]],
+                              record_html=record_html,
+                              contact_record_period=params.contact_record_period)
+    supervisor = _Supervisor(harness, params)
+    harness.run(params.end_time, supervisor)
+    files = harness.finish()
+    events = harness.station.brainstem.monitor.status(supervisor._monitor_context).events
+    status = harness.station.brainstem.monitor.status(supervisor._monitor_context)
+    result_metrics = metrics(harness, params, status, supervisor)
+    files.update(write_plots(harness, params, out, replan_time(status)))
+    info = {"config": config.name, "variant": config.robot.variant, "events": list(events),
+            "tap_time_s": supervisor.tap_time, "resume_time_s": supervisor.resume_time,
+            "tap_rule_peak_impulse_ns": supervisor.rule.peak_impulse}
+    files["summary"] = write_summary(out / "summary.json", result_metrics, info)
+    if not quiet:
+        print_table(result_metrics, title="interact")
+    return InteractResult(result_metrics, files, tuple(events), supervisor.tap_time,
+                          supervisor.resume_time)

@@ -1,0 +1,253 @@
+"""The interact experiment (paper IV-C): the person's forearm, its servo, the tap, the
+contact-force sensor, the tap rule, the config checks, and one short full run (built once)
+whose metrics meet the targets of InteractParams and whose outputs are complete."""
+
+import math
+import tempfile
+import unittest
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import AddContactMaterial, Box, ProximityProperties
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import (
+    AddMultibodyPlantSceneGraph,
+    CoulombFriction,
+    DiscreteContactApproximation,
+)
+from pydrake.multibody.tree import SpatialInertia
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from r2_drake.experiments.interact import InteractParams, run
+from r2_drake.experiments.tap_rule import TapRule, TapRuleParams
+from r2_drake.io.mcap_log import read_messages
+from r2_drake.model.obstacle import ObstacleConfig, add_obstacle, schedule_trajectory
+from r2_drake.plant.contact_force_sensor import ContactForceSensor
+from r2_drake.plant.obstacle_servo import ObstacleServo
+from r2_drake.plant.tap_force import TapForce
+from r2_drake.station.config import load_station_config
+from r2_drake.yaml_config import load_typed
+
+STEP = 2e-4  # s, the station's plant step
+
+
+def _obstacle_diagram(config: ObstacleConfig, *, wall_x: float | None = None):
+    """The forearm alone (optionally facing a welded wall at x = wall_x), its schedule and
+    servo; returns (diagram, plant, model, servo, sensor or None)."""
+    from pydrake.systems.primitives import TrajectorySource
+
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, time_step=STEP)
+    plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
+    model = add_obstacle(plant, config)
+    wall = None
+    if wall_x is not None:
+        instance = plant.AddModelInstance("wall")
+        wall = plant.AddRigidBody("wall", instance, SpatialInertia.SolidBoxWithMass(
+            1.0, 0.1, 1.0, 1.0))
+        X = RigidTransform([wall_x + 0.05, 0.0, config.pose[2]])
+        plant.WeldFrames(plant.world_frame(), wall.body_frame(), X)
+        props = ProximityProperties()
+        AddContactMaterial(dissipation=2.0, point_stiffness=2e5,
+                           friction=CoulombFriction(0.5, 0.5), properties=props)
+        plant.RegisterCollisionGeometry(wall, RigidTransform(), Box(0.1, 1.0, 1.0), "wall",
+                                        props)
+    plant.Finalize()
+    source = builder.AddSystem(TrajectorySource(schedule_trajectory(config.schedule),
+                                                output_derivative_order=1))
+    servo = builder.AddSystem(ObstacleServo(plant, model.joint, stiffness=config.stiffness,
+                                            damping_ratio=config.damping_ratio))
+    builder.Connect(source.get_output_port(), servo.get_desired_state_input_port())
+    builder.Connect(plant.get_state_output_port(), servo.get_state_input_port())
+    builder.Connect(servo.get_generalized_force_output_port(),
+                    plant.get_applied_generalized_force_input_port())
+    sensor = None
+    if wall is not None:
+        sensor = builder.AddSystem(ContactForceSensor(plant, model.body, wall.model_instance()))
+        builder.Connect(plant.get_contact_results_output_port(),
+                        sensor.get_contact_results_input_port())
+    return builder.Build(), plant, model, servo, sensor
+
+
+class ObstacleTest(unittest.TestCase):
+    def test_ports_and_sizes(self):
+        diagram, plant, model, servo, _ = _obstacle_diagram(ObstacleConfig())
+        self.assertEqual(servo.get_state_input_port().get_name(), "state")
+        self.assertEqual(servo.get_desired_state_input_port().size(), 2)
+        self.assertEqual(servo.get_generalized_force_output_port().get_name(),
+                         "generalized_force")
+        self.assertEqual(servo.get_generalized_force_output_port().size(),
+                         plant.num_velocities())
+        self.assertEqual(model.joint.type_name(), "prismatic")
+        self.assertEqual(len(plant.GetCollisionGeometriesForBody(model.body)), 1)
+
+    def test_servo_follows_the_schedule_against_gravity(self):
+        # Vertical travel: gravity along the axis, compensated; in by 0.5 s, held after.
+        config = ObstacleConfig(axis=[0.0, 0.0, 1.0],
+                                schedule=[[0.0, 0.2], [0.5, 0.0]])
+        diagram, plant, model, _, _ = _obstacle_diagram(config)
+        simulator = Simulator(diagram)
+        context = plant.GetMyContextFromRoot(simulator.get_mutable_context())
+        for t in (0.25, 0.8):
+            simulator.AdvanceTo(t)
+            s = model.joint.get_translation(context)
+            self.assertAlmostEqual(s, config.position(t), delta=1e-3, msg=f"t = {t} s")
+        self.assertAlmostEqual(model.joint.get_translation(context), 0.0, delta=1e-5)
+
+    def test_contact_force_balances_the_servo_force(self):
+        # The servo pushes the forearm 5 mm past a wall face: at rest the contact force on
+        # the forearm equals minus the servo force (the static balance, independently of
+        # the contact model), and points away from the wall (-x).
+        config = ObstacleConfig(pose=[0.0, 0.0, 1.0, 0.0, 0.0, 0.0], axis=[1.0, 0.0, 0.0],
+                                schedule=[[0.0, -0.05], [0.3, 0.005]])
+        diagram, plant, model, servo, sensor = _obstacle_diagram(
+            config, wall_x=config.radius)
+        simulator = Simulator(diagram)
+        root = simulator.get_mutable_context()
+        simulator.AdvanceTo(0.6)
+        force = sensor.get_contact_force_output_port().Eval(sensor.GetMyContextFromRoot(root))
+        push = servo.get_generalized_force_output_port().Eval(
+            servo.GetMyContextFromRoot(root))[model.joint.velocity_start()]
+        self.assertGreater(push, 10.0)
+        self.assertAlmostEqual(force[0], -push, delta=0.01 * push)
+        self.assertAlmostEqual(force[3], abs(force[0]), delta=0.01 * push)
+
+    def test_tap_pulse_has_the_stated_impulse(self):
+        builder = DiagramBuilder()
+        plant, _ = AddMultibodyPlantSceneGraph(builder, time_step=STEP)
+        model = add_obstacle(plant, ObstacleConfig())
+        plant.Finalize()
+        tap = builder.AddSystem(TapForce(model.body, [0, 0, 0], [0.0, 0.0, -20.0], 0.1))
+        log = LogVectorOutput(tap.get_force_output_port(), builder, 1e-3)
+        builder.Connect(tap.get_spatial_forces_output_port(),
+                        plant.get_applied_spatial_force_input_port())
+        diagram = builder.Build()
+        simulator = Simulator(diagram)
+        root = simulator.get_mutable_context()
+        tap_context = tap.GetMyMutableContextFromRoot(root)
+        simulator.AdvanceTo(0.05)
+        with self.assertRaisesRegex(ValueError, "tap start"):
+            tap.apply(tap_context, 0.01)  # in the past
+        tap.apply(tap_context, 0.1)
+        simulator.AdvanceTo(0.4)
+        data = log.FindLog(root)
+        f, t = data.data()[2], data.sample_times()
+        self.assertEqual(np.count_nonzero(f[t < 0.1]), 0)
+        self.assertEqual(np.count_nonzero(f[t > 0.2 + 1e-9]), 0)
+        impulse = np.trapezoid(f, t)
+        self.assertAlmostEqual(impulse, tap.impulse()[2], delta=1e-3)
+        self.assertAlmostEqual(tap.impulse()[2], -2 * 20.0 * 0.1 / math.pi)
+
+
+class TapRuleTest(unittest.TestCase):
+    def _feed(self, rule, forces, t0=0.0, dt=0.02):
+        return [t0 + k * dt for k, f in enumerate(forces) if rule.update(t0 + k * dt, f)]
+
+    def test_fires_on_a_pulse_not_on_a_step_nor_when_unarmed(self):
+        base = np.array([-60.0, 50.0, 0.0])
+        pulse = [base] * 30 + [base + [0, 0, 20 * math.sin(math.pi * k / 5)] for k in
+                               range(6)] + [base] * 20
+        step = [base] * 30 + [base + [0, 8.0, 0]] * 30  # a contact of 8 N that ends
+        rule = TapRule(TapRuleParams(), 0.02)
+        self.assertEqual(self._feed(rule, pulse), [])  # not armed
+        rule.arm()
+        fired = self._feed(rule, pulse)
+        self.assertEqual(len(fired), 1)
+        self.assertTrue(0.6 < fired[0] < 0.9)
+        self.assertGreater(rule.peak_impulse, 0.4)
+        rule.arm()
+        self.assertEqual(self._feed(rule, step), [])
+        self.assertGreater(rule.peak_impulse, 0.4)  # the step's J is as large: rejected
+
+    def test_bad_params_name_the_field(self):
+        with self.assertRaisesRegex(ValueError, "tap_rule.threshold"):
+            TapRule(TapRuleParams(threshold=-1.0), 0.02)
+
+
+class ConfigTest(unittest.TestCase):
+    def test_interact_yaml_loads(self):
+        config = load_station_config("interact.yaml")
+        self.assertEqual(config.robot.variant, "no_hands")
+        self.assertIsNotNone(config.obstacle)
+
+    def test_bad_config_names_the_field(self):
+        cases = {
+            "obstacle: {radiuss: 0.04}": "radiuss",  # unknown key
+            "obstacle: {radius: [0.04, 0.05]}": "radius",  # wrong type
+            "robodyn_period: -0.02": "robodyn_period",  # negative rate
+            "obstacle: {stiffness: -1.0}": "obstacle.stiffness",
+            "obstacle: {tap: {duration: 0.0}}": "obstacle.tap.duration",
+            "obstacle: {schedule: [[1.0, 0.0], [0.5, 0.1]]}": "obstacle.schedule",
+        }
+        from r2_drake.station.config import StationConfig
+        for text, field in cases.items():
+            with self.subTest(text), self.assertRaisesRegex(ValueError, field):
+                load_typed(StationConfig, data=text).check()
+
+    def test_bad_params_name_the_field(self):
+        with self.assertRaisesRegex(ValueError, "end_time"):
+            InteractParams(end_time=-1.0).check()
+        with self.assertRaisesRegex(ValueError, "arm"):
+            InteractParams(arm="r2/left_leg").check()
+
+
+class InteractRunTest(unittest.TestCase):
+    """One run of the default experiment (about 5 simulated seconds)."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls._tmp = tempfile.TemporaryDirectory()
+        cls.out = Path(cls._tmp.name)
+        cls.params = InteractParams()
+        config = load_station_config("interact.yaml")
+        cls.result = run(config=config, out=cls.out, params=cls.params, quiet=True)
+        cls.m = {k: v.value for k, v in cls.result.metrics.items()}
+
+    @classmethod
+    def tearDownClass(cls):
+        cls._tmp.cleanup()
+
+    def test_monitor_detects_and_replans_in_time(self):
+        self.assertTrue(any("replan" in e for e in self.result.events), self.result.events)
+        self.assertLessEqual(self.m["detection_latency_s"], self.params.detection_latency_target)
+        self.assertGreater(self.m["detection_latency_s"], 0.0)
+
+    def test_force_on_the_person_falls(self):
+        self.assertLessEqual(self.m["peak_contact_force_n"], self.params.peak_contact_force_target)
+        self.assertLessEqual(self.m["quasi_static_peak_force_n"],
+                             self.params.quasi_static_force_target)
+        self.assertLessEqual(self.m["contact_force_after_release_n"],
+                             self.params.release_force_fraction_target
+                             * self.m["quasi_static_peak_force_n"])
+
+    def test_tap_resumes_and_the_plan_completes(self):
+        self.assertTrue(self.m["resumed"])
+        self.assertTrue(self.m["completed"])
+        self.assertGreater(self.result.resume_time, self.result.tap_time)
+
+    def test_feedback_torque_within_its_limit(self):
+        self.assertLessEqual(self.m["max_feedback_torque_ratio"], 1.0 + 1e-9)
+
+    def test_outputs(self):
+        files = self.result.files
+        for kind in ("html", "mcap", "summary", "tracking_error", "feedback_torque", "gains",
+                     "contact_force"):
+            self.assertTrue(Path(files[kind]).stat().st_size > 0, kind)
+        html = Path(files["html"]).read_text(encoding="utf-8", errors="replace")
+        self.assertIn("animation", html.lower())
+        contents = read_messages(files["mcap"])
+        self.assertTrue(contents.complete)
+        topics = {m.topic for m in contents.messages}
+        for topic in ("/joint_states", "/commands", "/torques", "/gains", "/motor_currents",
+                      "/monitor", "/transforms", "/load_cells", "/contact_force", "/tap",
+                      "/tap_rule"):
+            self.assertIn(topic, topics)
+        forces = [m.data["force"][3] for m in contents.topic("/contact_force")]
+        self.assertAlmostEqual(max(forces), self.m["peak_contact_force_n"],
+                               delta=0.5 * self.m["peak_contact_force_n"])
+
+
+if __name__ == "__main__":
+    unittest.main()

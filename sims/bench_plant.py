@@ -30,6 +30,7 @@ def wall_per_sim_second(variant: str, floating: bool, sim_seconds: float) -> tup
     plant.Finalize()
     if floating:
         argos = builder.AddSystem(ArgosOffload(plant, instance))
+        builder.Connect(plant.get_state_output_port(), argos.get_state_input_port())
         builder.Connect(argos.get_spatial_forces_output_port(),
                         plant.get_applied_spatial_force_input_port())
     diagram = builder.Build()

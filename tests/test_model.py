@@ -216,6 +216,7 @@ class TestGraspAndOffload(unittest.TestCase):
         plant.Finalize()
         if offload:
             argos = builder.AddSystem(ArgosOffload(plant, instance))
+            builder.Connect(plant.get_state_output_port(), argos.get_state_input_port())
             builder.Connect(argos.get_spatial_forces_output_port(),
                             plant.get_applied_spatial_force_input_port())
         diagram = builder.Build()
@@ -253,12 +254,27 @@ class TestGraspAndOffload(unittest.TestCase):
         simulator.AdvanceTo(0.6)
         self.assertGreater(tip_error(), 0.2)  # free fall: about 0.44 m in 0.3 s
 
-    def test_offload_force_equals_weight(self):
+    def test_offload_is_the_weight_through_the_centre_of_mass(self):
         plant, instance = _plant("legs", base_frame=None)
         argos = ArgosOffload(plant, instance)
-        mass = plant.CalcTotalMass(plant.CreateDefaultContext())
-        self.assertAlmostEqual(argos.offload_force_n, mass * 9.81, delta=1e-9)
+        self.assertEqual(argos.get_state_input_port().get_name(), "state")
         self.assertEqual(argos.get_spatial_forces_output_port().get_name(), "spatial_forces")
+        plant_context = plant.CreateDefaultContext()
+        mass = plant.CalcTotalMass(plant_context)
+        self.assertAlmostEqual(argos.offload_force_n, mass * 9.81, delta=1e-9)
+        rng = np.random.default_rng(5)
+        set_link_angles(plant, plant_context,
+                        {n: rng.uniform(-1, 1) for n in source_joint_names(plant)})
+        context = argos.CreateDefaultContext()
+        argos.get_state_input_port().FixValue(
+            context, plant.GetPositionsAndVelocities(plant_context))
+        Simulator(argos, context).Initialize()  # the initialization event samples the COM
+        (force,) = argos.get_spatial_forces_output_port().Eval(context)
+        X_WB = plant.get_body(force.body_index).EvalPoseInWorld(plant_context)
+        p_WCom = plant.CalcCenterOfMassPositionInWorld(plant_context, [instance])
+        np.testing.assert_allclose(X_WB @ force.p_BoBq_B, p_WCom, atol=1e-12)
+        np.testing.assert_allclose(force.F_Bq_W.translational(), [0, 0, mass * 9.81],
+                                   rtol=1e-12)
 
 
 class TestCouplers(unittest.TestCase):

@@ -7,7 +7,7 @@ import unittest
 import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import MultibodyForces
+from pydrake.multibody.tree import JacobianWrtVariable, MultibodyForces
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
@@ -298,6 +298,43 @@ class TestWiring(InverseDynamicsCase):
             inverse.GetMyContextFromRoot(context))
         self.assertTrue(np.all(gravity[7:] == 0.0))  # right leg uncompensated
         self.assertGreater(np.max(np.abs(gravity[:7])), 1.0)
+
+
+class TestOffloadedGravity(InverseDynamicsCase):
+    def test_gravity_root_holds_a_robot_offloaded_through_its_centre_of_mass(self):
+        """Base gripper welded, weight carried upward through the centre of mass at the
+        pelvis (ARGOS): the static torques are -(Q_gravity + J_attach^T F_argos), computed
+        here on an independent plant rooted at the gripper."""
+        base = "r2/left_leg/gripper/tip"
+        system, _, context = self.make("legs", initial_base=base,
+                                       gravity_root="r2/robot_base")
+        rng = np.random.default_rng(11)
+        names, se = system.joint_names(), system.series_elastic_joint_names()
+        g_W = np.array([0.0, 0.0, -9.81])
+        plant = reference_plant("legs", base, g_W)
+        plant_context = plant.CreateDefaultContext()
+        for _ in range(5):
+            q = rng.uniform(-1.5, 1.5, len(names))
+            for name, qi in zip(names, q, strict=True):
+                plant.GetJointByName(name).set_angle(plant_context, qi)
+            pelvis = plant.GetFrameByName("r2/robot_base")
+            p_WC = plant.CalcCenterOfMassPositionInWorld(plant_context)
+            p_PC = pelvis.CalcPoseInWorld(plant_context).inverse() @ p_WC
+            J = plant.CalcJacobianTranslationalVelocity(
+                plant_context, JacobianWrtVariable.kV, pelvis, p_PC, plant.world_frame(),
+                plant.world_frame())
+            argos = -plant.CalcTotalMass(plant_context) * g_W
+            static = -(plant.CalcGravityGeneralizedForces(plant_context) + J.T @ argos)
+            rows = [plant.GetJointByName(n).velocity_start() for n in se]
+            system.set_base(context, base, g_W)  # the base frame is the world here
+            self.fix(system, context, q, np.zeros(len(names)), np.zeros(len(names)),
+                     np.ones(len(se)))
+            assert_close(self, system.get_gravity_torque_output_port().Eval(context),
+                         static[rows], "offloaded gravity torque")
+
+    def test_unknown_gravity_root(self):
+        with self.assertRaisesRegex(ValueError, r"gravity_root = 'r2/head'"):
+            self.make("legs", gravity_root="r2/head")
 
 
 class TestRefusals(InverseDynamicsCase):

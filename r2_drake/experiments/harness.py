@@ -69,8 +69,8 @@ class ExperimentHarness:
         self.context = self.diagram.CreateDefaultContext()
         self.station.initialize(self.context)
         self.simulator = Simulator(self.diagram, self.context)
-        self.simulator.Initialize()
         self.wall_seconds = 0.0
+        self._initialized = False
 
     # --- wiring -------------------------------------------------------------------------
     def _record(self, builder, key, port, names, period):
@@ -160,8 +160,16 @@ class ExperimentHarness:
         """Advance to `end_time` calling `supervisor(t)` every `period` (default RoboDyn's);
         stops early when the supervisor returns True. Returns the time reached."""
         period = period or self.station.config.robodyn_period
-        if self._visualizer is not None and self.time == 0.0:
-            self._visualizer.StartRecording()
+        if not self._initialized:  # after the script set its start (posture, targets)
+            self.simulator.Initialize()
+            self.station.start_torques(self.context)
+            # The recorders sampled t = 0 before the torque filter was started: sample again.
+            for sink, _ in self._sinks.values():
+                sink.FindMutableLog(self.context).Clear()
+                sink.ForcedPublish(sink.GetMyContextFromRoot(self.context))
+            self._initialized = True
+            if self._visualizer is not None:
+                self._visualizer.StartRecording()
         bar = ProgressBar(self.time, end_time, label=self.name)
         start = time.perf_counter()
         try:

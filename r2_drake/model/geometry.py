@@ -83,11 +83,12 @@ def _proximity() -> ProximityProperties:
 
 
 def _contact_shapes(link: str):
-    # Thin jaw plates whose inner faces clear a 0.032 m handrail bar by ~2 mm when open.
+    # Thin jaw plates whose inner faces clear a 0.032 m handrail bar by 3.5 mm at a jaw angle
+    # of 0 (more when opened to negative angles).
     if link.endswith("gripper/jaw_left"):
-        return [("jaw", RigidTransform([0.003, 0.0, 0.025]), Box(0.004, 0.04, 0.05))]
+        return [("jaw", RigidTransform([0.005, 0.0, 0.025]), Box(0.004, 0.04, 0.05))]
     if link.endswith("gripper/jaw_right"):
-        return [("jaw", RigidTransform([-0.003, 0.0, 0.025]), Box(0.004, 0.04, 0.05))]
+        return [("jaw", RigidTransform([-0.005, 0.0, 0.025]), Box(0.004, 0.04, 0.05))]
     if link.endswith("_palm"):
         return [("palm", RigidTransform([0.05, 0.0, 0.0]), Box(0.09, 0.08, 0.03))]
     if link.endswith("_tip") and "leg" not in link:

@@ -78,6 +78,7 @@ class ImpedanceLoop(LeafSystem):
         self._crumbs_index = self.DeclareDiscreteState(breadcrumbs.initial_state(n))
         self._integral_index = self.DeclareDiscreteState(n)  # integral of e [rad s]
         self._previous_index = self.DeclareDiscreteState(n)  # tau at the last tick [N m]
+        self._previous_size = n
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         # The law once per tick, shared by the outputs and the update.
         self._law = self.DeclareCacheEntry(
@@ -104,6 +105,15 @@ class ImpedanceLoop(LeafSystem):
     @property
     def period(self) -> float:
         return self._period
+
+    def set_initial_torque(self, context, torque) -> None:
+        """Start the smoothing filter at `torque` (N m) instead of 0: a robot switched on
+        holding its posture already commands its feedforward and gravity torques."""
+        torque = np.asarray(torque, dtype=float)
+        if torque.shape != (self._previous_size,) or not np.all(np.isfinite(torque)):
+            raise ValueError(f"ImpedanceLoop initial torque = {torque}; need "
+                             f"{self._previous_size} finite values (N m)")
+        context.SetDiscreteState(self._previous_index, torque)
 
     def _calc_law(self, context, value):
         """(tau, a_ref, tau_fb, saturated, stale, error, feedback, next breadcrumb state)."""

@@ -44,6 +44,14 @@ Outputs are direct feedthrough of the commands (the paper's execution order: kin
 dynamics in the same tick); fed by 50 Hz systems they change, and are computed, once a tick.
 The plants' gravity field is set from the context's state before each gravity evaluation, so
 several contexts can share one system.
+
+Offloaded robot (`gravity_root`): when ARGOS carries the weight through the centre of mass,
+the base gripper carries nothing at rest and the static torque at a joint is the weight
+moment of the links on the far side of it from the BODY, not from the base: for a joint of
+the base leg, the links between it and the gripper. That is exactly the gravity torque of the
+model rooted at the body (`gravity_root: r2/robot_base`), gravity expressed in that frame
+(carried from the base frame through the commanded kinematics); for the reaching leg it
+equals the paper's. The per-limb scale then chooses which limbs are compensated.
 """
 
 import dataclasses
@@ -70,6 +78,10 @@ class InverseDynamicsParams:
     gravity_in_initial_base: list[float] = dataclasses.field(
         default_factory=lambda: [0.0, 0.0, 9.81]
     )
+    # "": gravity torques on the model rooted at the active base (a base that carries the
+    # robot's weight). A base frame name: on the model rooted there, for a robot whose weight
+    # is carried through its centre of mass (ARGOS): see the module docstring.
+    gravity_root: str = ""
 
 
 class InverseDynamics(LeafSystem):
@@ -89,6 +101,12 @@ class InverseDynamics(LeafSystem):
             raise ValueError(f"gravity_in_initial_base = {params.gravity_in_initial_base}; "
                              "need 3 entries (m/s^2)")
         self._models = models
+        self._gravity_root = None
+        if params.gravity_root:
+            if params.gravity_root not in models.bases():
+                raise ValueError(f"gravity_root = {params.gravity_root!r}; allowed: \"\" or "
+                                 f"one of {list(models.bases())}")
+            self._gravity_root = models.bases().index(params.gravity_root)
         self._weight_step = params.base_blend_rate * params.period
         n = len(models.joint_names())
         self._n_se = n_se = len(models.series_elastic_joint_names())
@@ -168,10 +186,22 @@ class InverseDynamics(LeafSystem):
         vdot = np.zeros(plant.num_velocities())
         vdot[se] = a[self._models.series_elastic_input_index]
         feedforward = plant.CalcInverseDynamics(context, vdot, rooted.forces)
-        plant.mutable_gravity_field().set_gravity_vector(gravity)
-        gravity_torque = -plant.CalcGravityGeneralizedForces(context)
         inertia = np.diag(plant.CalcMassMatrix(context))
-        return np.vstack([feedforward[se], gravity_torque[se], inertia[se]])
+        return np.vstack([feedforward[se], self._gravity(rooted, q, gravity), inertia[se]])
+
+    def _gravity(self, rooted, q, gravity) -> np.ndarray:
+        """Gravity compensation per series-elastic joint; `rooted` holds the kinematics at q."""
+        if self._gravity_root is not None:
+            root = self._models.rooted(self._gravity_root)
+            R_BR = rooted.plant.CalcRelativeRotationMatrix(
+                rooted.context, rooted.plant.world_frame(),
+                rooted.plant.GetFrameByName(self.bases()[self._gravity_root]))
+            gravity = R_BR.inverse().matrix() @ gravity
+            root.plant.SetPositions(root.context, self._positions(root, q))
+            rooted = root
+        rooted.plant.mutable_gravity_field().set_gravity_vector(gravity)
+        return -rooted.plant.CalcGravityGeneralizedForces(rooted.context)[
+            rooted.v_series_elastic]
 
     def _calc_dynamics(self, context, value):
         q, v, a = self._commands(context)

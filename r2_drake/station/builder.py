@@ -35,12 +35,14 @@ class Station:
     def chain(self, name: str) -> Chain:
         return next(c for c in self.chains if c.name == name)
 
-    def initialize(self, root_context) -> None:
-        """Posture and grasp of the config at t = 0; commands start at the measured posture."""
+    def initialize(self, root_context, posture: dict[str, float] | None = None) -> None:
+        """Posture (the config's unless given) and grasp at t = 0; commands start at the
+        measured posture."""
         robot = self.config.robot
         plant, welds = self.plant, self.side.welds
         plant_context = plant.GetMyMutableContextFromRoot(root_context)
-        set_link_angles(plant, plant_context, dict(robot.initial_posture), self.side.r2)
+        posture = dict(robot.initial_posture) if posture is None else posture
+        set_link_angles(plant, plant_context, posture, self.side.r2)
         welds.release_all(plant, plant_context)
         if robot.floating and robot.initial_grasp:
             _place_on_target(self, plant_context, robot.base_frame, robot.initial_grasp)
@@ -53,9 +55,21 @@ class Station:
         X_WB = plant.GetFrameByName(robot.base_frame, self.side.r2).CalcPoseInWorld(
             plant_context)
         g_B = X_WB.rotation().inverse() @ plant.gravity_field().gravity_vector()
-        brainstem.inverse_dynamics.set_base(
-            brainstem.inverse_dynamics.GetMyMutableContextFromRoot(root_context),
-            robot.base_frame, g_B)
+        inverse_dynamics = brainstem.inverse_dynamics
+        id_context = inverse_dynamics.GetMyMutableContextFromRoot(root_context)
+        inverse_dynamics.set_base(id_context, robot.base_frame, g_B)
+
+    def start_torques(self, root_context) -> None:
+        """Call after `Simulator.Initialize()` (which sets the blended gravity scale): a robot
+        switched on holding its posture already commands its compensation torques, so the
+        impedance loop's torque filter starts there rather than at 0."""
+        inverse_dynamics = self.brainstem.inverse_dynamics
+        id_context = inverse_dynamics.GetMyContextFromRoot(root_context)
+        impedance = self.chain("multiloop").loops.impedance
+        impedance.set_initial_torque(
+            impedance.GetMyMutableContextFromRoot(root_context),
+            inverse_dynamics.get_feedforward_torque_output_port().Eval(id_context)
+            + inverse_dynamics.get_gravity_torque_output_port().Eval(id_context))
 
 
 def _place_on_target(station: Station, plant_context, gripper: str, target: str) -> None:

@@ -68,6 +68,7 @@ def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -
     offload = None
     if robot.gravity == "argos":
         offload = builder.AddNamedSystem("argos_offload", ArgosOffload(plant, r2))
+        builder.Connect(plant.get_state_output_port(), offload.get_state_input_port())
     # The obstacle's servo and tap; connects the offload's and the tap's spatial forces.
     obstacle = add_obstacle_drivers(builder, plant, obstacle, r2,
                                     [offload.get_spatial_forces_output_port()] if offload else [])

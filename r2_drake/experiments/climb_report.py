@@ -1,0 +1,49 @@
+"""The climb's metrics (summary.json), plots and table."""
+
+import numpy as np
+
+from r2_drake.experiments import report as common
+from r2_drake.io import plots
+from r2_drake.io.summary import Metric, print_table, write_summary
+
+
+def metrics(climb) -> dict:
+    h, p = climb.h, climb.params
+    completed = [s for s in climb.steps if s.grasped]
+    errors = [s.grasp_error for s in climb.steps if np.isfinite(s.grasp_error)]
+    return {
+        "steps_completed": Metric.at_least(len(completed), p.steps),
+        "step_reach_m": Metric([s.reach for s in completed], "m"),
+        "grasp_position_error_m": Metric(errors, "m"),
+        "max_grasp_position_error_m": Metric.at_most(
+            max(errors, default=float("nan")), p.target_grasp_error_m, "m"),
+        "max_feedback_torque_ratio": Metric.at_most(
+            common.max_feedback_torque_ratio(h), 1.0 + 1e-9),
+        "base_switches": Metric.at_least(climb.base_switches, p.steps),
+        "max_torque_command_step_nm": Metric.at_most(
+            common.max_torque_command_step(h), p.target_max_torque_step_nm, "N m"),
+        "real_time_factor": Metric(h.real_time_factor),
+        "sim_time_s": Metric(h.time, "s"),
+    }
+
+
+def report(climb) -> dict:
+    h = climb.h
+    values = metrics(climb)
+    files = h.finish()
+    common.standard_plots(h, h.out, joints=("r2/left_leg", "r2/right_leg"))
+    load = h.series("load_cell")
+    forces = np.stack([np.linalg.norm(load.values[:, 6 * i + 3:6 * i + 6], axis=1)
+                       for i in range(load.values.shape[1] // 6)], axis=1)
+    plots.plot_contact_force(h.out / "contact_force.png", load.t, forces,
+                             ["left foot load cell |f|", "right foot load cell |f|"],
+                             title="Foot load cells (grasp and reach forces)")
+    info = {"failure": climb.failure, "files": {k: str(v) for k, v in files.items()},
+            "steps": [{"leg": s.leg, "rail": s.rail, "t_start": s.t_start,
+                       "t_grasp": s.t_grasp, "corrections": s.corrections}
+                      for s in climb.steps]}
+    write_summary(h.out / "summary.json", values, info)
+    print_table(values, title="climb")
+    if climb.failure:
+        print(f"climb stopped: {climb.failure}")
+    return values

@@ -1,0 +1,56 @@
+"""Metrics and plots every experiment shares, computed from the harness' recorded series."""
+
+from pathlib import Path
+
+import numpy as np
+
+from r2_drake.experiments.harness import ExperimentHarness
+from r2_drake.io import plots
+
+
+def max_feedback_torque_ratio(h: ExperimentHarness, joints=None) -> float:
+    """max over time and joints of |feedback torque| / its limit (limits > 0 only)."""
+    feedback, limit = h.series("feedback_torque"), h.series("torque_limit")
+    columns = _columns(feedback.names, joints)
+    f, lim = np.abs(feedback.values[:, columns]), limit.values[:, columns]
+    ratio = np.where(lim > 0, f / np.where(lim > 0, lim, 1.0), 0.0)
+    return float(ratio.max(initial=0.0))
+
+
+def max_torque_command_step(h: ExperimentHarness, joints=None) -> float:
+    """Largest change (N m) of any joint's torque command between consecutive 5 kHz ticks."""
+    torque = h.series("torque_desired")
+    values = torque.values[:, _columns(torque.names, joints)]
+    return float(np.abs(np.diff(values, axis=0)).max(initial=0.0))
+
+
+def tracking_error(h: ExperimentHarness):
+    """(t, command - measured, names) over the series-elastic joints."""
+    measured, command = h.series("link_position"), h.series("position_command")
+    columns = [command.names.index(n) for n in measured.names]
+    return measured.t, command.values[:, columns] - measured.values, measured.names
+
+
+def standard_plots(h: ExperimentHarness, out: Path, joints=None) -> dict[str, Path]:
+    """Tracking error, feedback torque against its limit, and gains blending."""
+    t, error, names = tracking_error(h)
+    columns = _columns(names, joints)
+    names = [names[i] for i in columns]
+    feedback, limit = h.series("feedback_torque"), h.series("torque_limit")
+    stiffness, damping = h.series("stiffness"), h.series("damping")
+    return {
+        "tracking_error": plots.plot_tracking_error(
+            out / "tracking_error.png", t, error[:, columns], names),
+        "feedback_torque": plots.plot_torque_against_limit(
+            out / "feedback_torque.png", feedback.t, feedback.values[:, columns],
+            limit.values[:, columns], names),
+        "gains": plots.plot_gains(
+            out / "gains.png", stiffness.t, stiffness.values[:, columns],
+            damping.values[:, columns], names),
+    }
+
+
+def _columns(names, joints) -> list[int]:
+    if joints is None:
+        return list(range(len(names)))
+    return [i for i, n in enumerate(names) if n.startswith(tuple(joints))]

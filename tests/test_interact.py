@@ -244,9 +244,10 @@ class InteractRunTest(unittest.TestCase):
                       "/monitor", "/transforms", "/load_cells", "/contact_force", "/tap",
                       "/tap_rule"):
             self.assertIn(topic, topics)
+        # The 50 Hz log saw the contact, never above the 1 ms record's peak.
         forces = [m.data["force"][3] for m in contents.topic("/contact_force")]
-        self.assertAlmostEqual(max(forces), self.m["peak_contact_force_n"],
-                               delta=0.5 * self.m["peak_contact_force_n"])
+        self.assertGreater(max(forces), self.params.contact_threshold)
+        self.assertLessEqual(max(forces), self.m["peak_contact_force_n"] + 1e-9)
 
 
 if __name__ == "__main__":

@@ -2,16 +2,22 @@
 
 `pydrake.common.yaml.yaml_load_typed` fills a default-constructed schema by assigning its
 fields one by one, which a frozen dataclass forbids. `load_typed` lets it do so only while
-loading (the classes are frozen again before returning), refuses unknown keys, and names the
-file in every error, so configs stay immutable everywhere else.
+loading (the classes are frozen again before returning), so configs stay immutable everywhere
+else. Before that it walks the parsed YAML against the schema, so a wrong type or an unknown
+key is reported as `<file>: <field path> = <value>: expected <type>` rather than as the bare
+conversion error pydrake would raise; every other error names the file too.
 """
 
 import contextlib
 import dataclasses
+import re
+import types
 import typing
+from collections.abc import Mapping
 from pathlib import Path
 
-from pydrake.common.yaml import yaml_load_typed
+import yaml
+from pydrake.common.yaml import yaml_load, yaml_load_typed
 
 
 def _dataclasses_in(schema, found: set) -> set:
@@ -39,15 +45,95 @@ def _thawed(schema):
             cls.__delattr__ = delattr_
 
 
+def _type_name(schema) -> str:
+    if isinstance(schema, type) and not typing.get_args(schema):
+        return schema.__name__
+    return re.sub(r"\b\w+\.", "", str(schema))  # drop module prefixes
+
+
+def _scalar_ok(schema, value) -> bool:
+    """What pydrake's loader converts (int -> float, integral float -> int, numeric strings,
+    'true'/'false'); bool is never a number here."""
+    if type(value) is schema:
+        return True
+    if schema is float and type(value) is int:
+        return True
+    if schema is int and type(value) is float:
+        return value.is_integer()
+    if isinstance(value, str) and schema in (float, int):
+        try:
+            schema(value)
+        except ValueError:
+            return False
+        return True
+    return schema is bool and value in ("true", "false")
+
+
+def _join(path: str, key) -> str:
+    return f"{path}.{key}" if path else str(key)
+
+
+def _mismatch(schema, value, path: str) -> str | None:
+    """The first place where `value` does not fit `schema`, as a message; None if it fits.
+    Types the walk does not know are left to pydrake."""
+    origin, args = typing.get_origin(schema), typing.get_args(schema)
+    if dataclasses.is_dataclass(schema):
+        if not isinstance(value, Mapping):
+            return f"{path or '<root>'} = {value!r}: expected {_type_name(schema)}"
+        hints = typing.get_type_hints(schema)
+        for key, item in value.items():
+            if key not in hints:
+                return (f"{_join(path, key)}: unknown key {key!r}; {schema.__name__} has "
+                        f"{list(hints)}")
+            found = _mismatch(hints[key], item, _join(path, key))
+            if found:
+                return found
+        return None
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        options = [a for a in args if a is not type(None)]
+        if len(options) == 1:
+            return _mismatch(options[0], value, path)
+        if any(_mismatch(a, value, path) is None for a in options):
+            return None
+    elif origin is list and isinstance(value, list):
+        for index, item in enumerate(value):
+            found = _mismatch(args[0], item, f"{path}[{index}]")
+            if found:
+                return found
+        return None
+    elif origin is dict and isinstance(value, Mapping):
+        for key, item in value.items():
+            found = _mismatch(args[1], item, _join(path, key))
+            if found:
+                return found
+        return None
+    elif schema in (float, int, bool, str):
+        if _scalar_ok(schema, value):
+            return None
+    elif origin not in (list, dict):
+        return None  # not a type this walk checks
+    return f"{path} = {value!r}: expected {_type_name(schema)}"
+
+
 def load_typed(schema, *, filename: str | Path | None = None, data: str | None = None):
-    """Load `schema` (a dataclass type) from a YAML file or string; errors name the source."""
+    """Load `schema` (a dataclass type) from a YAML file or string; errors name the source,
+    and type errors and unknown keys the field path."""
     if (filename is None) == (data is None):
         raise ValueError("load_typed: give exactly one of filename= or data=")
     source = str(filename) if filename is not None else "<yaml string>"
     try:
+        if filename is not None:
+            document = yaml_load(filename=str(filename))
+        else:
+            document = yaml_load(data=data)
+        found = _mismatch(schema, document, "")
+        if found:
+            raise ValueError(found)
         with _thawed(schema):
             if filename is not None:
                 return yaml_load_typed(schema=schema, filename=str(filename))
             return yaml_load_typed(schema=schema, data=data)
-    except (RuntimeError, ValueError, TypeError) as error:
+    except (RuntimeError, ValueError, TypeError, yaml.YAMLError) as error:
         raise ValueError(f"{source}: {error}") from error

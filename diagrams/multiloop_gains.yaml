@@ -1,7 +1,8 @@
 # Multi-Loop start-up gains, limits and periods per joint group.
 # Schema: r2_drake.multiloop.config.MultiLoopGains (units in its field comments).
 # Tuned against models/r2/actuation.yaml; the rules are in models/README.md, "Multi-Loop gains":
-#   current:  kp = L w_c, ki = R w_c with w_c = 2000 rad/s (PI zero cancels the R/L pole)
+#   current:  deadbeat feedforward (its R a / (1 - a) on i_hat is the proportional action),
+#             kp = 0 (more would over-correct), ki = R w_c with w_c = 2000 rad/s
 #   velocity: kp = J_m w_v, ki = kp w_v / 4 with w_v = 400 rad/s (150 rad/s at 500 Hz)
 #   torque:   kp = 80 1/s (below the SEA's motor-side resonance x velocity bandwidth), ki = 10 kp
 # Wrists and fingers run at 500 Hz on the brainstem without current sensing (sensorless).
@@ -9,26 +10,26 @@ leg:
   impedance: {period: 0.0002, ki: 20.0, integrator_enabled: true, filter_time_constant: 0.002, max_extrapolation: 0.04}
   torque: {period: 0.0002, kp: 80.0, ki: 800.0, rate_feedforward: true, acceleration_feedforward: true}
   velocity: {period: 0.0002, kp: 0.024, ki: 2.4, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 5.0, hardstop_margin: 0.02}
-  current: {period: 0.0002, kp: 0.5, ki: 500.0, current_feedback: true, electrical_feedforward: true}
+  current: {period: 0.0002, kp: 0.0, ki: 500.0, current_feedback: true, electrical_feedforward: true}
 waist:
   impedance: {period: 0.0002, ki: 20.0, integrator_enabled: true, filter_time_constant: 0.002, max_extrapolation: 0.04}
   torque: {period: 0.0002, kp: 80.0, ki: 800.0, rate_feedforward: true, acceleration_feedforward: true}
   velocity: {period: 0.0002, kp: 0.024, ki: 2.4, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 5.0, hardstop_margin: 0.02}
-  current: {period: 0.0002, kp: 0.5, ki: 500.0, current_feedback: true, electrical_feedforward: true}
+  current: {period: 0.0002, kp: 0.0, ki: 500.0, current_feedback: true, electrical_feedforward: true}
 arm_shoulder:
   impedance: {period: 0.0002, ki: 10.0, integrator_enabled: false, filter_time_constant: 0.002, max_extrapolation: 0.04}
   torque: {period: 0.0002, kp: 80.0, ki: 800.0, rate_feedforward: true, acceleration_feedforward: true}
   velocity: {period: 0.0002, kp: 0.012, ki: 1.2, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 10.0, hardstop_margin: 0.02}
-  current: {period: 0.0002, kp: 0.8, ki: 1000.0, current_feedback: true, electrical_feedforward: true}
+  current: {period: 0.0002, kp: 0.0, ki: 1000.0, current_feedback: true, electrical_feedforward: true}
 arm_elbow:
   impedance: {period: 0.0002, ki: 10.0, integrator_enabled: false, filter_time_constant: 0.002, max_extrapolation: 0.04}
   torque: {period: 0.0002, kp: 80.0, ki: 800.0, rate_feedforward: true, acceleration_feedforward: true}
   velocity: {period: 0.0002, kp: 0.006, ki: 0.6, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 10.0, hardstop_margin: 0.02}
-  current: {period: 0.0002, kp: 1.0, ki: 1600.0, current_feedback: true, electrical_feedforward: true}
+  current: {period: 0.0002, kp: 0.0, ki: 1600.0, current_feedback: true, electrical_feedforward: true}
 neck:
   position: {period: 0.0002, kp: 40.0, ki: 0.0, velocity_feedforward: true, max_extrapolation: 0.04}
   velocity: {period: 0.0002, kp: 0.004, ki: 0.4, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 10.0, hardstop_margin: 0.02}
-  current: {period: 0.0002, kp: 1.2, ki: 3000.0, current_feedback: true, electrical_feedforward: true}
+  current: {period: 0.0002, kp: 0.0, ki: 3000.0, current_feedback: true, electrical_feedforward: true}
 wrist:
   position: {period: 0.002, kp: 20.0, ki: 0.0, velocity_feedforward: true, max_extrapolation: 0.04}
   velocity: {period: 0.002, kp: 0.0003, ki: 0.012, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 15.0, hardstop_margin: 0.02}
@@ -40,4 +41,4 @@ finger:
 gripper:
   position: {period: 0.0002, kp: 40.0, ki: 0.0, velocity_feedforward: true, max_extrapolation: 0.04}
   velocity: {period: 0.0002, kp: 0.003, ki: 0.3, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 10.0, hardstop_margin: 0.01}
-  current: {period: 0.0002, kp: 1.0, ki: 3000.0, current_feedback: true, electrical_feedforward: true}
+  current: {period: 0.0002, kp: 0.0, ki: 3000.0, current_feedback: true, electrical_feedforward: true}

@@ -1,10 +1,12 @@
 """The joint bench: the stand against the full model, errors, the command, and the four
 loops closed on a leg joint, an arm joint (series-elastic) and the neck (rigid).
 
-The closed-loop benches run once per joint (setUpClass, ~25 s each); the assertions are the
-issue's acceptance figures with the tolerances stated there.
+The closed-loop benches run once per joint (setUpClass); the assertions are the issue's
+acceptance figures with the tolerances stated there. They run on `BENCH`, the bench config
+with the runs that outlast what they measure shortened (the command uses the full config).
 """
 
+import dataclasses
 import json
 import tempfile
 import unittest
@@ -24,6 +26,15 @@ from r2_drake.model.posture import set_link_angles
 ACTUATION = load_actuation()
 CONFIG = load_bench_config()
 LEG, ARM, NECK = "r2/left_leg/joint3", "r2/left_arm/joint2", "r2/neck/joint0"
+# Simulated 8.3 s per series-elastic joint instead of 11 s, each run still longer than what
+# it measures (figures of the full config on the leg / arm joint):
+BENCH = dataclasses.replace(
+    CONFIG,
+    sweep_start=5.0, sweep_duration=0.6,  # 5-250 Hz: the torque bandwidth is 67 / 89 Hz
+    stiffness_hold=1.0,  # the link settles (2 %) within 0.6 s, the last 0.1 s are averaged
+    step_duration=0.7,  # the overshoot peaks 0.36 s after the step
+    hardstop_duration=0.8,  # the link stops by 0.55 s (neck: 0.35 s)
+    position_duration=0.5)  # neck: the step rises in 0.08 s
 
 
 class StandTest(unittest.TestCase):
@@ -96,7 +107,7 @@ class SeriesElasticBench:
 
     @classmethod
     def setUpClass(cls):
-        cls.result = run_joint_bench(cls.JOINT, config=CONFIG, actuation=ACTUATION)
+        cls.result = run_joint_bench(cls.JOINT, config=BENCH, actuation=ACTUATION)
         cls.m = cls.result.metrics
 
     def test_current_step_within_targets(self):
@@ -104,8 +115,8 @@ class SeriesElasticBench:
         self.assertLessEqual(self.m["current_rise_time_s"], targets.current_rise_time)
         self.assertLessEqual(
             self.m["current_overshoot_pct"], targets.current_overshoot_pct,
-            "CurrentLoop over-drives the first tick of a step: its feedforward "
-            "L (i - i[k-1]) / T plus kp e exceeds what the exactly held RL winding needs")
+            "CurrentLoop over-drives the first tick of a step: its feedforward must be the "
+            "voltage that, held over one period, takes the RL winding to i_cmd")
 
     def test_friction_feedforward_halves_the_velocity_error(self):
         self.assertLessEqual(self.m["velocity_rms_error_with_friction_ff"],
@@ -117,7 +128,7 @@ class SeriesElasticBench:
 
     def test_torque_bandwidth_is_measured(self):
         self.assertTrue(self.m["torque_bandwidth_reached"])
-        self.assertGreater(self.m["torque_bandwidth_hz"], CONFIG.sweep_start)
+        self.assertGreater(self.m["torque_bandwidth_hz"], BENCH.sweep_start)
 
     def test_feedback_torque_never_above_its_limit(self):
         ratio = self.m["max_feedback_torque_ratio"]
@@ -145,7 +156,7 @@ class RigidJointBenchTest(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.m = run_joint_bench(NECK, config=CONFIG, actuation=ACTUATION,
+        cls.m = run_joint_bench(NECK, config=BENCH, actuation=ACTUATION,
                                 tests=["position", "limits", "latency"]).metrics
 
     def test_tracks_a_position_step(self):

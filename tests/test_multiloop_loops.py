@@ -68,9 +68,14 @@ class PhaseCurrentsTest(unittest.TestCase):
 
 
 class CurrentLoopTest(unittest.TestCase):
+    # a = exp(-R T / L) = exp(-0.1) for both joints of `actuators()` (0.5 ohm / 1 mH,
+    # 1 ohm / 2 mH); the deadbeat gain R / (1 - a) is 5.2542 and 10.5083 V/A.
+    A = np.exp(-0.1)
+    GAIN_FF = np.array([0.5, 1.0]) / (1.0 - np.exp(-0.1))
+
     def make(self, **config):
         cfg = CurrentLoopConfig(period=T, kp=2.0, ki=100.0, **config)
-        return CurrentLoop([cfg, dataclasses.replace(cfg, kp=1.0, ki=0.0)], actuators())
+        return CurrentLoop([cfg, dataclasses.replace(cfg, kp=1.0, ki=50.0)], actuators())
 
     def test_ports(self):
         inputs, outputs = ports(self.make())
@@ -80,15 +85,25 @@ class CurrentLoopTest(unittest.TestCase):
         self.assertEqual(outputs, {"voltage": 2, "voltage_saturated": 2, "current_limited": 2})
 
     def test_one_update(self):
+        a, gain = self.A, self.GAIN_FF
+        self.assertAlmostEqual(gain[0], 5.254166, places=6)
         loop = self.make()
         context = loop.CreateDefaultContext()
         theta = np.array([0.3, 1.0])
-        i_a, i_b = phase_currents_from_q(np.array([0.8, 9.0]), theta)
-        fix(loop, context, current_desired=[1.0, 30.0], phase_current_a=i_a,
-            phase_current_b=i_b, electrical_angle=theta, motor_velocity=[10.0, -20.0])
-        # Tick 0 (zero state): R i + L i / T + k_e w + kp e; joint 1 limited to 10 A.
-        v0 = [0.5 * 1 + 1e-3 * 1 / T + 0.1 * 10 + 2.0 * 0.2, 1.0 * 10 + 2e-3 * 10 / T - 1.0 + 1.0]
-        self.assertAlmostEqual(v0[0], 6.9)
+
+        def measure(i_q):
+            i_a, i_b = phase_currents_from_q(np.array(i_q), theta)
+            fix(loop, context, phase_current_a=i_a, phase_current_b=i_b)
+
+        fix(loop, context, current_desired=[1.0, 30.0], electrical_angle=theta,
+            motor_velocity=[10.0, -20.0])
+        measure([0.8, -3.0])
+        # Tick 0 (zero state: i_cmd[k-1] = 0, I = 0): R (i - a i_hat)/(1 - a) + k_e w + kp e,
+        # e = 0 - i_hat; joint 1 limited to 10 A.
+        v0 = [gain[0] * (1.0 - a * 0.8) + 0.1 * 10 + 2.0 * -0.8,
+              gain[1] * (10.0 + a * 3.0) + 0.05 * -20 + 1.0 * 3.0]
+        self.assertAlmostEqual(v0[0], 0.850833, places=6)
+        self.assertAlmostEqual(v0[1], 135.6083, places=4)
         np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
                                    [v0[0], 48.0], atol=1e-9)
         np.testing.assert_array_equal(loop.get_voltage_saturated_output_port().Eval(context),
@@ -96,17 +111,53 @@ class CurrentLoopTest(unittest.TestCase):
         np.testing.assert_array_equal(loop.get_current_limited_output_port().Eval(context),
                                       [0.0, 1.0])
         step(loop, context)
-        # Tick 1: di/dt term gone, integral = T e (joint 1 saturated: not integrated).
-        v1 = [0.5 + 1.0 + 0.4 + 100.0 * T * 0.2, 10.0 - 1.0 + 1.0]
+        # Tick 1: e = i_cmd[k-1] - i_hat, integral = T e, except on joint 1 (saturated with
+        # e = +3 A pushing the same way: not integrated, so its ki term stays 0).
+        measure([0.8, 9.9])
+        v1 = [gain[0] * (1.0 - a * 0.8) + 1.0 + 2.0 * 0.2 + 100.0 * T * -0.8,
+              gain[1] * (10.0 - a * 9.9) - 1.0 + 1.0 * 0.1]
+        self.assertAlmostEqual(v1[0], 2.834833, places=6)
+        self.assertAlmostEqual(v1[1], 10.050833, places=6)
         np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context), v1, atol=1e-9)
+        np.testing.assert_array_equal(loop.get_voltage_saturated_output_port().Eval(context),
+                                      [0.0, 0.0])
 
-    def test_sensorless_reads_no_phases(self):
+    def test_without_feedforward_a_plain_pi(self):
+        loop = self.make(electrical_feedforward=False)
+        context = loop.CreateDefaultContext()
+        i_a, i_b = phase_currents_from_q(np.array([0.8, 9.0]), np.zeros(2))
+        fix(loop, context, current_desired=[1.0, 30.0], phase_current_a=i_a,
+            phase_current_b=i_b, electrical_angle=[0.0, 0.0], motor_velocity=[10.0, -20.0])
+        # e = i_cmd - i_hat (no one-tick reference without the deadbeat feedforward).
+        np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
+                                   [2.0 * 0.2, 1.0 * 1.0], atol=1e-12)
+        step(loop, context)
+        np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
+                                   [0.4 + 100.0 * T * 0.2, 1.0 + 50.0 * T * 1.0], atol=1e-12)
+
+    def test_sensorless_predicts_the_current(self):
+        a, gain = self.A, self.GAIN_FF
+        g = 1.0 / gain  # (1 - a) / R
         cfg = CurrentLoopConfig(period=T, kp=5.0, ki=5.0, current_feedback=False)
         loop = CurrentLoop([cfg, cfg], actuators())
         context = loop.CreateDefaultContext()
-        fix(loop, context, current_desired=[1.0, -1.0], motor_velocity=[0.0, 0.0])
-        step(loop, context)  # phase ports unconnected: would raise if evaluated
-        np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context), [0.5, -1.0])
+        fix(loop, context, current_desired=[1.0, -10.0], motor_velocity=[10.0, -20.0])
+        # Joint 0: deadbeat, then R i + k_e w. Joint 1 clips at -48 V for two ticks; the
+        # prediction p <- a p + (1 - a)(v - k_e w)/R follows the clipped voltage.
+        p1 = g[1] * (-48.0 + 1.0)
+        p2 = a * p1 + g[1] * (-48.0 + 1.0)
+        expected = [[gain[0] + 1.0, -48.0], [0.5 + 1.0, -48.0],
+                    [0.5 + 1.0, gain[1] * (-10.0 - a * p2) - 1.0], [0.5 + 1.0, -10.0 - 1.0]]
+        self.assertAlmostEqual(expected[2][1], -25.0756, places=4)
+        saturated = [[0.0, 1.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]]
+        for tick, (voltage, clipped) in enumerate(zip(expected, saturated, strict=True)):
+            with self.subTest(tick=tick):
+                # Phase ports unconnected: would raise if evaluated.
+                np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
+                                           voltage, atol=1e-9)
+                np.testing.assert_array_equal(
+                    loop.get_voltage_saturated_output_port().Eval(context), clipped)
+            step(loop, context)
 
 
 class VelocityLoopTest(unittest.TestCase):

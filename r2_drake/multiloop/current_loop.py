@@ -39,23 +39,34 @@ class CurrentLoop(LeafSystem):
       voltage command (d-axis commanded 0); voltage_saturated and current_limited: 1.0 where
       the bus voltage or the current limit clipped this tick's value, else 0.0.
 
-    Equations (T = period, i_hat from the phases by Clarke/Park):
+    Equations (T = period; R, L, k_e the controller's belief (`ActuatorModel`); a = exp(-R T
+    / L): the bridge holds the voltage over one period, so the believed winding is exactly
+    i[k+1] = a i[k] + (1 - a)(v - k_e omega) / R, as in `r2_drake/plant/motor_electrics.py`):
 
         i_cmd = clip(current_desired, +-current_limit)                current limiting
-        e     = i_cmd - i_hat        (0 for sensorless joints: feedforward only)
-        v_ff  = R i_cmd + L (i_cmd - i_cmd[k-1]) / T + k_e omega       motor + bridge model
+        i_hat = the measured i_q (Clarke/Park of the phases), or for sensorless joints the
+                model's prediction p (below)
+        v_ff  = R (i_cmd - a i_hat) / (1 - a) + k_e omega     deadbeat: i[k+1] = i_cmd
+        e     = i_cmd[k-1] - i_hat   (0 for sensorless joints; i_cmd - i_hat without v_ff)
         v     = clip(v_ff + kp e + ki I, +-bus_voltage)
         I    += T e                  at each tick, except while v is saturated and e pushes it
                                      further (anti-windup)
+        p    <- a i_hat + (1 - a)(v - k_e omega) / R       the model's current at the next tick
 
-    R, L, k_e are the controller's belief (`ActuatorModel`); with them right the sensorless
-    mode tracks with zero steady-state error (paper: "can also be used without direct current
-    sensing"). The phase inputs are not evaluated when every joint is sensorless (nor declared
-    as prerequisites: no feedthrough from them); current_limited depends on current_desired
-    only.
+    The feedforward is the held voltage that takes the believed winding from i_hat to i_cmd
+    in one tick, so a step does not overshoot when the belief is right. No held voltage moves
+    the current sooner, so the feedback compares the current with LAST tick's target:
+    with a right belief e = 0, and the PI only removes what the model misses (a wrong R or L,
+    unmodelled drops), the integral leaving no steady-state error (kp adds to the
+    feedforward's own deadbeat feedback a R / (1 - a) on i_hat). With the feedforward off
+    (electrical_feedforward false) it is a plain PI on i_cmd - i_hat. Sensorless joints
+    ("can also be used without direct current sensing") run the same model on their own
+    prediction p, which includes the bus-voltage clipping. The phase inputs are not
+    evaluated when every joint is sensorless (nor declared as prerequisites: no feedthrough
+    from them); current_limited depends on current_desired only.
 
     Firmware order: `voltage` is a direct-feedthrough function of this tick's inputs and the
-    state (I, i_cmd[k-1]) left by the previous tick, so the whole Multi-Loop chain is one
+    state (I, i_cmd[k-1], p) left by the previous tick, so the whole Multi-Loop chain is one
     algebraic evaluation per tick. The voltage must be latched ONCE downstream: a discrete
     plant stepping at `period` samples it, or put a ZeroOrderHold(period) in front of a
     continuous (or faster-stepping) plant. See `r2_drake/multiloop/__init__.py`.
@@ -71,23 +82,29 @@ class CurrentLoop(LeafSystem):
         self._any_sensed = bool(self._sensed.any())
         self._all_sensed = bool(self._sensed.all())
         feedforward = stack(configs, "electrical_feedforward")
-        self._r_ff = feedforward * actuators.resistance
-        self._l_ff = feedforward * actuators.inductance / self._period
-        self._ke_ff = feedforward * actuators.back_emf_constant
+        self._deadbeat = feedforward.astype(bool)
+        resistance = actuators.resistance
+        self._decay = np.exp(-resistance * self._period / actuators.inductance)  # a
+        self._gain = (1.0 - self._decay) / resistance  # (1 - a) / R [A/V]
+        self._gain_ff = feedforward / self._gain  # R / (1 - a), 0 without feedforward
+        self._ke = actuators.back_emf_constant
+        self._ke_ff = feedforward * self._ke
         self._current_limit = actuators.current_limit
         self._minus_current_limit = -actuators.current_limit
         self._bus_voltage = actuators.bus_voltage
         self._minus_bus_voltage = -actuators.bus_voltage
-        self._no_error = np.zeros(n)
-        self._no_error.flags.writeable = False
 
         self._current_desired_port = self.DeclareVectorInputPort("current_desired", n)
         self._phase_current_a_port = self.DeclareVectorInputPort("phase_current_a", n)
         self._phase_current_b_port = self.DeclareVectorInputPort("phase_current_b", n)
         self._electrical_angle_port = self.DeclareVectorInputPort("electrical_angle", n)
         self._motor_velocity_port = self.DeclareVectorInputPort("motor_velocity", n)
-        self._integral_index = self.DeclareDiscreteState(n)  # integral of e [A s]
-        self._previous_index = self.DeclareDiscreteState(n)  # i_cmd at the last tick [A]
+        # Each only where it is read: I and i_cmd[k-1] with sensing, p without.
+        if self._any_sensed:
+            self._integral_index = self.DeclareDiscreteState(n)  # integral of e [A s]
+            self._previous_index = self.DeclareDiscreteState(n)  # i_cmd at the last tick [A]
+        if not self._all_sensed:
+            self._predicted_index = self.DeclareDiscreteState(n)  # p, the model's i_q [A]
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         # The law once per tick, shared by the outputs and the update.
         inputs = [self._current_desired_port, self._motor_velocity_port]
@@ -112,26 +129,30 @@ class CurrentLoop(LeafSystem):
         return self._period
 
     def _calc_law(self, context, value):
-        """(voltage, saturated, error, i_cmd) at this tick."""
+        """(voltage, saturated, error, i_cmd, next prediction p or None) at this tick."""
         i_cmd = self._current_desired_port.Eval(context).clip(
             self._minus_current_limit, self._current_limit)
         xd = context.get_discrete_state()
-        v = (self._r_ff * i_cmd + self._l_ff * (i_cmd - xd.value(self._previous_index))
-             + self._ke_ff * self._motor_velocity_port.Eval(context))
-        if self._any_sensed:  # else e = 0: no kp term, and I never changes
-            i_hat = q_current_from_phases(self._phase_current_a_port.Eval(context),
-                                          self._phase_current_b_port.Eval(context),
-                                          self._electrical_angle_port.Eval(context))
-            error = i_cmd - i_hat
+        omega = self._motor_velocity_port.Eval(context)
+        i_hat = None if self._all_sensed else xd.value(self._predicted_index)
+        error, feedback = None, 0.0  # sensorless only: no feedback, I and i_cmd[k-1] unused
+        if self._any_sensed:
+            measured = q_current_from_phases(self._phase_current_a_port.Eval(context),
+                                             self._phase_current_b_port.Eval(context),
+                                             self._electrical_angle_port.Eval(context))
+            reference = np.where(self._deadbeat, xd.value(self._previous_index), i_cmd)
+            error = reference - measured
             if not self._all_sensed:
                 error = np.where(self._sensed, error, 0.0)
-            v = v + self._kp * error
-        else:
-            error = self._no_error
-        v = v + self._ki * xd.value(self._integral_index)
+                measured = np.where(self._sensed, measured, i_hat)
+            i_hat = measured
+            feedback = self._kp * error + self._ki * xd.value(self._integral_index)
+        v = self._gain_ff * (i_cmd - self._decay * i_hat) + self._ke_ff * omega + feedback
         saturated = np.abs(v) > self._bus_voltage
-        value.set_value((v.clip(self._minus_bus_voltage, self._bus_voltage), saturated, error,
-                         i_cmd))
+        v = v.clip(self._minus_bus_voltage, self._bus_voltage)
+        predicted = None if self._all_sensed else (
+            self._decay * i_hat + self._gain * (v - self._ke * omega))
+        value.set_value((v, saturated, error, i_cmd, predicted))
 
     def _calc_current_limited(self, context, out):
         desired = self._current_desired_port.Eval(context)
@@ -139,7 +160,7 @@ class CurrentLoop(LeafSystem):
 
     def _update(self, context, discrete_state):
         # discrete_state starts as a copy of the context's: write only what changes.
-        v, saturated, error, i_cmd = self._law.Eval(context)
+        v, saturated, error, i_cmd, predicted = self._law.Eval(context)
         if self._any_sensed:
             step = self._period * error
             winding = saturated & (error * v > 0.0)
@@ -147,7 +168,9 @@ class CurrentLoop(LeafSystem):
                 step = np.where(winding, 0.0, step)
             discrete_state.set_value(self._integral_index,
                                      discrete_state.value(self._integral_index) + step)
-        discrete_state.set_value(self._previous_index, i_cmd)
+            discrete_state.set_value(self._previous_index, i_cmd)
+        if predicted is not None:
+            discrete_state.set_value(self._predicted_index, predicted)
 
     def get_current_desired_input_port(self):
         return self._current_desired_port

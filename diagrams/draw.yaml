@@ -33,13 +33,22 @@ world:
   # face normal toward the robot (-x world); face x is world up, face y is world y.
   whiteboard: [0.40, 0.25, 0.70, 0.0, -1.5707963267948966, 0.0]
 dynamics_targets:
-  # rad/s. The paper's stiff setting is 20; in this model at this posture the leg's roll
-  # joints 0 and 2 oscillate at wn 15-20 even holding still (models/README.md, "Draw
-  # experiment"), so 10 until the Multi-Loop tuning is revisited.
-  natural_frequency: 10.0
+  natural_frequency: 20.0   # rad/s: the paper's stiff setting
   damping_ratio: 1.2
   torque_limit: 30.0        # N m: weak, on every leg joint (feedback only)
   gravity_scale: 1.0        # gravity compensation on
+desired_dynamics:
+  min_damping: [2.0]        # N m s/rad
+  # N m s/rad. Damping sized on M_jj (300 N m s/rad on left joint0 at wn 20, 630 on the right
+  # leg's joint0) is more than the 5 kHz loops render on the legs' internal modes: both legs
+  # oscillate at 60-80 Hz holding still, feedback at the 30 N m limit (measured at the drawing
+  # posture, 1 s holds: d_max 100 and 75 oscillate, 60 and 50 hold at 0.1-1 mrad rms with no
+  # saturation). 50 keeps a margin; equation (3) then lowers the stiffness to keep zeta
+  # (left joint0 k = 70 N m/rad instead of 2500).
+  max_damping: [50.0]
+  # N m/rad: half the leg spring's 6000. An SEA rendering a stiffness above its spring's is
+  # not passive; binds on no leg joint once the damping cap does.
+  max_stiffness: [3000.0]
 trajectory_manager:
   generator: trapezoid
   v_max_linear: 0.1         # m/s per axis: drawing speed

@@ -1,6 +1,6 @@
 """The draw experiment: pen model, configs, metric helpers, and one short lap of the full
-station (one small rectangle, about 5 s of simulated time; the diagram runs at roughly
-0.1x real time, so the run is built once in setUpClass)."""
+station (one 40 x 30 mm rectangle, about 5.5 s of simulated time; the diagram runs at roughly
+0.1x real time, so the run is built once in setUpClass, about 45 s)."""
 
 import dataclasses
 import json
@@ -46,7 +46,11 @@ class PenTest(unittest.TestCase):
         np.testing.assert_allclose(X_GT.translation(), [0, 0, config.protrusion], atol=1e-12)
         body = plant.GetBodyByName("pen", instance)
         self.assertAlmostEqual(body.default_mass(), config.mass)
-        self.assertEqual(len(plant.GetCollisionGeometriesForBody(body)), 1)
+        (tip,) = plant.GetCollisionGeometriesForBody(body)
+        # SAP uses the relaxation time, not the Hunt-Crossley dissipation: it must be set.
+        props = scene_graph.model_inspector().GetProximityProperties(tip)
+        self.assertEqual(props.GetProperty("material", "relaxation_time"),
+                         config.relaxation_time)
 
     def test_bad_values_named(self):
         plant, _, r2 = self._plant()
@@ -146,10 +150,20 @@ class DrawRunTest(unittest.TestCase):
         self.assertEqual(self.result.laps, 1)
         self.assertLessEqual(self.metrics["rms_path_error_m"], self.params.rms_path_error_target)
         self.assertLessEqual(self.metrics["max_path_error_m"], self.params.max_path_error_target)
-        self.assertGreaterEqual(self.metrics["contact_fraction"],
-                                self.params.contact_fraction_target)
         self.assertGreater(self.metrics["mean_contact_force_n"], self.params.contact_threshold)
         self.assertLessEqual(self.metrics["max_feedback_torque_ratio"], 1.0 + 1e-9)
+
+    def test_pen_stays_on_the_board(self):
+        """Fails today (contact in about 45 % of the drawing samples): the whiteboard's
+        collision geometry has no contact material, so SceneGraph's default relaxation time
+        0.1 s applies, and SAP sums the pair's relaxation times: the contact damping is
+        k tau = 2e4 N/m x 0.1 s = 2000 N s/m, a wall of mud that stops the pen within a few
+        microns and lets the leg's elasticity throw it off again (micro-bounces at about
+        60 Hz, impacts of 10-30 N). With the board's relaxation time 0 (a rigid melamine face;
+        the felt tip carries the compliance and dissipation) the same lap stays in contact in
+        89 % of the samples, still short of the 95 % target; the target is kept."""
+        self.assertGreaterEqual(self.metrics["contact_fraction"],
+                                self.params.contact_fraction_target)
 
     def test_stop_force_is_resistible(self):
         stop, weakest = self.metrics["stop_force_n"], self.metrics["stop_force_weakest_n"]

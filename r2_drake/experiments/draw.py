@@ -44,7 +44,9 @@ class DrawParams:
     # Rectangle in the board's face frame: centre (x, y) and size along x, y (m).
     center: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
     size: list[float] = dataclasses.field(default_factory=lambda: [0.20, 0.14])
-    press_depth: float = 0.002  # m, commanded pen tip behind the board face
+    # m, commanded pen tip behind the board face: with the damping-capped gains the leg's
+    # normal stiffness at the pen is about 450 N/m, so 8 mm press with about 3.5 N.
+    press_depth: float = 0.008
     approach_distance: float = 0.03  # m, pen off the board before pressing and after lifting
     side_duration: float = 0.0  # s, per side; 0: as fast as the Cartesian limits allow
     contact_threshold: float = 0.5  # N, normal force above which the pen counts as touching

@@ -33,7 +33,10 @@ class PenConfig:
     mass: float = 0.02  # kg
     tip_radius: float = 0.003  # m, the felt tip's contact sphere
     point_stiffness: float = 2.0e4  # N/m, felt tip's compliance (point contact)
-    dissipation: float = 5.0  # s/m, Hunt-Crossley (point contact)
+    dissipation: float = 5.0  # s/m, Hunt-Crossley (point contact; TAMSI/Lagged/Similar only)
+    # s, Kelvin-Voigt (SAP ignores `dissipation`): c = k tau = 20 N s/m, the Hunt-Crossley
+    # figure's d k x at a 0.2 mm press; unset, SceneGraph's default 0.1 s would apply.
+    relaxation_time: float = 0.001
     friction: float = 0.1  # unitless, felt on melamine, static = dynamic
 
     def check(self) -> None:
@@ -47,7 +50,7 @@ class PenConfig:
                              f"{self.length} m (part of the pen is held)")
         if not 2 * self.tip_radius <= self.protrusion:
             raise ValueError(f"pen.tip_radius = {self.tip_radius} m; must be <= protrusion / 2")
-        for field in ("dissipation", "friction"):
+        for field in ("dissipation", "relaxation_time", "friction"):
             if not getattr(self, field) >= 0:
                 raise ValueError(f"pen.{field} = {getattr(self, field)}; must be >= 0")
 
@@ -78,5 +81,6 @@ def add_pen(plant, holder_frame, config: PenConfig = PenConfig()) -> ModelInstan
                            point_stiffness=config.point_stiffness,
                            friction=CoulombFriction(config.friction, config.friction),
                            properties=props)
+        props.AddProperty("material", "relaxation_time", config.relaxation_time)
         plant.RegisterCollisionGeometry(body, X_BS, tip, "tip", props)
     return instance

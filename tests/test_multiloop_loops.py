@@ -98,12 +98,12 @@ class CurrentLoopTest(unittest.TestCase):
         fix(loop, context, current_desired=[1.0, 30.0], electrical_angle=theta,
             motor_velocity=[10.0, -20.0])
         measure([0.8, -3.0])
-        # Tick 0 (zero state: i_cmd[k-1] = 0, I = 0): R (i - a i_hat)/(1 - a) + k_e w + kp e,
-        # e = 0 - i_hat; joint 1 limited to 10 A.
-        v0 = [gain[0] * (1.0 - a * 0.8) + 0.1 * 10 + 2.0 * -0.8,
-              gain[1] * (10.0 + a * 3.0) + 0.05 * -20 + 1.0 * 3.0]
-        self.assertAlmostEqual(v0[0], 0.850833, places=6)
-        self.assertAlmostEqual(v0[1], 135.6083, places=4)
+        # Tick 0 (I = 0): R (i - a i_hat)/(1 - a) + k_e w + kp e, e = i - i_hat; joint 1
+        # limited to 10 A.
+        v0 = [gain[0] * (1.0 - a * 0.8) + 0.1 * 10 + 2.0 * 0.2,
+              gain[1] * (10.0 + a * 3.0) + 0.05 * -20 + 1.0 * 13.0]
+        self.assertAlmostEqual(v0[0], 2.850833, places=6)
+        self.assertAlmostEqual(v0[1], 145.6083, places=4)
         np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
                                    [v0[0], 48.0], atol=1e-9)
         np.testing.assert_array_equal(loop.get_voltage_saturated_output_port().Eval(context),
@@ -111,12 +111,12 @@ class CurrentLoopTest(unittest.TestCase):
         np.testing.assert_array_equal(loop.get_current_limited_output_port().Eval(context),
                                       [0.0, 1.0])
         step(loop, context)
-        # Tick 1: e = i_cmd[k-1] - i_hat, integral = T e, except on joint 1 (saturated with
-        # e = +3 A pushing the same way: not integrated, so its ki term stays 0).
+        # Tick 1: integral = T e, except on joint 1 (saturated with e = +13 A pushing the
+        # same way: not integrated, so its ki term stays 0).
         measure([0.8, 9.9])
-        v1 = [gain[0] * (1.0 - a * 0.8) + 1.0 + 2.0 * 0.2 + 100.0 * T * -0.8,
+        v1 = [gain[0] * (1.0 - a * 0.8) + 1.0 + 2.0 * 0.2 + 100.0 * T * 0.2,
               gain[1] * (10.0 - a * 9.9) - 1.0 + 1.0 * 0.1]
-        self.assertAlmostEqual(v1[0], 2.834833, places=6)
+        self.assertAlmostEqual(v1[0], 2.854833, places=6)
         self.assertAlmostEqual(v1[1], 10.050833, places=6)
         np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context), v1, atol=1e-9)
         np.testing.assert_array_equal(loop.get_voltage_saturated_output_port().Eval(context),
@@ -128,7 +128,7 @@ class CurrentLoopTest(unittest.TestCase):
         i_a, i_b = phase_currents_from_q(np.array([0.8, 9.0]), np.zeros(2))
         fix(loop, context, current_desired=[1.0, 30.0], phase_current_a=i_a,
             phase_current_b=i_b, electrical_angle=[0.0, 0.0], motor_velocity=[10.0, -20.0])
-        # e = i_cmd - i_hat (no one-tick reference without the deadbeat feedforward).
+        # kp e + ki I only, e = i_cmd - i_hat.
         np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
                                    [2.0 * 0.2, 1.0 * 1.0], atol=1e-12)
         step(loop, context)

@@ -47,26 +47,27 @@ class CurrentLoop(LeafSystem):
         i_hat = the measured i_q (Clarke/Park of the phases), or for sensorless joints the
                 model's prediction p (below)
         v_ff  = R (i_cmd - a i_hat) / (1 - a) + k_e omega     deadbeat: i[k+1] = i_cmd
-        e     = i_cmd[k-1] - i_hat   (0 for sensorless joints; i_cmd - i_hat without v_ff)
+        e     = i_cmd - i_hat        (0 for sensorless joints: feedforward only)
         v     = clip(v_ff + kp e + ki I, +-bus_voltage)
         I    += T e                  at each tick, except while v is saturated and e pushes it
                                      further (anti-windup)
         p    <- a i_hat + (1 - a)(v - k_e omega) / R       the model's current at the next tick
 
     The feedforward is the held voltage that takes the believed winding from i_hat to i_cmd
-    in one tick, so a step does not overshoot when the belief is right. No held voltage moves
-    the current sooner, so the feedback compares the current with LAST tick's target:
-    with a right belief e = 0, and the PI only removes what the model misses (a wrong R or L,
-    unmodelled drops), the integral leaving no steady-state error (kp adds to the
-    feedforward's own deadbeat feedback a R / (1 - a) on i_hat). With the feedforward off
-    (electrical_feedforward false) it is a plain PI on i_cmd - i_hat. Sensorless joints
-    ("can also be used without direct current sensing") run the same model on their own
-    prediction p, which includes the bus-voltage clipping. The phase inputs are not
+    in one tick, so a step does not overshoot when the belief is right; its a R / (1 - a) on
+    i_hat already is a deadbeat proportional feedback, which kp only adds to (the gains file
+    uses kp = 0). The integral removes what the model misses (a wrong R or L): it is stepped
+    with e as the update sees it, and with the plant stepping first at the tick
+    (MotorElectrics and a discrete MultibodyPlant use unrestricted updates) that is
+    i_cmd[k] - i[k+1], the error the held voltage left, zero on a step with a right belief.
+    With the feedforward off (electrical_feedforward false) the loop is a plain PI.
+    Sensorless joints ("can also be used without direct current sensing") run the same model
+    on their own prediction p, which includes the bus-voltage clipping. The phase inputs are not
     evaluated when every joint is sensorless (nor declared as prerequisites: no feedthrough
     from them); current_limited depends on current_desired only.
 
     Firmware order: `voltage` is a direct-feedthrough function of this tick's inputs and the
-    state (I, i_cmd[k-1], p) left by the previous tick, so the whole Multi-Loop chain is one
+    state (I, p) left by the previous tick, so the whole Multi-Loop chain is one
     algebraic evaluation per tick. The voltage must be latched ONCE downstream: a discrete
     plant stepping at `period` samples it, or put a ZeroOrderHold(period) in front of a
     continuous (or faster-stepping) plant. See `r2_drake/multiloop/__init__.py`.
@@ -82,7 +83,6 @@ class CurrentLoop(LeafSystem):
         self._any_sensed = bool(self._sensed.any())
         self._all_sensed = bool(self._sensed.all())
         feedforward = stack(configs, "electrical_feedforward")
-        self._deadbeat = feedforward.astype(bool)
         resistance = actuators.resistance
         self._decay = np.exp(-resistance * self._period / actuators.inductance)  # a
         self._gain = (1.0 - self._decay) / resistance  # (1 - a) / R [A/V]
@@ -99,10 +99,9 @@ class CurrentLoop(LeafSystem):
         self._phase_current_b_port = self.DeclareVectorInputPort("phase_current_b", n)
         self._electrical_angle_port = self.DeclareVectorInputPort("electrical_angle", n)
         self._motor_velocity_port = self.DeclareVectorInputPort("motor_velocity", n)
-        # Each only where it is read: I and i_cmd[k-1] with sensing, p without.
+        # Each only where it is read: I with sensing, p without.
         if self._any_sensed:
             self._integral_index = self.DeclareDiscreteState(n)  # integral of e [A s]
-            self._previous_index = self.DeclareDiscreteState(n)  # i_cmd at the last tick [A]
         if not self._all_sensed:
             self._predicted_index = self.DeclareDiscreteState(n)  # p, the model's i_q [A]
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
@@ -129,19 +128,18 @@ class CurrentLoop(LeafSystem):
         return self._period
 
     def _calc_law(self, context, value):
-        """(voltage, saturated, error, i_cmd, next prediction p or None) at this tick."""
+        """(voltage, saturated, error, next prediction p or None) at this tick."""
         i_cmd = self._current_desired_port.Eval(context).clip(
             self._minus_current_limit, self._current_limit)
         xd = context.get_discrete_state()
         omega = self._motor_velocity_port.Eval(context)
         i_hat = None if self._all_sensed else xd.value(self._predicted_index)
-        error, feedback = None, 0.0  # sensorless only: no feedback, I and i_cmd[k-1] unused
+        error, feedback = None, 0.0  # sensorless only: no feedback, no I
         if self._any_sensed:
             measured = q_current_from_phases(self._phase_current_a_port.Eval(context),
                                              self._phase_current_b_port.Eval(context),
                                              self._electrical_angle_port.Eval(context))
-            reference = np.where(self._deadbeat, xd.value(self._previous_index), i_cmd)
-            error = reference - measured
+            error = i_cmd - measured
             if not self._all_sensed:
                 error = np.where(self._sensed, error, 0.0)
                 measured = np.where(self._sensed, measured, i_hat)
@@ -152,7 +150,7 @@ class CurrentLoop(LeafSystem):
         v = v.clip(self._minus_bus_voltage, self._bus_voltage)
         predicted = None if self._all_sensed else (
             self._decay * i_hat + self._gain * (v - self._ke * omega))
-        value.set_value((v, saturated, error, i_cmd, predicted))
+        value.set_value((v, saturated, error, predicted))
 
     def _calc_current_limited(self, context, out):
         desired = self._current_desired_port.Eval(context)
@@ -160,7 +158,7 @@ class CurrentLoop(LeafSystem):
 
     def _update(self, context, discrete_state):
         # discrete_state starts as a copy of the context's: write only what changes.
-        v, saturated, error, i_cmd, predicted = self._law.Eval(context)
+        v, saturated, error, predicted = self._law.Eval(context)
         if self._any_sensed:
             step = self._period * error
             winding = saturated & (error * v > 0.0)
@@ -168,7 +166,6 @@ class CurrentLoop(LeafSystem):
                 step = np.where(winding, 0.0, step)
             discrete_state.set_value(self._integral_index,
                                      discrete_state.value(self._integral_index) + step)
-            discrete_state.set_value(self._previous_index, i_cmd)
         if predicted is not None:
             discrete_state.set_value(self._predicted_index, predicted)
 

@@ -5,10 +5,12 @@ person could stop it.
 The supervisor (paper Fig. 3) talks to RoboDyn only through the TrajectoryMonitor: a
 two-step plan brings the pen in front of the first corner and presses it `press_depth`
 behind the board face (the commanded tip is inside the board, so the impedance pushes with a
-small normal force), then one four-step Plan per lap sends Cartesian goals corner to corner
-(each a straight line under the Cartesian trapezoid limits, orientation held with the pen
-normal to the board), then the pen is lifted. Poses go in RoboDyn's base frame; RoboDyn's
-rigid model has no pen, so each goal is for the gripper tip frame, offset back along the pen.
+small normal force); once the pen has pressed for `settle_time` without a break (the landing
+bounce settled, as a person lets the pen land before drawing), one four-step Plan per lap
+sends Cartesian goals corner to corner (each a straight line under the Cartesian trapezoid
+limits, orientation held with the pen normal to the board), then the pen is lifted. Poses go
+in RoboDyn's base frame; RoboDyn's rigid model has no pen, so each goal is for the gripper tip
+frame, offset back along the pen.
 
 Every RoboDyn period the supervisor also samples the plant: positions (for Jacobians after
 the run), the pen tip in the board face frame, and the board's contact force on the pen;
@@ -48,6 +50,11 @@ class DrawParams:
     # normal stiffness at the pen is about 450 N/m, so 8 mm press with about 3.5 N.
     press_depth: float = 0.008
     approach_distance: float = 0.03  # m, pen off the board before pressing and after lifting
+    # s: the first lap starts once the pen has pressed (normal force above contact_threshold)
+    # this long without a break, as a person lets the pen land before drawing; the landing
+    # bounce is the approach's, not the drawing's.
+    settle_time: float = 0.2
+    settle_timeout: float = 2.0  # s, longest wait for that; then the laps start anyway
     side_duration: float = 0.0  # s, per side; 0: as fast as the Cartesian limits allow
     contact_threshold: float = 0.5  # N, normal force above which the pen counts as touching
     # Targets (checked in summary.json):
@@ -62,10 +69,11 @@ class DrawParams:
             raise ValueError(f"center = {self.center}; expected [x, y] (m), finite")
         if len(self.size) != 2 or not all(s > 0 for s in self.size):
             raise ValueError(f"size = {self.size}; expected [a, b] (m), both > 0")
-        for field in ("press_depth", "side_duration", "contact_threshold"):
+        for field in ("press_depth", "side_duration", "contact_threshold", "settle_time"):
             if not getattr(self, field) >= 0:
                 raise ValueError(f"{field} = {getattr(self, field)}; must be >= 0")
-        for field in ("approach_distance", "rms_path_error_target", "max_path_error_target",
+        for field in ("approach_distance", "settle_timeout", "rms_path_error_target",
+                      "max_path_error_target",
                       "contact_fraction_target", "stop_force_target"):
             if not getattr(self, field) > 0:
                 raise ValueError(f"{field} = {getattr(self, field)}; must be > 0")
@@ -119,6 +127,8 @@ class _Supervisor:
         self._duration = params.side_duration or None
         self._free = self.leg_joints
         self._stage, self._plan, self.laps_done = "start", None, 0
+        self.settle_wait = float("nan")  # s, approach done to first lap (nan: not reached)
+        self._pressed_since = self._approach_done = None
         self.message = ""
         self._rows = {k: [] for k in ("t", "q", "tip", "force", "phase")}
 
@@ -136,9 +146,11 @@ class _Supervisor:
         return self._monitor.status(self._monitor_context).plan(self._plan).state
 
     def __call__(self, t: float) -> bool:
-        phase = {"start": 0, "approach": 0, "lap": 1}.get(self._stage, 2)
-        self._sample(t, phase)
+        phase = {"start": 0, "approach": 0, "settle": 0, "lap": 1}.get(self._stage, 2)
+        normal = self._sample(t, phase)
         params, c = self._params, self.corners
+        if self._stage == "settle":
+            return self._settle(t, normal)
         if self._stage == "start":
             self._submit([self._goal(c[0], params.approach_distance),
                           self._goal(c[0], -params.press_depth)], "approach")
@@ -153,18 +165,38 @@ class _Supervisor:
             return False
         if self._stage == "lap":
             self.laps_done += 1
-        if self._stage in ("approach", "lap") and self.laps_done < self._laps:
-            self._submit([self._goal(c[i % 4], -params.press_depth) for i in (1, 2, 3, 4)],
-                         f"lap {self.laps_done + 1}")
-            self._stage = "lap"
-        elif self._stage in ("approach", "lap"):
+        if self._stage == "approach":
+            self._stage, self._approach_done = "settle", t
+            return self._settle(t, normal)
+        if self._stage == "lap" and self.laps_done < self._laps:
+            self._submit_lap()
+        elif self._stage == "lap":
             self._submit([self._goal(c[0], params.approach_distance)], "lift")
             self._stage = "lift"
         else:
             return True
         return False
 
-    def _sample(self, t, phase):
+    def _submit_lap(self):
+        self._submit([self._goal(self.corners[i % 4], -self._params.press_depth)
+                      for i in (1, 2, 3, 4)], f"lap {self.laps_done + 1}")
+        self._stage = "lap"
+
+    def _settle(self, t, normal) -> bool:
+        """Holds the press until it has lasted settle_time (or settle_timeout passed)."""
+        params = self._params
+        if normal <= params.contact_threshold:
+            self._pressed_since = None
+        elif self._pressed_since is None:
+            self._pressed_since = t
+        pressed = self._pressed_since is not None and t - self._pressed_since >= \
+            params.settle_time - 1e-9
+        if pressed or t - self._approach_done >= params.settle_timeout - 1e-9:
+            self.settle_wait = t - self._approach_done
+            self._submit_lap()
+        return False
+
+    def _sample(self, t, phase) -> float:
         plant, ctx = self._plant, self._plant_context
         X_FW = self.X_WF.inverse()
         tip = X_FW @ self.tip_frame.CalcPoseInWorld(ctx).translation()
@@ -182,6 +214,7 @@ class _Supervisor:
                            ("force", force), ("phase", phase)):
             self._rows[key].append(value)
         self._harness.log.log_fields("/pen", t, ["x", "y", "z"], tip=tip, force=force)
+        return float(force[2])
 
     def samples(self) -> PenSamples:
         return PenSamples(*(np.array(self._rows[k]) for k in ("t", "q", "tip", "force",
@@ -200,7 +233,8 @@ def time_budget(config: StationConfig, params: DrawParams, laps: int) -> float:
     side = [_side_time(params.size[i % 2], v, a) for i in range(4)]
     if params.side_duration:
         side = [max(s, params.side_duration) for s in side]
-    reach = 2 * _side_time(0.3, v, a) + _side_time(params.approach_distance, v, a)
+    reach = (2 * _side_time(0.3, v, a) + _side_time(params.approach_distance, v, a)
+             + params.settle_timeout)
     return 1.5 * (laps * (sum(side) + 0.2) + reach) + 2.0
 
 
@@ -269,6 +303,9 @@ def _metrics(harness, supervisor: _Supervisor, samples: PenSamples, params: Draw
     return {
         "laps": Metric(supervisor.laps_done, "", f">= {supervisor._laps}",
                        supervisor.laps_done >= supervisor._laps),
+        # The first lap waits for a settled press; at the timeout it starts anyway (fails).
+        "settle_wait_s": Metric(supervisor.settle_wait, "s", f"< {params.settle_timeout}",
+                                supervisor.settle_wait < params.settle_timeout - 1e-9),
         "rms_path_error_m": Metric.at_most(stat(lambda e: np.sqrt(np.mean(e**2)), error),
                                            params.rms_path_error_target, "m"),
         "max_path_error_m": Metric.at_most(stat(np.max, error), params.max_path_error_target,

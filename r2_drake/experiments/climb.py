@@ -10,8 +10,9 @@ The floating robot, offloaded at its ARGOS support, starts with its left gripper
 3. visual servo: every `servo_period` the end-effector sensor sees the handrail relative to
    the gripper (true pose plus bias and noise) and a Cartesian correction is sent, until the
    correction is below `servo_tolerance`;
-4. lower onto the sensed grasp point; soften R (wn 0.5, zeta 1.5) and close the gripper: the
-   grasp weld engages if the tip is within `capture_radius` of the grasp point;
+4. lower onto the sensed grasp point; if the tip is within `capture_radius` of the true
+   grasp point, close the gripper and soften R (wn 0.5, zeta 1.5): the closing jaws draw the
+   tip onto the rail (`r2_drake.model.grasp`), the grip locks once it is seated;
 5. base switch: every leg joint is re-commanded to where it is (the grasp pulled R), R becomes
    RoboDyn's base and strong and stiff, B weak and gravity-compensated, all blended.
 
@@ -68,11 +69,14 @@ class ClimbParams:
     lift_duration: float = 1.0  # s
     reach_duration: float = 7.0  # s
     lower_duration: float = 1.5  # s
-    grasp_wait: float = 1.5  # s, closing and softening before the base switch
+    closing_time: float = 0.5  # s, the jaws' pull ramps up over it
+    seat_tolerance: float = 0.001  # m, the grip locks (weld) once the tip is this close
+    seat_timeout: float = 2.0  # s
+    grasp_wait: float = 1.0  # s, after the grip locked, before the base switch
     settle_duration: float = 1.0  # s, re-commanding the joints to where they are
     blend_wait: float = 2.0  # s, for limits and dynamics to blend after the switch
-    jaw_closed: float = 0.35  # rad
-    jaw_open: float = -0.08  # rad, wide open (the limit is -0.1)
+    jaw_closed: float = -0.03  # rad, onto the bar (the plates touch it just past 0)
+    jaw_open: float = 0.5  # rad, wide open (positive opens; the limit is 0.75)
     startup_wait: float = 1.0  # s, holding the initial posture before the first goal
     seed: int = 0
     # Targets the run is judged against (summary.json, tests)
@@ -295,18 +299,29 @@ class Climb:
 
     def grasp(self, record: StepRecord, reaching: str, base: str, rail: str):
         p, tip = self.params, self.tip(reaching)
+        welds = self.h.station.side.welds
         record.t_grasp = self.h.time
         position = self.actual_pose(tip).translation()
         record.grasp_error = float(np.linalg.norm(position - self.grasp_pose(rail).translation()))
         record.reach = float(np.linalg.norm(position - record.tip_start))
-        self.commands.set_desired_dynamics(self.commands_context, [reaching],
-                                           natural_frequency=p.soft[0], damping_ratio=p.soft[1])
-        goal = self.jaws(reaching, p.jaw_closed)
         if record.grasp_error > p.capture_radius:
             self.failure = (f"{reaching} missed {rail}: {record.grasp_error:.4f} m from the "
                             f"grasp point (capture radius {p.capture_radius} m)")
             return False
-        self.h.station.side.welds.set_grasp(self.plant, self.plant_context, tip, rail)
+        # Close and soften: the jaws draw the tip onto the rail, the soft leg yields.
+        self.commands.set_desired_dynamics(self.commands_context, [reaching],
+                                           natural_frequency=p.soft[0], damping_ratio=p.soft[1])
+        goal = self.jaws(reaching, p.jaw_closed)
+        steps = max(1, round(p.closing_time / self.h.station.config.robodyn_period))
+        for i in range(1, steps + 1):
+            welds.set_capture(self.plant, self.plant_context, tip, rail, i / steps)
+            yield self.h.station.config.robodyn_period
+        deadline = self.h.time + p.seat_timeout
+        yield lambda t: t >= deadline or self._seated(tip, rail)
+        if not self._seated(tip, rail):
+            self.failure = f"{reaching} did not seat on {rail} within {p.seat_timeout} s"
+            return False
+        welds.set_grasp(self.plant, self.plant_context, tip, rail)
         record.grasped = True
         yield self.wait_for(goal)
         yield p.grasp_wait
@@ -326,6 +341,10 @@ class Climb:
         self._set_roles(base=reaching, reaching=base)
         yield p.blend_wait
         return True
+
+    def _seated(self, tip: str, rail: str) -> bool:
+        error = self.actual_pose(tip).translation() - self.grasp_pose(rail).translation()
+        return bool(np.linalg.norm(error) < self.params.seat_tolerance)
 
     def run(self, end_time: float) -> float:
         return self.h.run(end_time, Sequencer(self.script()))

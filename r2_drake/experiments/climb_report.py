@@ -9,6 +9,7 @@ from r2_drake.io.summary import Metric, print_table, write_summary
 
 def metrics(climb) -> dict:
     h, p = climb.h, climb.params
+    step, step_time, step_joint = common.max_torque_command_step(h)
     completed = [s for s in climb.steps if s.grasped]
     errors = [s.grasp_error for s in climb.steps if np.isfinite(s.grasp_error)]
     return {
@@ -20,8 +21,9 @@ def metrics(climb) -> dict:
         "max_feedback_torque_ratio": Metric.at_most(
             common.max_feedback_torque_ratio(h), 1.0 + 1e-9),
         "base_switches": Metric.at_least(climb.base_switches, p.steps),
-        "max_torque_command_step_nm": Metric.at_most(
-            common.max_torque_command_step(h), p.target_max_torque_step_nm, "N m"),
+        "max_torque_command_step_nm": Metric.at_most(step, p.target_max_torque_step_nm, "N m"),
+        "max_torque_command_step_at_s": Metric(step_time, "s"),
+        "max_torque_command_step_joint": Metric(step_joint),
         "real_time_factor": Metric(h.real_time_factor),
         "sim_time_s": Metric(h.time, "s"),
     }
@@ -41,7 +43,8 @@ def report(climb) -> dict:
     info = {"failure": climb.failure, "files": {k: str(v) for k, v in files.items()},
             "steps": [{"leg": s.leg, "rail": s.rail, "t_start": s.t_start,
                        "t_grasp": s.t_grasp, "corrections": s.corrections}
-                      for s in climb.steps]}
+                      for s in climb.steps],
+            "monitor_events": list(climb.monitor.status(climb.monitor_context).events)}
     write_summary(h.out / "summary.json", values, info)
     print_table(values, title="climb")
     if climb.failure:

@@ -17,11 +17,16 @@ def max_feedback_torque_ratio(h: ExperimentHarness, joints=None) -> float:
     return float(ratio.max(initial=0.0))
 
 
-def max_torque_command_step(h: ExperimentHarness, joints=None) -> float:
-    """Largest change (N m) of any joint's torque command between consecutive 5 kHz ticks."""
+def max_torque_command_step(h: ExperimentHarness, joints=None) -> tuple[float, float, str]:
+    """Largest change (N m) of any joint's torque command between consecutive 5 kHz ticks,
+    with the time (s) and the joint where it happened."""
     torque = h.series("torque_desired")
-    values = torque.values[:, _columns(torque.names, joints)]
-    return float(np.abs(np.diff(values, axis=0)).max(initial=0.0))
+    columns = _columns(torque.names, joints)
+    steps = np.abs(np.diff(torque.values[:, columns], axis=0))
+    if steps.size == 0:
+        return 0.0, float("nan"), ""
+    tick, column = np.unravel_index(np.argmax(steps), steps.shape)
+    return float(steps[tick, column]), float(torque.t[tick + 1]), torque.names[columns[column]]
 
 
 def tracking_error(h: ExperimentHarness):

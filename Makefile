@@ -11,7 +11,7 @@ $(STAMP): pyproject.toml
 
 .PHONY: demo test lint
 demo: $(STAMP)
-	$(VENV)/bin/r2-sim render --out out
+	$(VENV)/bin/r2-sim climb --out out
 
 test: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -11,6 +11,7 @@ COMMANDS = {
     "joint-bench": "joint_bench",
     "interact": "interact",
     "draw": "draw",
+    "climb": "climb",
 }
 
 

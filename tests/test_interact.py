@@ -23,6 +23,7 @@ from pydrake.systems.primitives import LogVectorOutput
 from r2_drake.experiments.interact import InteractParams, run
 from r2_drake.experiments.tap_rule import TapRule, TapRuleParams
 from r2_drake.io.mcap_log import read_messages
+from r2_drake.io.meshcat_recording import animation_keyframes
 from r2_drake.model.obstacle import ObstacleConfig, add_obstacle, schedule_trajectory
 from r2_drake.plant.contact_force_sensor import ContactForceSensor
 from r2_drake.plant.obstacle_servo import ObstacleServo
@@ -236,7 +237,7 @@ class InteractRunTest(unittest.TestCase):
                      "contact_force"):
             self.assertTrue(Path(files[kind]).stat().st_size > 0, kind)
         html = Path(files["html"]).read_text(encoding="utf-8", errors="replace")
-        self.assertIn("animation", html.lower())
+        self.assertGreater(animation_keyframes(html), 100)  # the recorded run, not a still
         contents = read_messages(files["mcap"])
         self.assertTrue(contents.complete)
         topics = {m.topic for m in contents.messages}

@@ -87,11 +87,25 @@ class TestStructure(unittest.TestCase):
         for series_elastic in (True, False):
             plant, _ = _plant("full", series_elastic, X_WB=RigidTransform())
             context = plant.CreateDefaultContext()
+            set_link_angles(plant, context, dict.fromkeys(source_joint_names(plant), 0.0))
             base = plant.GetFrameByName("r2/robot_base")
             for frame, expected in ZERO_ANGLE_TIPS.items():
                 with self.subTest(frame=frame, series_elastic=series_elastic):
                     p = plant.GetFrameByName(frame).CalcPose(context, base).translation()
                     np.testing.assert_allclose(p, expected, atol=1e-4)
+
+    def test_default_posture_within_joint_limits(self):
+        """Zero, or the nearest limit where zero is outside the range (arm joint2)."""
+        plant, _ = _plant("full", False)
+        context = plant.CreateDefaultContext()
+        angles = link_angles(plant, context)
+        for name, angle in angles.items():
+            joint = plant.GetJointByName(name)
+            lower, upper = joint.position_lower_limits()[0], joint.position_upper_limits()[0]
+            with self.subTest(joint=name):
+                self.assertTrue(lower <= angle <= upper)
+                self.assertEqual(angle, min(max(0.0, lower), upper))
+        self.assertEqual(angles["r2/left_arm/joint2"], -0.3318)
 
     def test_all_inertias_physically_valid(self):
         plant, instance = _plant("full")

@@ -84,8 +84,36 @@ class ClimbParams:
     target_max_torque_step_nm: float = 5.0  # N m between consecutive 5 kHz commands
 
 
+def check_params(p: ClimbParams) -> None:
+    """ValueError naming the field for values out of range."""
+    if not 1 <= p.steps <= 3:
+        raise ValueError(f"steps = {p.steps}; allowed 1..3 (handrail_1..handrail_3)")
+    for name in ("approach_height", "lift_height", "sensor_noise", "servo_period",
+                 "servo_tolerance", "capture_radius", "strong", "weak", "lift_duration",
+                 "reach_duration", "lower_duration", "closing_time", "seat_tolerance",
+                 "seat_timeout", "settle_duration"):
+        value = getattr(p, name)
+        if not (np.isfinite(value) and value > 0 or name == "sensor_noise" and value == 0):
+            raise ValueError(f"{name} = {value}; must be > 0")
+    for name in ("stiff", "soft"):
+        value = getattr(p, name)
+        if len(value) != 2 or min(value) <= 0:
+            raise ValueError(f"{name} = {value}; expected [natural frequency > 0 (rad/s), "
+                             "damping ratio > 0]")
+    for name in ("pelvis_start", "hover_start", "operator_error", "sensor_bias"):
+        if len(getattr(p, name)) != 3:
+            raise ValueError(f"{name} = {getattr(p, name)}; expected [x, y, z] (m)")
+    if not 0.0 <= p.base_gravity_scale <= 1.0:
+        raise ValueError(f"base_gravity_scale = {p.base_gravity_scale}; allowed [0, 1]")
+
+
 def load_climb_params(filename) -> ClimbParams:
-    return load_typed(ClimbParams, filename=filename)
+    params = load_typed(ClimbParams, filename=filename)
+    try:
+        check_params(params)
+    except ValueError as error:
+        raise ValueError(f"{filename}: {error}") from error
+    return params
 
 
 @dataclasses.dataclass
@@ -106,6 +134,7 @@ class Climb:
 
     def __init__(self, params: ClimbParams, config: StationConfig, out: Path, *,
                  record_html: bool = True):
+        check_params(params)
         self.params = params
         self.rng = np.random.default_rng(params.seed)
         self.h = ExperimentHarness("climb", config, out, record_html=record_html,
@@ -350,7 +379,7 @@ class Climb:
         return self.h.run(end_time, Sequencer(self.script()))
 
 
-def run(*, params: ClimbParams = ClimbParams(), out: Path, end_time: float = 120.0,
+def run(*, params: ClimbParams = ClimbParams(), out: Path, end_time: float = 150.0,
         config: StationConfig | None = None, record_html: bool = True):
     """Run the climb and write its outputs; returns (Climb, metrics)."""
     config = config or load_station_config(params.station)

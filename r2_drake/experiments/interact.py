@@ -18,11 +18,9 @@ from r2_drake.experiments.harness import ExperimentHarness
 from r2_drake.experiments.interact_analysis import metrics, replan_time, write_plots
 from r2_drake.experiments.tap_rule import TapRule, TapRuleParams
 from r2_drake.io.summary import print_table, write_summary
-from r2_drake.model.actuation import load_actuation
 from r2_drake.plant.contact_force_sensor import ContactForceSensor
 from r2_drake.robodyn.trajectory_goals import JointGoal
 from r2_drake.station import StationConfig
-from r2_drake.station.brainstem import build_models
 from r2_drake.yaml_config import load_typed
 
 LOAD_CELL = {"r2/left_arm": "r2/left_arm/forearm/jr3", "r2/right_arm": "r2/right_arm/forearm/jr3"}
@@ -161,23 +159,10 @@ class _Supervisor:
         return False
 
 
-def with_manager_start(config: StationConfig) -> StationConfig:
-    """The TrajectoryManager's initial commands from `robot.initial_posture` when the config
-    leaves them empty (zero is outside some arm joints' limits)."""
-    if config.trajectory_manager.initial_positions:
-        return config
-    names = build_models(config, load_actuation()).joint_names()
-    posture = config.robot.initial_posture
-    manager = dataclasses.replace(config.trajectory_manager,
-                                  initial_positions=[float(posture.get(n, 0.0)) for n in names])
-    return dataclasses.replace(config, trajectory_manager=manager)
-
-
 def run(*, config: StationConfig, out: Path, params: InteractParams | None = None,
         record_html: bool = True, quiet: bool = False) -> InteractResult:
     params = params or InteractParams()
     params.check()
-    config = with_manager_start(config)
     config.check()
     out = Path(out)
     harness = InteractHarness("interact", config, out, load_cells=[LOAD_CELL[params.arm]],

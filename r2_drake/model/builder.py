@@ -107,6 +107,7 @@ def _add_joint(plant, instance, joint: JointDescription, variant, series_elastic
             RevoluteJoint(f"{joint.name}/motor", frame_J, flange.body_frame(), joint.axis, 0.0)
         )
         motor.set_position_limits([joint.lower], [joint.upper])
+        motor.set_default_angle(_default_angle(joint))
         spring = plant.AddJoint(
             RevoluteJoint(
                 f"{joint.name}/spring", flange.body_frame(), child.body_frame(), joint.axis,
@@ -120,9 +121,15 @@ def _add_joint(plant, instance, joint: JointDescription, variant, series_elastic
         RevoluteJoint(joint.name, frame_J, child.body_frame(), joint.axis, joint.damping)
     )
     rigid.set_position_limits([joint.lower], [joint.upper])
+    rigid.set_default_angle(_default_angle(joint))
     if variants.coupled_driver(joint.name) is None:
         rotor_inertia = 0.0 if group.series_elastic else group.rotor_inertia
         _add_actuator(plant, joint.name, rigid, group.gear_ratio, rotor_inertia)
+
+
+def _default_angle(joint: JointDescription) -> float:
+    """0, or the nearest limit where 0 is outside the range (some arm joints)."""
+    return float(np.clip(0.0, joint.lower, joint.upper))
 
 
 def _add_actuator(plant, name, joint, gear_ratio, rotor_inertia):

@@ -61,7 +61,8 @@ class TrajectoryManagerParams:
     v_max_quaternion: float = 0.25  # 1/s per quaternion component (about 0.5 rad/s)
     a_max_quaternion: float = 0.5  # 1/s^2
     ik: IkParams = dataclasses.field(default_factory=IkParams)
-    initial_positions: list[float] = dataclasses.field(default_factory=list)  # rad; [] = 0
+    # rad; []: the model's default angles (0, or the nearest limit where 0 is outside)
+    initial_positions: list[float] = dataclasses.field(default_factory=list)
 
 
 class TrajectoryManager(LeafSystem):
@@ -95,8 +96,8 @@ class TrajectoryManager(LeafSystem):
             quaternion=(params.v_max_quaternion, params.a_max_quaternion),
         )
         self._planner = MotionPlanner(self._spec, limits, self._iks, params.generator)
-        q0 = np.zeros(n) if not params.initial_positions else np.asarray(
-            params.initial_positions, dtype=float)
+        q0 = self._default_positions(models, names) if not params.initial_positions else (
+            np.asarray(params.initial_positions, dtype=float))
         self._check_positions("initial_positions", q0)
         self._motion = self.DeclareAbstractState(
             AbstractValue.Make(Motion(q0, np.zeros(n), np.zeros(n))))
@@ -145,6 +146,13 @@ class TrajectoryManager(LeafSystem):
                     motion = dataclasses.replace(motion, progress=ManagerProgress(
                         request.request_id, "failed", t, t, f"refused: {error}"))
         state.get_mutable_abstract_state(self._motion).set_value(motion)
+
+    @staticmethod
+    def _default_positions(models, names) -> np.ndarray:
+        """The model's default joint angles (within the joint limits)."""
+        plant = models.rooted(0).plant
+        context = plant.CreateDefaultContext()
+        return np.array([plant.GetJointByName(n).get_angle(context) for n in names])
 
     def set_initial_positions(self, context, q) -> None:
         """Sets the command (rad, `joint_names()` order) at rest, e.g. to the measured posture

@@ -1,0 +1,42 @@
+"""Run ARGOS simulated-microgravity climbing (paper IV-A): hand over hand along handrails.
+
+Writes DIR/climb.html (open it in a browser; it plays offline), DIR/climb.mcap, PNG plots and
+DIR/summary.json, and prints the metrics table. Exit status 1 if a target was missed (the
+files are written either way).
+"""
+
+import dataclasses
+from pathlib import Path
+
+from r2_drake.experiments.climb import ClimbParams, load_climb_params
+from r2_drake.experiments.climb import run as run_climb
+from r2_drake.station.config import load_station_config
+
+
+def configure(parser) -> None:
+    parser.add_argument("--out", type=Path, default=Path("out"), help="output directory")
+    parser.add_argument("--steps", type=int, default=None, help="climbing steps (>= 1)")
+    parser.add_argument("--params", default=None,
+                        help="experiment parameters YAML (schema "
+                             "r2_drake.experiments.climb.ClimbParams); default: built-in")
+    parser.add_argument("--config", default=None,
+                        help="station YAML (default: the params' station, diagrams/climb.yaml)")
+    parser.add_argument("--end-time", type=float, default=150.0,
+                        help="simulated seconds at most (s)")
+    parser.add_argument("--no-html", action="store_true", help="skip the Meshcat recording")
+
+
+def run(args) -> int:
+    params = load_climb_params(args.params) if args.params else ClimbParams()
+    if args.steps is not None:
+        if args.steps < 1:
+            raise ValueError(f"--steps = {args.steps}; must be >= 1")
+        params = dataclasses.replace(params, steps=args.steps)
+    config = load_station_config(args.config or params.station)
+    climb, metrics = run_climb(params=params, config=config, out=args.out,
+                               end_time=args.end_time, record_html=not args.no_html)
+    html = args.out / "climb.html"
+    if html.exists():
+        print(f"open {html.resolve()} in a browser to play the run back")
+    passed = all(getattr(m, "passed", None) is not False for m in metrics.values())
+    return 0 if passed else 1

@@ -2,8 +2,8 @@
 
 Natural frequency and damping ratio, torque limits and the gravity scale all move toward their
 targets by at most a user-set amount per 50 Hz step, so a soft-to-stiff, weak-to-strong or
-gravity on/off change never makes the torque commands jump. One function, so the three systems
-cannot drift apart in how they blend.
+gravity on/off change never makes the torque commands jump. One function (and one declaration
+of the blended state that uses it), so the three systems cannot drift apart in how they blend.
 """
 
 import numpy as np
@@ -22,3 +22,24 @@ def rate_limit(current, target, max_step) -> np.ndarray:
     return np.where(
         np.abs(difference) <= max_step, target, current + np.sign(difference) * max_step
     )
+
+
+def declare_blended_state(system, initial, period: float, max_step, desired):
+    """Declare on `system` a discrete state that blends toward `desired(context)`.
+
+    At initialisation the state takes `desired(context)` (nothing to blend from); every `period`
+    it moves toward it by `rate_limit(current, desired(context), max_step)`. `initial` is the
+    default value before initialisation. Returns the state's index.
+    """
+    state = system.DeclareDiscreteState(np.asarray(initial, dtype=float))
+
+    def initialize(context, discrete_state):
+        discrete_state.set_value(state, desired(context))
+
+    def blend(context, discrete_state):
+        current = context.get_discrete_state(state).get_value()
+        discrete_state.set_value(state, rate_limit(current, desired(context), max_step))
+
+    system.DeclareInitializationDiscreteUpdateEvent(initialize)
+    system.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, blend)
+    return state

@@ -40,7 +40,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from r2_drake.robodyn.blend import rate_limit
+from r2_drake.robodyn.blend import declare_blended_state
 from r2_drake.robodyn.validation import per_joint, require_positive
 
 DAMPING_RAISED = 1  # d was below d_min: d = d_min, k from (3)
@@ -139,9 +139,9 @@ class DesiredDynamics(LeafSystem):
         self._effective_inertia_port = self.DeclareVectorInputPort("effective_inertia", n)
         self._natural_frequency_input = self.DeclareVectorInputPort("desired_natural_frequency", n)
         self._damping_ratio_input = self.DeclareVectorInputPort("desired_damping_ratio", n)
-        self._state = self.DeclareDiscreteState(np.ones(2 * n))  # [wn, zeta], blended
-        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._blend)
+        self._state = declare_blended_state(  # [wn, zeta], blended
+            self, np.ones(2 * n), params.period, self._max_step, self._desired
+        )
         self._gains = self.DeclareCacheEntry(
             description="stiffness, damping, status",
             value_producer=ValueProducer(
@@ -175,15 +175,6 @@ class DesiredDynamics(LeafSystem):
         require_positive("desired_natural_frequency", wn)
         require_positive("desired_damping_ratio", zeta)
         return np.concatenate([wn, zeta])
-
-    def _initialize(self, context, discrete_state):
-        discrete_state.set_value(self._state, self._desired(context))
-
-    def _blend(self, context, discrete_state):
-        current = context.get_discrete_state(self._state).get_value()
-        discrete_state.set_value(
-            self._state, rate_limit(current, self._desired(context), self._max_step)
-        )
 
     def _calc_gains(self, context, value):
         blended = context.get_discrete_state(self._state).get_value()

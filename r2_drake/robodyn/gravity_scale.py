@@ -25,7 +25,7 @@ from collections.abc import Sequence
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from r2_drake.robodyn.blend import rate_limit
+from r2_drake.robodyn.blend import declare_blended_state
 from r2_drake.robodyn.validation import require_in_range, require_positive
 
 
@@ -56,9 +56,9 @@ class GravityScale(LeafSystem):
         self._max_step = params.rate * params.period
         num_limbs = len(self._limbs)
         self._desired_port = self.DeclareVectorInputPort("desired_gravity_scale", num_limbs)
-        self._state = self.DeclareDiscreteState(np.zeros(num_limbs))
-        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._blend)
+        self._state = declare_blended_state(
+            self, np.zeros(num_limbs), params.period, self._max_step, self._desired
+        )
         self._gravity_scale_port = self.DeclareVectorOutputPort(
             "gravity_scale", len(joint_limbs), self._calc_gravity_scale,
             {self.discrete_state_ticket(self._state)},
@@ -74,15 +74,6 @@ class GravityScale(LeafSystem):
     def _desired(self, context) -> np.ndarray:
         return require_in_range(
             "desired_gravity_scale", self._desired_port.Eval(context), 0.0, 1.0
-        )
-
-    def _initialize(self, context, discrete_state):
-        discrete_state.set_value(self._state, self._desired(context))
-
-    def _blend(self, context, discrete_state):
-        current = context.get_discrete_state(self._state).get_value()
-        discrete_state.set_value(
-            self._state, rate_limit(current, self._desired(context), self._max_step)
         )
 
     def _calc_gravity_scale(self, context, output):

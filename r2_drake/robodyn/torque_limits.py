@@ -22,7 +22,7 @@ import dataclasses
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from r2_drake.robodyn.blend import rate_limit
+from r2_drake.robodyn.blend import declare_blended_state
 from r2_drake.robodyn.validation import require_finite, require_positive
 
 
@@ -44,9 +44,9 @@ class TorqueLimits(LeafSystem):
         require_positive("rate", params.rate)
         self._max_step = params.rate * params.period
         self._desired_port = self.DeclareVectorInputPort("desired_torque_limit", num_joints)
-        self._state = self.DeclareDiscreteState(np.zeros(num_joints))
-        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._blend)
+        self._state = declare_blended_state(
+            self, np.zeros(num_joints), params.period, self._max_step, self._desired
+        )
         self._torque_limit_port = self.DeclareStateOutputPort("torque_limit", self._state)
 
     def _desired(self, context) -> np.ndarray:
@@ -54,15 +54,6 @@ class TorqueLimits(LeafSystem):
         if np.any(desired < 0):
             raise ValueError(f"desired_torque_limit = {desired.tolist()}; must be >= 0 (N m)")
         return desired
-
-    def _initialize(self, context, discrete_state):
-        discrete_state.set_value(self._state, self._desired(context))
-
-    def _blend(self, context, discrete_state):
-        current = context.get_discrete_state(self._state).get_value()
-        discrete_state.set_value(
-            self._state, rate_limit(current, self._desired(context), self._max_step)
-        )
 
     def get_desired_torque_limit_input_port(self):
         return self._desired_port

@@ -8,6 +8,7 @@ files are written either way).
 import dataclasses
 from pathlib import Path
 
+from r2_drake.commands.common import add_no_html_argument, add_params_argument, exit_status
 from r2_drake.experiments.climb import ClimbParams, load_climb_params
 from r2_drake.experiments.climb import run as run_climb
 from r2_drake.station.config import load_station_config
@@ -16,14 +17,12 @@ from r2_drake.station.config import load_station_config
 def configure(parser) -> None:
     parser.add_argument("--out", type=Path, default=Path("out"), help="output directory")
     parser.add_argument("--steps", type=int, default=None, help="climbing steps (>= 1)")
-    parser.add_argument("--params", default=None,
-                        help="experiment parameters YAML (schema "
-                             "r2_drake.experiments.climb.ClimbParams); default: built-in")
+    add_params_argument(parser, "r2_drake.experiments.climb.ClimbParams")
     parser.add_argument("--config", default=None,
                         help="station YAML (default: the params' station, diagrams/climb.yaml)")
     parser.add_argument("--end-time", type=float, default=150.0,
                         help="simulated seconds at most (s)")
-    parser.add_argument("--no-html", action="store_true", help="skip the Meshcat recording")
+    add_no_html_argument(parser)
 
 
 def run(args) -> int:
@@ -38,5 +37,4 @@ def run(args) -> int:
     html = args.out / "climb.html"
     if html.exists():
         print(f"open {html.resolve()} in a browser to play the run back")
-    passed = all(getattr(m, "passed", None) is not False for m in metrics.values())
-    return 0 if passed else 1
+    return exit_status(metrics)

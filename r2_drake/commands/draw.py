@@ -7,6 +7,7 @@ table. Exit status 1 if a target was missed (the files are written either way).
 
 from pathlib import Path
 
+from r2_drake.commands.common import add_no_html_argument, add_params_argument, exit_status
 from r2_drake.experiments.draw import DrawParams, load_draw_params
 from r2_drake.experiments.draw import run as run_draw
 from r2_drake.station.config import load_station_config
@@ -18,10 +19,8 @@ def configure(parser) -> None:
     parser.add_argument("--config", default="draw.yaml",
                         help="station YAML (schema StationConfig, with robot.pen_gripper and "
                              "world.whiteboard); a bare name is looked up in diagrams/")
-    parser.add_argument("--params", default=None,
-                        help="experiment parameters YAML (schema "
-                             "r2_drake.experiments.draw.DrawParams); default: built-in")
-    parser.add_argument("--no-html", action="store_true", help="skip the Meshcat recording")
+    add_params_argument(parser, "r2_drake.experiments.draw.DrawParams")
+    add_no_html_argument(parser)
 
 
 def run(args) -> int:
@@ -31,5 +30,4 @@ def run(args) -> int:
                       record_html=not args.no_html)
     files = [p for key, p in result.files.items() if key != "plots"] + result.files["plots"]
     print("wrote " + ", ".join(str(p) for p in files))
-    passed = all(getattr(m, "passed", None) is not False for m in result.metrics.values())
-    return 0 if passed else 1
+    return exit_status(result.metrics)

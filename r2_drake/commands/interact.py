@@ -7,6 +7,7 @@ metrics table.
 
 from pathlib import Path
 
+from r2_drake.commands.common import add_no_html_argument, add_params_argument
 from r2_drake.experiments.interact import InteractParams, load_interact_params
 from r2_drake.experiments.interact import run as run_interact
 from r2_drake.station.config import load_station_config
@@ -17,10 +18,8 @@ def configure(parser) -> None:
     parser.add_argument("--config", default="interact.yaml",
                         help="station YAML (schema StationConfig, with an `obstacle`); "
                              "a bare name is looked up in diagrams/")
-    parser.add_argument("--params", default=None,
-                        help="experiment parameters YAML (schema "
-                             "r2_drake.experiments.interact.InteractParams); default: built-in")
-    parser.add_argument("--no-html", action="store_true", help="skip the Meshcat recording")
+    add_params_argument(parser, "r2_drake.experiments.interact.InteractParams")
+    add_no_html_argument(parser)
 
 
 def run(args) -> int:

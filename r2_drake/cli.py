@@ -12,6 +12,7 @@ COMMANDS = {
     "interact": "interact",
     "draw": "draw",
     "climb": "climb",
+    "bench": "bench",
 }
 
 

@@ -1,0 +1,307 @@
+"""What the Python systems cost: wall seconds per simulated second of the R2 station against
+its plant alone and against the same plant under Drake's own C++ controllers (issue 6).
+
+Each variant runs on the stanchion of `interact.yaml` (welded at `r2/robot_base`, Earth
+gravity; the obstacle removed; `legs` at the model's default angles) and four diagrams are timed:
+
+- `plant`: the bare series-elastic plant (SAP, 5 kHz), zero actuation.
+- `plant_side`: the station's plant side, the plant with the motor electrics
+  (`MotorElectrics`, a Python system) at zero bridge voltage.
+- `station`: the whole station (plant, electrics, sensors, every Multi-Loop chain, RoboDyn)
+  holding its initial posture.
+- `drake`: the plant under C++ systems only: a joint PD on every actuated joint
+  (a stateless `AffineSystem` u = Kp (q_d - q) - Kd v; `PidController` would add a
+  continuous integral state and turn the discrete run into an integrated one) latched by a
+  `ZeroOrderHold` at its Multi-Loop chain's period (0.2 ms; 2 ms for wrists and fingers),
+  plus the gravity compensation of Drake's `InverseDynamics` held at RoboDyn's 0.02 s.
+
+Every run starts after `Simulator.Initialize()` and a few untimed steps, so the figure is the
+steady cost per simulated second; `max_link_drift` (largest |link angle - start| at the end)
+shows that the controlled diagrams hold their posture.
+"""
+
+import cProfile
+import dataclasses
+import pstats
+import time
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, DiscreteContactApproximation
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.controllers import InverseDynamics
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import Adder, AffineSystem, MatrixGain, ZeroOrderHold
+
+from r2_drake.model import add_r2
+from r2_drake.model.actuation import ActuationConfig, load_actuation
+from r2_drake.model.geometry import exclude_self_collisions
+from r2_drake.model.grasp import add_grasp_welds
+from r2_drake.model.gravity import set_gravity_mode
+from r2_drake.model.posture import series_elastic_joint_names, set_link_angles
+from r2_drake.model.world import add_world
+from r2_drake.multiloop.config import load_multiloop_gains
+from r2_drake.paths import DIAGRAMS_DIR
+from r2_drake.plant.drive_index import actuator_names, drive_index
+from r2_drake.station import StationConfig, add_station, load_station_config
+from r2_drake.station.plant_side import add_plant_side
+
+BENCH_VARIANTS = ("legs", "no_hands")
+CASES = ("plant", "plant_side", "station", "drake")
+SETUP = ("stanchion of interact.yaml: welded at r2/robot_base, Earth gravity, no obstacle; "
+         "legs variant at the model's default angles")
+WARMUP_STEPS = 10  # plant steps run before the clock starts
+PD_BANDWIDTH = 100.0  # rad/s, the baseline PD's natural frequency on the reflected rotor
+PD_DAMPING_RATIO = 1.0
+
+
+@dataclasses.dataclass(frozen=True)
+class Measurement:
+    """One timed run of one diagram."""
+
+    variant: str
+    case: str  # one of CASES
+    sim_seconds: float  # s simulated (timed part)
+    wall_seconds: float  # s of wall clock for it
+    build_seconds: float  # s to build the diagram and its context (not in wall_seconds)
+    num_systems: int  # leaf systems in the diagram
+    num_python_systems: int  # of them, systems written in Python
+    max_link_drift: float  # rad, largest |link angle - start| of an actuated joint at the end
+
+    @property
+    def wall_per_sim_second(self) -> float:
+        return self.wall_seconds / self.sim_seconds
+
+
+@dataclasses.dataclass(frozen=True)
+class BenchRow:
+    """One variant's table row: (a) plant, (b) station, (c) their ratio, (d) C++ baseline."""
+
+    variant: str
+    num_velocities: int  # plant velocities (with motor and spring coordinates)
+    num_actuators: int
+    plant: float  # wall s / sim s, bare plant, zero actuation
+    plant_side: float  # wall s / sim s, plant + motor electrics, zero bridge voltage
+    station: float  # wall s / sim s, the whole station holding its posture
+    drake: float  # wall s / sim s, the plant under Drake's C++ PD and gravity compensation
+    station_over_plant_side: float  # (c): what the controllers add to the plant side
+    station_over_drake: float  # the Python controllers against C++ ones at the same rates
+
+
+@dataclasses.dataclass(frozen=True)
+class ProfileEntry:
+    """cProfile of a station run: one source file's (or function's) own time."""
+
+    name: str
+    tottime: float  # s, time spent in it excluding callees
+    calls: int
+
+
+def bench_config(variant: str) -> StationConfig:
+    """interact.yaml's stanchion station without the obstacle, for `variant`."""
+    config = load_station_config("interact.yaml")
+    robot = config.robot
+    if variant != robot.variant:
+        robot = dataclasses.replace(robot, variant=variant, initial_posture={})
+    return dataclasses.replace(config, name=f"bench_{variant}", robot=robot, obstacle=None)
+
+
+def _add_bare_plant(builder, config: StationConfig, actuation: ActuationConfig):
+    """The plant of `add_plant_side` without its electrics (no pen, no obstacle)."""
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=config.plant_time_step)
+    plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
+    world = add_world(plant, config.world)
+    robot = config.robot
+    if robot.floating or robot.gravity == "argos" or robot.pen_gripper:
+        raise ValueError(f"robot = {robot}: the bench's bare plant is welded, without ARGOS "
+                         "offload or pen")
+    pose = robot.stanchion_pose
+    r2 = add_r2(plant, variant=robot.variant, series_elastic=True, base_frame=robot.base_frame,
+                X_WB=RigidTransform(RollPitchYaw(pose[3:]), pose[:3]), actuation=actuation)
+    welds = add_grasp_welds(plant, r2, world.grasp_targets)
+    exclude_self_collisions(plant, scene_graph, r2)
+    set_gravity_mode(plant, robot.gravity)
+    plant.Finalize()
+    return plant, r2, welds
+
+
+def _add_drake_controllers(builder, plant, config: StationConfig, actuation: ActuationConfig,
+                           q_start: np.ndarray) -> None:
+    """C++ joint PD per Multi-Loop rate group, each behind its ZOH, + held gravity comp."""
+    names = actuator_names(plant)
+    drives = drive_index(plant, names, actuation, owner="bench")
+    gains = load_multiloop_gains(DIAGRAMS_DIR / config.multiloop_gains)
+    elastic = set(series_elastic_joint_names(plant))
+    period = np.array([
+        config.plant_time_step if name in elastic
+        else gains.for_groups([actuation.group_name_of(name)])[0].position.period
+        for name in names])
+    inertia = drives.column("rotor_inertia") * drives.column("gear_ratio") ** 2  # kg m^2
+    kp = inertia * PD_BANDWIDTH**2
+    kd = 2.0 * PD_DAMPING_RATIO * inertia * PD_BANDWIDTH
+    nx, nu = plant.num_multibody_states(), plant.num_actuators()
+    adder = builder.AddNamedSystem("actuation_sum", Adder(len(set(period)) + 1, nu))
+    for i, T in enumerate(sorted(set(period))):
+        rows = np.isclose(period, T)
+        D = np.zeros((nu, nx))
+        D[rows, drives.motor_q[rows]] = -kp[rows]
+        D[rows, drives.motor_v[rows]] = -kd[rows]
+        y0 = np.where(rows, kp * q_start[drives.motor_q], 0.0)
+        pd = builder.AddNamedSystem(f"pd_{round(1.0 / T)}hz", AffineSystem(
+            np.zeros((0, 0)), np.zeros((0, nx)), np.zeros(0), np.zeros((nu, 0)), D, y0))
+        hold = builder.AddNamedSystem(f"pd_{round(1.0 / T)}hz_hold", ZeroOrderHold(T, nu))
+        builder.Connect(plant.get_state_output_port(), pd.get_input_port())
+        builder.Connect(pd.get_output_port(), hold.get_input_port())
+        builder.Connect(hold.get_output_port(), adder.get_input_port(i))
+    gravity = builder.AddNamedSystem("gravity_compensation", InverseDynamics(
+        plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
+    to_actuators = builder.AddNamedSystem("gravity_to_actuators",
+                                          MatrixGain(plant.MakeActuationMatrix().T))
+    hold = builder.AddNamedSystem("gravity_hold", ZeroOrderHold(config.robodyn_period, nu))
+    builder.Connect(plant.get_state_output_port(), gravity.get_input_port_estimated_state())
+    builder.Connect(gravity.get_output_port_generalized_force(), to_actuators.get_input_port())
+    builder.Connect(to_actuators.get_output_port(), hold.get_input_port())
+    builder.Connect(hold.get_output_port(), adder.get_input_port(len(set(period))))
+    builder.Connect(adder.get_output_port(), plant.get_actuation_input_port())
+
+
+def _build(variant: str, case: str):
+    """(diagram, plant, root context) of `case`, at its start posture, not yet simulated."""
+    if case not in CASES:
+        raise ValueError(f"case = {case!r}; allowed: {list(CASES)}")
+    config = bench_config(variant)
+    actuation = load_actuation()
+    builder = DiagramBuilder()
+    station = None
+    if case == "station":
+        station = add_station(builder, config)
+        plant = station.plant
+    elif case == "plant_side":
+        side = add_plant_side(builder, config, actuation)
+        plant, r2, welds = side.plant, side.r2, side.welds
+    else:
+        plant, r2, welds = _add_bare_plant(builder, config, actuation)
+    if case == "drake":
+        start = plant.CreateDefaultContext()
+        set_link_angles(plant, start, config.robot.initial_posture, r2)
+        _add_drake_controllers(builder, plant, config, actuation,
+                               plant.GetPositionsAndVelocities(start))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    if station is not None:
+        station.initialize(context)
+    else:
+        set_link_angles(plant, plant_context, config.robot.initial_posture, r2)
+        welds.release_all(plant, plant_context)
+    if case == "plant":
+        plant.get_actuation_input_port().FixValue(plant_context, np.zeros(plant.num_actuators()))
+    elif case == "plant_side":
+        side.electrics.get_bridge_voltage_input_port().FixValue(
+            side.electrics.GetMyContextFromRoot(context), np.zeros(plant.num_actuators()))
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    if station is not None:
+        station.start_torques(context)
+    return diagram, plant, simulator, actuation
+
+
+def _link_positions(plant, context, actuation) -> np.ndarray:
+    drives = drive_index(plant, actuator_names(plant), actuation, owner="bench")
+    return drives.link_position(plant.GetPositionsAndVelocities(
+        plant.GetMyContextFromRoot(context)))
+
+
+def _leaf_systems(diagram) -> list:
+    return [s for s in diagram.GetSystems() if not hasattr(s, "GetSystems")]
+
+
+def _is_python(system) -> bool:
+    return not type(system).__module__.startswith("pydrake")
+
+
+def measure(variant: str, case: str, sim_seconds: float) -> Measurement:
+    """Build `case` for `variant` and time `sim_seconds` of simulation."""
+    if not sim_seconds > 0:
+        raise ValueError(f"sim_seconds = {sim_seconds}; must be > 0 (s)")
+    start = time.perf_counter()
+    diagram, plant, simulator, actuation = _build(variant, case)
+    context = simulator.get_context()
+    simulator.AdvanceTo(WARMUP_STEPS * plant.time_step())
+    build_seconds = time.perf_counter() - start
+    q0 = _link_positions(plant, context, actuation)
+    t0 = context.get_time()
+    start = time.perf_counter()
+    simulator.AdvanceTo(t0 + sim_seconds)
+    wall = time.perf_counter() - start
+    drift = float(np.max(np.abs(_link_positions(plant, context, actuation) - q0)))
+    leaves = _leaf_systems(diagram)
+    return Measurement(variant, case, sim_seconds, wall, build_seconds, len(leaves),
+                       sum(_is_python(s) for s in leaves), drift)
+
+
+def measure_all(variants=BENCH_VARIANTS, sim_seconds: float = 0.3,
+                repeats: int = 3) -> list[Measurement]:
+    """Every case of every variant, `repeats` rounds in turn (so a load change on the machine
+    hits all diagrams alike); each (variant, case) keeps its fastest round."""
+    if repeats < 1:
+        raise ValueError(f"repeats = {repeats}; must be >= 1")
+    best: dict[tuple[str, str], Measurement] = {}
+    for _ in range(repeats):
+        for variant in variants:
+            for case in CASES:
+                m = measure(variant, case, sim_seconds)
+                key = (variant, case)
+                if key not in best or m.wall_seconds < best[key].wall_seconds:
+                    best[key] = m
+    return [best[(v, c)] for v in variants for c in CASES]
+
+
+def bench_row(measurements: list[Measurement], num_velocities: int,
+              num_actuators: int) -> BenchRow:
+    """Combine one variant's four measurements into its table row."""
+    by_case = {m.case: m.wall_per_sim_second for m in measurements}
+    missing = [c for c in CASES if c not in by_case]
+    if missing or len({m.variant for m in measurements}) != 1:
+        raise ValueError(f"measurements of cases {sorted(by_case)} for variants "
+                         f"{sorted({m.variant for m in measurements})}: need {list(CASES)} "
+                         "of one variant")
+    return BenchRow(measurements[0].variant, num_velocities, num_actuators, by_case["plant"],
+                    by_case["plant_side"], by_case["station"], by_case["drake"],
+                    by_case["station"] / by_case["plant_side"],
+                    by_case["station"] / by_case["drake"])
+
+
+def plant_size(variant: str) -> tuple[int, int]:
+    """(velocities, actuators) of the variant's bench plant."""
+    plant, _, _ = _add_bare_plant(DiagramBuilder(), bench_config(variant), load_actuation())
+    return plant.num_velocities(), plant.num_actuators()
+
+
+def profile_station(variant: str, sim_seconds: float, top: int = 10):
+    """cProfile of a station run: (total tottime s, by source file, by function), each list
+    the `top` tottimes. C++ time shows under the builtin that ran it ("~")."""
+    _, _, simulator, _ = _build(variant, "station")
+    end = simulator.get_context().get_time() + sim_seconds
+    profiler = cProfile.Profile()
+    profiler.runcall(simulator.AdvanceTo, end)
+    stats = pstats.Stats(profiler).stats  # (file, line, function) -> (cc, nc, tt, ct, callers)
+    by_file: dict[str, list[float]] = {}
+    by_function = []
+    for (filename, line, function), (_, calls, tottime, _, _) in stats.items():
+        short = _short_path(filename)
+        entry = by_file.setdefault(short, [0.0, 0])
+        entry[0] += tottime
+        entry[1] += calls
+        by_function.append(ProfileEntry(f"{short}:{line}({function})", tottime, calls))
+    files = [ProfileEntry(name, tt, int(n)) for name, (tt, n) in by_file.items()]
+    key = lambda e: -e.tottime  # noqa: E731
+    total = sum(e.tottime for e in files)
+    return total, sorted(files, key=key)[:top], sorted(by_function, key=key)[:top]
+
+
+def _short_path(filename: str) -> str:
+    for marker in ("/r2_drake/", "/pydrake/", "/numpy/"):
+        if marker in filename:
+            return marker.strip("/") + "/" + filename.split(marker, 1)[1]
+    return filename  # "~" for builtins (the C++ calls: AdvanceTo, Eval, ...)

@@ -1,0 +1,76 @@
+"""`r2-sim bench` on a tiny run: the JSON's fields, types and signs (never timing values)."""
+
+import argparse
+import contextlib
+import io
+import json
+import tempfile
+import unittest
+from pathlib import Path
+
+from r2_drake.bench.diagram_bench import CASES, BenchRow, Measurement, bench_row
+from r2_drake.commands import bench
+
+
+class BenchCommandTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        parser = argparse.ArgumentParser()
+        bench.configure(parser)
+        with tempfile.TemporaryDirectory() as out:
+            args = parser.parse_args(["--out", out, "--sim-seconds", "0.01", "--repeats", "1",
+                                      "--variants", "legs", "--profile-seconds", "0.004"])
+            with contextlib.redirect_stdout(io.StringIO()):
+                cls.rc = bench.run(args)
+            cls.result = json.loads((Path(out) / "bench.json").read_text())
+
+    def test_rows(self):
+        self.assertEqual(self.rc, 0)
+        self.assertEqual(self.result["sim_seconds"], 0.01)
+        (row,) = self.result["rows"]
+        self.assertEqual(row["variant"], "legs")
+        for field in ("plant", "plant_side", "station", "drake", "station_over_plant_side",
+                      "station_over_drake"):
+            self.assertIsInstance(row[field], float, field)
+            self.assertGreater(row[field], 0.0, field)
+        self.assertAlmostEqual(row["station_over_plant_side"],
+                               row["station"] / row["plant_side"], places=12)
+        self.assertGreater(row["num_velocities"], row["num_actuators"])  # motor + spring
+
+    def test_measurements(self):
+        measurements = self.result["measurements"]
+        self.assertEqual([m["case"] for m in measurements], list(CASES))
+        by_case = {m["case"]: m for m in measurements}
+        self.assertEqual(by_case["plant"]["num_python_systems"], 0)
+        self.assertEqual(by_case["drake"]["num_python_systems"], 0)  # C++ only
+        self.assertEqual(by_case["plant_side"]["num_python_systems"], 1)  # MotorElectrics
+        self.assertGreater(by_case["station"]["num_python_systems"], 10)
+        for m in measurements:
+            self.assertAlmostEqual(m["wall_per_sim_second"], m["wall_seconds"] / 0.01)
+            self.assertGreater(m["wall_seconds"], 0.0)
+            self.assertGreaterEqual(m["max_link_drift"], 0.0)
+
+    def test_profile(self):
+        profile = self.result["profile"]
+        self.assertEqual(len(profile["by_file"]), 10)
+        self.assertGreaterEqual(profile["total_seconds"], profile["by_file"][0]["tottime"])
+        times = [e["tottime"] for e in profile["by_function"]]
+        self.assertEqual(times, sorted(times, reverse=True))
+        self.assertTrue(any(e["name"].startswith("r2_drake/") for e in profile["by_file"]))
+
+
+class BenchRowTest(unittest.TestCase):
+    def test_missing_case_refused(self):
+        m = Measurement("legs", "plant", 0.1, 0.2, 0.0, 2, 0, 0.0)
+        with self.assertRaisesRegex(ValueError, "need"):
+            bench_row([m], 34, 16)
+
+    def test_ratios(self):
+        ms = [Measurement("legs", case, 0.5, wall, 0.0, 2, 0, 0.0)
+              for case, wall in zip(CASES, (1.0, 2.0, 8.0, 1.0), strict=True)]
+        self.assertEqual(bench_row(ms, 34, 16),
+                         BenchRow("legs", 34, 16, 2.0, 4.0, 16.0, 2.0, 4.0, 8.0))
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -16,7 +16,7 @@ from pydrake.systems.framework import DiagramBuilder
 from r2_drake.model import add_r2
 from r2_drake.model.geometry import exclude_self_collisions
 from r2_drake.model.variants import VARIANTS
-from r2_drake.plant.argos_offload import ArgosOffload
+from r2_drake.plant.argos_offload import add_argos_offload
 
 TIME_STEP = 2e-4  # s
 
@@ -29,10 +29,7 @@ def wall_per_sim_second(variant: str, floating: bool, sim_seconds: float) -> tup
     exclude_self_collisions(plant, scene_graph, instance)
     plant.Finalize()
     if floating:
-        argos = builder.AddSystem(ArgosOffload(plant, instance))
-        builder.Connect(plant.get_state_output_port(), argos.get_state_input_port())
-        builder.Connect(argos.get_spatial_forces_output_port(),
-                        plant.get_applied_spatial_force_input_port())
+        add_argos_offload(builder, plant, instance)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     plant_context = plant.GetMyContextFromRoot(context)

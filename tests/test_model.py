@@ -19,7 +19,7 @@ from r2_drake.model.grasp import add_grasp_welds
 from r2_drake.model.gravity import set_gravity_mode
 from r2_drake.model.posture import link_angles, series_elastic_joint_names, source_joint_names
 from r2_drake.model.world import WorldConfig, add_world
-from r2_drake.plant.argos_offload import ArgosOffload
+from r2_drake.plant.argos_offload import ArgosOffload, add_argos_offload
 
 TIME_STEP = 2e-4  # s, the 5 kHz plant step
 
@@ -229,10 +229,7 @@ class TestGraspAndOffload(unittest.TestCase):
         welds = add_grasp_welds(plant, instance, world.grasp_targets)
         plant.Finalize()
         if offload:
-            argos = builder.AddSystem(ArgosOffload(plant, instance))
-            builder.Connect(plant.get_state_output_port(), argos.get_state_input_port())
-            builder.Connect(argos.get_spatial_forces_output_port(),
-                            plant.get_applied_spatial_force_input_port())
+            add_argos_offload(builder, plant, instance)
         diagram = builder.Build()
         context = diagram.CreateDefaultContext()
         plant_context = plant.GetMyContextFromRoot(context)

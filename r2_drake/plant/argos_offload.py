@@ -78,3 +78,14 @@ class ArgosOffload(LeafSystem):
         force.p_BoBq_B = context.get_discrete_state(self._point).get_value().copy()
         force.F_Bq_W = self._force
         output.set_value([force])
+
+
+def add_argos_offload(builder, plant, r2_instance, **kwargs) -> ArgosOffload:
+    """An ArgosOffload (keyword arguments as its constructor's) in `builder`, reading the
+    finalised `plant`'s state and feeding its applied-spatial-force input (the offload then
+    being the only applied spatial force)."""
+    offload = builder.AddSystem(ArgosOffload(plant, r2_instance, **kwargs))
+    builder.Connect(plant.get_state_output_port(), offload.get_state_input_port())
+    builder.Connect(offload.get_spatial_forces_output_port(),
+                    plant.get_applied_spatial_force_input_port())
+    return offload

@@ -151,7 +151,7 @@ class DrawRunTest(unittest.TestCase):
         self.assertLessEqual(self.metrics["rms_path_error_m"], self.params.rms_path_error_target)
         self.assertLessEqual(self.metrics["max_path_error_m"], self.params.max_path_error_target)
         self.assertGreater(self.metrics["mean_contact_force_n"], self.params.contact_threshold)
-        self.assertLessEqual(self.metrics["max_feedback_torque_ratio"], 1.0 + 1e-9)
+        self.assertLess(self.metrics["max_feedback_torque_ratio"], 1.0)  # 1: saturated
 
     def test_pen_stays_on_the_board(self):
         """Fails today (contact in about 57 % of the drawing samples): the whiteboard's

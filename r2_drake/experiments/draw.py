@@ -314,7 +314,9 @@ def _metrics(harness, supervisor: _Supervisor, samples: PenSamples, params: Draw
                                             params.contact_fraction_target),
         "mean_contact_force_n": Metric(stat(np.mean, normal), "N"),
         "max_contact_force_n": Metric(stat(np.max, normal), "N"),
-        "max_feedback_torque_ratio": Metric.at_most(float(ratio.max()), 1.0),
+        # The ratio is clipped at 1, so the target is strict: 1 means the feedback saturated.
+        "max_feedback_torque_ratio": Metric(float(ratio.max()), "", "< 1",
+                                            bool(ratio.max() < 1.0)),
         "max_feedback_torque_ratio_drawing": Metric(
             stat(np.max, ratio[np.searchsorted(fb.t[:n], samples.t[drawing]).clip(0, n - 1)])),
         "stop_force_n": Metric.at_most(stop, params.stop_force_target, "N"),

@@ -11,7 +11,7 @@ import time
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from r2_drake.model.posture import source_joint_names
+from r2_drake.model.posture import arm_joint_names, leg_joint_names, source_joint_names
 from r2_drake.robodyn.inverse_kinematics import IkNode, InverseKinematics
 from r2_drake.robodyn.rigid_models import build_r2_rigid_models, build_r2_rigid_plant
 from r2_drake.robodyn.trajectory_goals import CartesianGoal, JointGoal, ManagerRequest
@@ -20,20 +20,14 @@ from r2_drake.robodyn.trajectory_manager import TrajectoryManager, TrajectoryMan
 LEFT_TIP, RIGHT_TIP = "r2/left_leg/gripper/tip", "r2/right_leg/gripper/tip"
 
 
-def _leg(side):
-    return [f"r2/{side}_leg/joint{i}" for i in range(7)]
-
-
-def _arm(side):
-    return [f"r2/{side}_arm/joint{i}" for i in range(5)] + [
-        f"r2/{side}_arm/wrist/pitch", f"r2/{side}_arm/wrist/yaw"]
-
+LEFT_LEG = tuple(leg_joint_names("left"))
+BOTH_LEGS = LEFT_LEG + tuple(leg_joint_names("right"))
 
 CASES = (  # name, variant, base, frames, free joints
-    ("left leg", "legs", "r2/robot_base", (LEFT_TIP,), _leg("left")),
-    ("both legs", "legs", "r2/robot_base", (LEFT_TIP, RIGHT_TIP), _leg("left") + _leg("right")),
-    ("right leg from left tip", "legs", LEFT_TIP, (RIGHT_TIP,), _leg("left") + _leg("right")),
-    ("left arm (palm)", "no_hands", "r2/robot_base", ("r2/left_palm",), _arm("left")),
+    ("left leg", "legs", "r2/robot_base", (LEFT_TIP,), LEFT_LEG),
+    ("both legs", "legs", "r2/robot_base", (LEFT_TIP, RIGHT_TIP), BOTH_LEGS),
+    ("right leg from left tip", "legs", LEFT_TIP, (RIGHT_TIP,), BOTH_LEGS),
+    ("left arm (palm)", "no_hands", "r2/robot_base", ("r2/left_palm",), arm_joint_names("left")),
 )
 
 
@@ -86,7 +80,7 @@ def bench_manager(ticks: int):
     for request_id, (label, goal) in enumerate((
         ("joint goal (20 joints)", JointGoal({"r2/left_leg/joint2": 1.0}, duration=30.0)),
         ("Cartesian goal (IK per tick)",
-         CartesianGoal((IkNode(LEFT_TIP, goal_pose),), tuple(_leg("left")), duration=30.0)),
+         CartesianGoal((IkNode(LEFT_TIP, goal_pose),), LEFT_LEG, duration=30.0)),
     ), start=1):
         port.FixValue(context, ManagerRequest(request_id, "goal", goal))
         t0 = context.get_time()

@@ -7,7 +7,7 @@ import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 
-from r2_drake.model.posture import source_joint_names
+from r2_drake.model.posture import arm_joint_names, leg_joint_names, source_joint_names
 from r2_drake.robodyn.inverse_kinematics import (
     IkNode,
     IkParams,
@@ -20,15 +20,6 @@ from r2_drake.robodyn.rigid_models import build_r2_rigid_plant
 POSITION_TOL = 1e-6  # m (issue 4)
 ROTATION_TOL = 1e-5  # rad
 LEFT_TIP, RIGHT_TIP = "r2/left_leg/gripper/tip", "r2/right_leg/gripper/tip"
-
-
-def leg(side):
-    return [f"r2/{side}_leg/joint{i}" for i in range(7)]
-
-
-def arm(side):
-    return [f"r2/{side}_arm/joint{i}" for i in range(5)] + [
-        f"r2/{side}_arm/wrist/pitch", f"r2/{side}_arm/wrist/yaw"]
 
 
 def angle_between(R1: RotationMatrix, R2: RotationMatrix) -> float:
@@ -85,7 +76,7 @@ class TestLegsAtRobotBase(unittest.TestCase):
 
     def test_both_leg_tips_at_once(self):
         f, rng = self.f, np.random.default_rng(0)
-        joints = leg("left") + leg("right")
+        joints = leg_joint_names("left") + leg_joint_names("right")
         for _ in range(15):
             q, seed = f.random_pose(rng, joints)
             nodes = [IkNode(tip, f.ik.frame_pose(q, tip)) for tip in (LEFT_TIP, RIGHT_TIP)]
@@ -102,7 +93,7 @@ class TestLegsAtRobotBase(unittest.TestCase):
 
     def test_yaw_ignored_leaves_yaw_free_and_meets_the_rest(self):
         f, rng = self.f, np.random.default_rng(1)
-        joints = leg("left")
+        joints = leg_joint_names("left")
         for _ in range(10):
             q, seed = f.random_pose(rng, joints)
             X = f.ik.frame_pose(q, LEFT_TIP)
@@ -122,10 +113,10 @@ class TestLegsAtRobotBase(unittest.TestCase):
 
     def test_position_only_node(self):
         f, rng = self.f, np.random.default_rng(2)
-        q, seed = f.random_pose(rng, leg("right"))
+        q, seed = f.random_pose(rng, leg_joint_names("right"))
         target = f.ik.frame_pose(q, RIGHT_TIP)
         node = IkNode(RIGHT_TIP, RigidTransform(target.translation()), ("x", "y", "z"))
-        result = f.ik.solve(seed, [node], leg("right"))
+        result = f.ik.solve(seed, [node], leg_joint_names("right"))
         self.assertTrue(result.converged)
         p = f.ik.frame_pose(result.q, RIGHT_TIP).translation()
         self.assertLess(np.linalg.norm(p - target.translation()), POSITION_TOL)
@@ -134,7 +125,7 @@ class TestLegsAtRobotBase(unittest.TestCase):
         f = self.f
         q = np.zeros(len(f.names))
         far = RigidTransform(f.ik.frame_pose(q, LEFT_TIP).translation() + [0.0, 0.0, 5.0])
-        result = f.ik.solve(q, [IkNode(LEFT_TIP, far, ("x", "y", "z"))], leg("left"))
+        result = f.ik.solve(q, [IkNode(LEFT_TIP, far, ("x", "y", "z"))], leg_joint_names("left"))
         self.assertFalse(result.converged)
         self.assertGreater(result.position_residual, 3.0)  # m: the leg is ~1.5 m long
         self.assertTrue(np.all(result.q >= f.lower) and np.all(result.q <= f.upper))
@@ -142,12 +133,12 @@ class TestLegsAtRobotBase(unittest.TestCase):
     def test_iterates_stay_within_limits(self):
         f = self.f
         knee = f.names.index("r2/left_leg/joint3")
-        q, _ = f.random_pose(np.random.default_rng(4), leg("left"))
+        q, _ = f.random_pose(np.random.default_rng(4), leg_joint_names("left"))
         q[knee] = f.lower[knee] + 0.3
         target = f.ik.frame_pose(q, LEFT_TIP)
         seed = q.copy()
         seed[knee] = f.upper[knee]  # start on the limit: a step outward must be refused
-        result = f.ik.solve(seed, [IkNode(LEFT_TIP, target)], leg("left"))
+        result = f.ik.solve(seed, [IkNode(LEFT_TIP, target)], leg_joint_names("left"))
         self.assertTrue(result.converged, result)
         self.assertTrue(np.all(result.q >= f.lower) and np.all(result.q <= f.upper))
 
@@ -163,7 +154,7 @@ class TestLegsAtRobotBase(unittest.TestCase):
 class TestRootedAtGripper(unittest.TestCase):
     def test_other_leg_tip_from_left_gripper_base(self):
         f, rng = IkFixture("legs", LEFT_TIP), np.random.default_rng(5)
-        joints = leg("left") + leg("right")
+        joints = leg_joint_names("left") + leg_joint_names("right")
         for _ in range(8):
             q, seed = f.random_pose(rng, joints)
             node = IkNode(RIGHT_TIP, f.ik.frame_pose(q, RIGHT_TIP))
@@ -178,7 +169,7 @@ class TestRootedAtGripper(unittest.TestCase):
 class TestArmAndLegOnNoHands(unittest.TestCase):
     def test_palm_and_leg_tip_at_once(self):
         f, rng = IkFixture("no_hands", "r2/robot_base"), np.random.default_rng(6)
-        joints = arm("left") + leg("right")
+        joints = arm_joint_names("left") + leg_joint_names("right")
         for _ in range(8):
             q, seed = f.random_pose(rng, joints)
             nodes = [IkNode(frame, f.ik.frame_pose(q, frame))

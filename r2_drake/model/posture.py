@@ -15,6 +15,23 @@ def _revolute_joints(plant, instance=None) -> list[RevoluteJoint]:
     ]
 
 
+def leg_joint_names(side: str) -> list[str]:
+    """Source names of the `side` ("left" or "right") leg's 7 joints, base to gripper."""
+    return [f"r2/{_side(side)}_leg/joint{i}" for i in range(7)]
+
+
+def arm_joint_names(side: str) -> list[str]:
+    """Source names of the `side` arm's 5 joints and its wrist pitch and yaw, shoulder out."""
+    arm = f"r2/{_side(side)}_arm"
+    return [f"{arm}/joint{i}" for i in range(5)] + [f"{arm}/wrist/pitch", f"{arm}/wrist/yaw"]
+
+
+def _side(side: str) -> str:
+    if side not in ("left", "right"):
+        raise ValueError(f"side = {side!r}; must be 'left' or 'right'")
+    return side
+
+
 def source_joint_names(plant, instance=None) -> list[str]:
     """Every revolute source joint in the plant, in joint-index order (springs folded in)."""
     names = []

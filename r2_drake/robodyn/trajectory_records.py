@@ -76,17 +76,17 @@ class MonitorStatus:
         return self.plans[plan_id - 1]
 
     def with_goal(self, record: GoalRecord) -> "MonitorStatus":
-        goals = list(self.goals)
-        if record.goal_id > len(goals):
-            goals.append(record)
-        else:
-            goals[record.goal_id - 1] = record
-        return dataclasses.replace(self, goals=tuple(goals))
+        return dataclasses.replace(self, goals=_placed(self.goals, record.goal_id, record))
 
     def with_plan(self, record: PlanRecord) -> "MonitorStatus":
-        plans = list(self.plans)
-        if record.plan_id > len(plans):
-            plans.append(record)
-        else:
-            plans[record.plan_id - 1] = record
-        return dataclasses.replace(self, plans=tuple(plans))
+        return dataclasses.replace(self, plans=_placed(self.plans, record.plan_id, record))
+
+
+def _placed(records: tuple, record_id: int, record) -> tuple:
+    """`records` with `record` as entry `record_id` (1-based): replaced, or appended if new."""
+    records = list(records)
+    if record_id > len(records):
+        records.append(record)
+    else:
+        records[record_id - 1] = record
+    return tuple(records)

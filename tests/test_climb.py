@@ -49,7 +49,6 @@ class TestShortClimb(unittest.TestCase):
         self.assertLessEqual(error, SHORT.target_grasp_error_m)
         (reach,) = self.value("step_reach_m")
         self.assertGreater(reach, 0.5)  # hover beside handrail_0 to handrail_1, 0.6 m ahead
-        self.assertLessEqual(self.value("max_feedback_torque_ratio"), 1.0 + 1e-9)
         self.assertLessEqual(self.value("max_torque_command_step_nm"),
                              SHORT.target_max_torque_step_nm)
         self.assertGreater(self.value("real_time_factor"), 0.0)

@@ -3,7 +3,8 @@
 The floating robot, offloaded at its ARGOS support, starts with its left gripper on
 `handrail_0` and the right leg free. Each step, the reaching leg R and the base leg B:
 
-1. release: R's weld is disabled (not on the first step: R starts free), its jaws open;
+1. release (not on the first step: R starts free): the weld unlocks and the opening jaws'
+   pull on the rail fades out over the closing time, so the closed chain opens gently;
 2. lift R's gripper; then reach to the approach pose above the operator's approximate place
    of the next handrail: a joint goal to the multi-node IK solution (when the pelvis must
    advance over the new base, the pelvis is a second node and both legs' joints are free);
@@ -278,9 +279,11 @@ class Climb:
         record = StepRecord(reaching, rail, self.h.time, self.actual_pose(tip).translation())
         self.steps.append(record)
         welds, plant_context = self.h.station.side.welds, self.plant_context
-        if release:
-            welds.set_grasp(self.plant, plant_context, tip, None)
         goal = self.jaws(reaching, p.jaw_open)
+        if release:  # the opening jaws let go over the closing time, as they took hold
+            rail_held = welds.held(self.plant, plant_context)[tip]
+            welds.set_grasp(self.plant, plant_context, tip, None)
+            yield from self.pull(tip, rail_held, reverse=True)
         yield self.wait_for(goal)
         up = RigidTransform([0.0, 0.0, p.lift_height])
         goal = self.cartesian({tip: up @ self.base_pose() @ self.commanded_pose(tip)},
@@ -341,10 +344,7 @@ class Climb:
         self.commands.set_desired_dynamics(self.commands_context, [reaching],
                                            natural_frequency=p.soft[0], damping_ratio=p.soft[1])
         goal = self.jaws(reaching, p.jaw_closed)
-        steps = max(1, round(p.closing_time / self.h.station.config.robodyn_period))
-        for i in range(1, steps + 1):
-            welds.set_capture(self.plant, self.plant_context, tip, rail, i / steps)
-            yield self.h.station.config.robodyn_period
+        yield from self.pull(tip, rail)
         deadline = self.h.time + p.seat_timeout
         yield lambda t: t >= deadline or self._seated(tip, rail)
         if not self._seated(tip, rail):
@@ -370,6 +370,16 @@ class Climb:
         self._set_roles(base=reaching, reaching=base)
         yield p.blend_wait
         return True
+
+    def pull(self, tip: str, rail: str, *, reverse: bool = False):
+        """Ramp the jaws' pull on `rail` up (closing) or down (opening) over closing_time."""
+        period = self.h.station.config.robodyn_period
+        steps = max(1, round(self.params.closing_time / period))
+        welds = self.h.station.side.welds
+        for i in range(steps + 1):
+            closure = 1.0 - i / steps if reverse else i / steps
+            welds.set_capture(self.plant, self.plant_context, tip, rail, closure)
+            yield period
 
     def _seated(self, tip: str, rail: str) -> bool:
         error = self.actual_pose(tip).translation() - self.grasp_pose(rail).translation()

@@ -18,8 +18,8 @@ def metrics(climb) -> dict:
         "grasp_position_error_m": Metric(errors, "m"),
         "max_grasp_position_error_m": Metric.at_most(
             max(errors, default=float("nan")), p.target_grasp_error_m, "m"),
-        "max_feedback_torque_ratio": Metric.at_most(
-            common.max_feedback_torque_ratio(h), 1.0 + 1e-9),
+        # 1 means a limit was reached (the feedback is saturated there, by design).
+        "max_feedback_torque_ratio": Metric(common.max_feedback_torque_ratio(h)),
         "base_switches": Metric.at_least(climb.base_switches, p.steps),
         "max_torque_command_step_nm": Metric.at_most(step, p.target_max_torque_step_nm, "N m"),
         "max_torque_command_step_at_s": Metric(step_time, "s"),

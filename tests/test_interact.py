@@ -228,8 +228,11 @@ class InteractRunTest(unittest.TestCase):
         self.assertTrue(self.m["completed"])
         self.assertGreater(self.result.resume_time, self.result.tap_time)
 
-    def test_feedback_torque_within_its_limit(self):
-        self.assertLessEqual(self.m["max_feedback_torque_ratio"], 1.0 + 1e-9)
+    def test_the_torque_limit_bounds_the_push(self):
+        """The arm pushed on the person until its feedback torque met the limit: the limit,
+        not the stiffness, is what bounds the force on a person (paper IV-C). (The ratio is
+        the saturated feedback over the limit, so it cannot exceed 1.)"""
+        self.assertGreater(self.m["max_feedback_torque_ratio"], 0.9)
 
     def test_outputs(self):
         files = self.result.files

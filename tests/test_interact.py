@@ -6,6 +6,7 @@ import math
 import tempfile
 import unittest
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 from pydrake.geometry import AddContactMaterial, Box, ProximityProperties
@@ -20,6 +21,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from r2_drake.experiments import interact
 from r2_drake.experiments.interact import InteractParams, run
 from r2_drake.experiments.tap_rule import TapRule, TapRuleParams
 from r2_drake.io.mcap_log import read_messages
@@ -203,7 +205,12 @@ class InteractRunTest(unittest.TestCase):
         cls.out = Path(cls._tmp.name)
         cls.params = InteractParams()
         config = load_station_config("interact.yaml")
-        cls.result = run(config=config, out=cls.out, params=cls.params, quiet=True)
+        # The metrics' harness gives the 1 ms contact force record (a re-contact spike lasts
+        # a few ms: the 50 Hz log misses it).
+        with mock.patch.object(interact, "metrics", wraps=interact.metrics) as spy:
+            cls.result = run(config=config, out=cls.out, params=cls.params, quiet=True)
+        force = spy.call_args.args[0].series("contact_force")
+        cls.force_t, cls.force = force.t, force.column("norm")
         cls.m = {k: v.value for k, v in cls.result.metrics.items()}
 
     @classmethod
@@ -222,6 +229,23 @@ class InteractRunTest(unittest.TestCase):
         self.assertLessEqual(self.m["contact_force_after_release_n"],
                              self.params.release_force_fraction_target
                              * self.m["quasi_static_peak_force_n"])
+
+    def test_force_falls_without_a_recontact_spike(self):
+        """Paper III-A: the release gives "a smooth reduction in force on the obstacle". At
+        the replan the push is at the torque limit; from then on, for release_delay, the
+        force never exceeds it (5 %: the 1 ms record of the saturated push fluctuates by a
+        fraction of a newton; a re-contact impact of the hand is several times the push),
+        and once the hand has come free it does not touch the person again."""
+        t, f = self.force_t, self.force
+        t_replan = self.m["replan_s"]
+        at_replan = float(np.interp(t_replan, t, f))
+        window = (t >= t_replan) & (t <= t_replan + self.params.release_delay)
+        self.assertGreater(at_replan, 10.0)  # it was pushing
+        self.assertLessEqual(np.max(f[window]), 1.05 * at_replan)
+        after = f[window]
+        free = np.flatnonzero(after < self.params.contact_threshold)
+        self.assertGreater(free.size, 0)  # the hand came free within release_delay
+        self.assertLess(np.max(after[free[0]:]), self.params.contact_threshold)
 
     def test_tap_resumes_and_the_plan_completes(self):
         self.assertTrue(self.m["resumed"])

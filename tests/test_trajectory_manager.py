@@ -155,6 +155,70 @@ class TestJointGoals(ManagerFixture):
         self.assertEqual(self.progress().state, "done")
 
 
+class TestRelease(ManagerFixture):
+    J1, J2 = "r2/left_leg/joint1", "r2/left_leg/joint2"
+
+    def start_moving(self):
+        self.request(JointGoal({self.J1: 1.0, self.J2: 0.5}))
+        return self.advance(0.7)
+
+    def release(self, target, kind="release"):
+        i = self.index(self.J1)
+        self.manager.get_trajectory_request_input_port().FixValue(self.context, ManagerRequest(
+            self.next_id, kind, release_indices=(i,), release_positions=(target,)))
+        self.next_id += 1
+
+    def test_velocity_into_the_deviation_is_not_carried(self):
+        q1, v1, _ = self.start_moving()
+        i = self.index(self.J1)
+        self.assertGreater(v1[-1, i], 0.4)  # moving up, blocked below the command
+        behind = q1[-1, i] - 0.05
+        self.release(behind)
+        q, v, a = self.advance(1.5)
+        # The switch tick keeps the position command and drops the velocity into the
+        # deviation: the command never goes further than where it was.
+        self.assertLessEqual(np.max(q[:, i]), q1[-1, i] + 0.5 * DT * (1 + 1e-9))
+        self.assertEqual(v[0, i], 0.0)  # the switch tick (was 0.5 rad/s, up)
+        self.assertLess(v[1, i], 0.0)  # then straight back toward the measured position
+        self.assertIn(self.J1, self.progress().message)
+        np.testing.assert_allclose(q[-1, i], behind, atol=1e-12)
+        # The joint not released stops smoothly from its velocity (it is not blocked).
+        j = self.index(self.J2)
+        self.assertLessEqual(np.max(np.abs(np.diff(np.r_[v1[:, j], v[:, j]]))),
+                             A_MAX * DT * (1 + 1e-9))
+
+    def run_release(self, update: bool):
+        self.setUp()
+        self.start_moving()
+        target = self.commands()[0][self.index(self.J1)] - 0.05
+        self.release(target)
+        q0, _, _ = self.advance(0.76)  # mid-release
+        if update:
+            self.release(target - 0.02, kind="release_update")
+        q, _, _ = self.advance(2.0)
+        return np.vstack([q0, q]), target
+
+    def test_release_update_retargets_the_released_joint_only(self):
+        i, j = self.index(self.J1), self.index(self.J2)
+        (plain, target), (updated, _) = self.run_release(False), self.run_release(True)
+        np.testing.assert_allclose(plain[-1, i], target, atol=1e-12)
+        np.testing.assert_allclose(updated[-1, i], target - 0.02, atol=1e-12)
+        self.assertLessEqual(np.max(np.abs(np.diff(updated[:, i]))),
+                             2.0 * DT * (1 + 1e-9))  # continuous, within release_v_max
+        self.assertEqual(self.progress().state, "done")
+        # The other joint's stop went on untouched: the same as without the update.
+        np.testing.assert_array_equal(updated[:, j], plain[:, j])
+        self.assertGreater(abs(updated[-1, j] - self.q0[j]), 0.05)
+
+    def test_release_update_without_a_release_is_refused(self):
+        self.request(JointGoal({self.J1: 1.0, self.J2: 0.5}))
+        self.advance(0.3)
+        self.release(0.0, kind="release_update")
+        self.advance(0.34)
+        self.assertEqual(self.progress().state, "failed")
+        self.assertIn("no release", self.progress().message)
+
+
 class TestCartesianGoals(ManagerFixture):
     def goal_pose(self):
         q1 = self.q0.copy()

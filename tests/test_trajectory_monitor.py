@@ -40,7 +40,7 @@ class TestThresholdAlone(unittest.TestCase):
     def setUpClass(cls):
         cls.spec = TrajectoryManager(build_r2_rigid_models("legs")).command_spec()
 
-    def check(self, error):
+    def check(self, error, others=None):
         monitor = TrajectoryMonitor(self.spec, params())
         simulator = Simulator(monitor)
         context = simulator.get_mutable_context()
@@ -52,7 +52,7 @@ class TestThresholdAlone(unittest.TestCase):
         monitor.get_trajectory_progress_input_port().FixValue(
             context, ManagerProgress(request.request_id, "running", started=0.0))
         monitor.get_position_command_input_port().FixValue(context, command)
-        measured = np.zeros(7)
+        measured = np.zeros(7) if others is None else np.array(others, dtype=float)
         measured[3] = 0.5 + error
         monitor.get_position_measured_input_port().FixValue(context, measured)
         simulator.AdvanceTo(DT)  # one tick (t = 0)
@@ -90,6 +90,26 @@ class TestThresholdAlone(unittest.TestCase):
         self.assertAlmostEqual(status.request.release_positions[0], 0.5 + error, delta=1e-15)
         self.assertTrue(status.halted)
 
+    def test_joints_over_the_release_ratio_are_released_too(self):
+        # LEG[3] over the threshold; LEG[1] at 0.6 of it (above release_ratio 0.5, pushing
+        # on the same obstacle): released to its measured position; LEG[5] at 0.4: stopped.
+        others = [0.0, 0.6 * THRESHOLD, 0.0, 0.0, 0.0, -0.4 * THRESHOLD, 0.0]
+        _, status, _ = self.check(-THRESHOLD * 1.01, others)
+        names = self.spec.joint_names
+        self.assertEqual(status.request.release_indices,
+                         (names.index(LEG[1]), names.index(LEG[3])))
+        self.assertAlmostEqual(status.request.release_positions[0], 0.6 * THRESHOLD,
+                               delta=1e-15)
+        np.testing.assert_allclose(status.deviation_ratio[[1, 3, 5]], [0.6, 1.01, 0.4],
+                                   rtol=1e-9)
+
+    def test_bad_release_parameters_name_the_field(self):
+        for field, value in (("release_ratio", 0.0), ("release_ratio", 1.5),
+                             ("release_track_time", -0.1), ("release_tolerance", math.nan)):
+            with self.subTest(field=field, value=value), self.assertRaisesRegex(ValueError,
+                                                                                 field):
+                TrajectoryMonitor(self.spec, TrajectoryMonitorParams(**{field: value}))
+
 
 class LoopFixture(unittest.TestCase):
     """Manager + monitor; the test plays the robot: measured = command, except that an
@@ -103,7 +123,7 @@ class LoopFixture(unittest.TestCase):
         builder = DiagramBuilder()
         self.manager = builder.AddSystem(TrajectoryManager(self.models))
         self.monitor = builder.AddSystem(TrajectoryMonitor(self.manager.command_spec(),
-                                                           params()))
+                                                           self.monitor_params()))
         builder.Connect(self.monitor.get_trajectory_request_output_port(),
                         self.manager.get_trajectory_request_input_port())
         builder.Connect(self.manager.get_trajectory_progress_output_port(),
@@ -121,7 +141,11 @@ class LoopFixture(unittest.TestCase):
         self.names = self.manager.joint_names()
         self.index = [self.names.index(n) for n in LEG]
         self.knee_stop = math.inf
+        self.knee_held = None
         self.diagram.get_input_port(self.measured_port).FixValue(self.root, np.zeros(7))
+
+    def monitor_params(self):
+        return params()
 
     def commands(self):
         c = self.manager.GetMyContextFromRoot(self.root)
@@ -137,6 +161,8 @@ class LoopFixture(unittest.TestCase):
             q, v = self.commands()
             measured = q[self.index].copy()
             measured[3] = min(measured[3], self.knee_stop)
+            if self.knee_held is not None:  # the obstacle moves the knee, whatever the command
+                measured[3] = self.knee_held
             self.diagram.get_input_port(self.measured_port).FixValue(self.root, measured)
             history.append((q, v))
         return [np.array(x) for x in zip(*history, strict=True)]
@@ -208,6 +234,55 @@ class TestReleaseAndResume(LoopFixture):
         self.assertEqual(record.state, "failed")
         self.assertGreater(record.position_residual, 1.0)
         self.assertEqual(np.max(np.abs(q)), 0.0)
+
+
+class TestReleaseFollowsTheMeasurement(LoopFixture):
+    """The obstacle gives way as the force falls: the release follows the measured position
+    out of the deviation (never back in) for release_track_time after the replan."""
+
+    TRACK = 0.4  # s
+
+    def monitor_params(self):
+        return TrajectoryMonitorParams(scale=SCALE, monitored_joints=LEG, stiffness=[K],
+                                       torque_limit=[TAU], release_track_time=self.TRACK)
+
+    def run_release(self, gives_way_to, comes_back_to=None):
+        """The knee blocked at 0.4 rad; at the replan the obstacle gives way to
+        `gives_way_to`, 0.1 s later (optionally) it comes back to `comes_back_to`."""
+        self.knee_stop = 0.4
+        self.monitor.submit_joint_goal(self.context, {LEG[3]: 1.0})
+        q, v = self.advance(0.02)
+        while not self.status().halted:
+            q, v = self.advance(self.root.get_time() + DT)
+        t_replan = self.root.get_time()
+        self.knee_stop = gives_way_to
+        self.advance(t_replan + 0.1)
+        if comes_back_to is not None:
+            self.knee_held = comes_back_to
+        q, v = self.advance(t_replan + 1.5)
+        return q[:, self.index[3]], v[:, self.index[3]]
+
+    def test_command_comes_to_rest_where_the_joint_is(self):
+        q, v = self.run_release(0.37)
+        self.assertAlmostEqual(q[-1], 0.37, delta=1e-12)  # not the 0.4 seen at detection
+        self.assertEqual(v[-1], 0.0)
+        status = self.status()
+        self.assertGreater(status.release_updates, 0)
+        self.assertIn("release done", status.events[-1])
+        self.assertIsNone(status.release_request)
+        # Continuous: per tick, q moves at most release_v_max dt (2 rad/s).
+        self.assertLessEqual(np.max(np.abs(np.diff(q))), 2.0 * DT * (1 + 1e-9))
+
+    def test_the_release_does_not_follow_the_joint_back_in(self):
+        q, _ = self.run_release(0.37, comes_back_to=0.39)
+        self.assertAlmostEqual(q[-1], 0.37, delta=1e-12)
+
+    def test_no_tracking_after_the_window(self):
+        self.TRACK = 0.0
+        self.setUp()
+        q, _ = self.run_release(0.37)
+        self.assertAlmostEqual(q[-1], 0.4, delta=1e-12)  # the measurement at detection
+        self.assertEqual(self.status().release_updates, 0)
 
 
 class TestRefusals(LoopFixture):

@@ -72,7 +72,9 @@ class CommandSpec:
 @dataclasses.dataclass(frozen=True)
 class ManagerRequest:
     request_id: int  # increases with every request; the manager acts on a new id once
-    kind: str  # "goal" (plan `goal` from the current commands) or "release"
+    # "goal" (plan `goal` from the current commands), "release" (the deviation replan) or
+    # "release_update" (the running release's joints re-targeted; the others' stops go on)
+    kind: str
     goal: Goal | None = None
     release_indices: tuple[int, ...] = ()  # joints (manager order) sent to release_positions
     release_positions: tuple[float, ...] = ()  # rad, measured positions to release to

@@ -25,7 +25,10 @@ state), and then one breadcrumb per tick is sampled from it:
   synchronised trapezoids (quaternion normalised per sample) and every breadcrumb is solved
   by the multi-node IK from the previous commanded q; v = J^+ V and a = J^+ (A - Jdot v);
 - release (deviation replan): the offending joints go rapidly from their command to the
-  measured position, the others decelerate smoothly to rest.
+  measured position (the part of their command velocity/acceleration pointing further into
+  the deviation is dropped: the joint is blocked), the others decelerate smoothly to rest;
+- release_update: the released joints re-planned rapidly, from their current commands, to a
+  newer measured position (the monitor's tracking of the release); the others' stops go on.
 
 Outputs hold the commands of the last tick (order and size: `joint_names()`, the rigid
 model's joints, the order InverseDynamics' `desired_state` uses): `position_command` (rad),

@@ -31,7 +31,15 @@ inputs; `position_command` is in the manager's order):
 On a replan the offending joints get a rapid trajectory from their command to the measured
 position (a smooth release of force on the obstacle), the other joints stop smoothly; the
 goal is `interrupted`, its plan remembers the step, and the monitor holds (`halted`) until a
-new command or `resume(plan_id)`, which re-runs the plan from the interrupted step. Status
+new command or `resume(plan_id)`, which re-runs the plan from the interrupted step. The
+offending joints are those over the threshold and, pushing on the same obstacle, every
+monitored joint whose ratio is above `release_ratio`. As the force falls the obstacle's own
+compliance moves the joints back, so the measurement at detection ends up inside the
+obstacle: for `release_track_time` after the replan the release follows the measurement
+out of the deviation (a `release_update` whenever a released joint has moved more than
+`release_tolerance` further out than its release target; never back in, so command and
+joint cannot chase each other), and the command comes to rest where the joint actually is
+rather than pulling it back into the obstacle. Status
 (records, queue, events) is the `monitor_status` output (a `MonitorStatus`); events are also
 logged (logger `r2_drake.robodyn.trajectory_monitor`); `deviation_ratio` is the left side over
 the right, per monitored joint (1 = threshold). Unconnected `stiffness`/`torque_limit` take the
@@ -65,7 +73,7 @@ from r2_drake.robodyn.trajectory_records import (
     PlanRecord,
     Resume,
 )
-from r2_drake.robodyn.validation import per_joint, require_positive
+from r2_drake.robodyn.validation import per_joint, require_in_range, require_positive
 
 _LOG = logging.getLogger(__name__)
 _KINDS = {JointGoal: "joint", CartesianGoal: "cartesian", BreadcrumbGoal: "breadcrumbs"}
@@ -80,6 +88,10 @@ class TrajectoryMonitorParams:
     stiffness: list[float] = dataclasses.field(default_factory=lambda: [100.0])  # N m/rad
     torque_limit: list[float] = dataclasses.field(default_factory=lambda: [10.0])  # N m
     max_events: int = 200  # count, the events kept in the status (all are logged)
+    # The release: joints over this fraction of the threshold are released too, (0, 1]:
+    release_ratio: float = 0.5  # unitless, deviation ratio (1 = the threshold)
+    release_track_time: float = 0.5  # s, the release targets follow the measurement; 0: not
+    release_tolerance: float = 2e-4  # rad, a move out of the deviation that re-targets
 
 
 class TrajectoryMonitor(LeafSystem):
@@ -90,6 +102,10 @@ class TrajectoryMonitor(LeafSystem):
         self._params = params = params or TrajectoryMonitorParams()
         require_positive("period", params.period)
         require_positive("scale", params.scale)
+        require_positive("release_ratio", params.release_ratio)
+        require_in_range("release_ratio", params.release_ratio, 0.0, 1.0)
+        require_in_range("release_track_time", params.release_track_time, 0.0, math.inf)
+        require_in_range("release_tolerance", params.release_tolerance, 0.0, math.inf)
         if not isinstance(params.max_events, int) or params.max_events < 1:
             raise ValueError(f"max_events = {params.max_events!r}; allowed: int >= 1")
         self._spec = spec
@@ -100,6 +116,7 @@ class TrajectoryMonitor(LeafSystem):
                              f"{list(spec.joint_names)}")
         self._monitored = monitored
         self._index = np.array([spec.joint_names.index(n) for n in monitored], dtype=int)
+        self._monitored_of = {int(j): i for i, j in enumerate(self._index)}  # manager -> ours
         m, n = len(monitored), len(spec.joint_names)
         self._k_default = require_positive("stiffness", per_joint("stiffness",
                                                                  params.stiffness, m))
@@ -275,6 +292,9 @@ class TrajectoryMonitor(LeafSystem):
                    status.request.request_id and progress.state == "running")
         if running and self._position_measured_port.HasValue(context):
             status = self._check_deviation(context, status, t)
+        elif status.release_request is not None and \
+                self._position_measured_port.HasValue(context):
+            status = self._track_release(context, status, t)
         state.get_mutable_abstract_state(self._status).set_value(self._dispatch(status, t))
 
     def _take_commands(self, status, commands, t):
@@ -299,8 +319,10 @@ class TrajectoryMonitor(LeafSystem):
         """Advances the records from the manager's progress on our last request."""
         if progress.request_id != status.request.request_id:
             return status
-        if status.release_request == progress.request_id and progress.state == "done":
-            status = self._event(status, t, "release done; holding the measured posture")
+        if status.release_request == progress.request_id and progress.state == "done" and \
+                t >= status.release_started + self._params.release_track_time - 1e-9:
+            status = self._event(status, t, f"release done ({status.release_updates} "
+                                            "re-targets); holding the measured posture")
             return dataclasses.replace(status, release_request=None)
         if status.active is None:
             return status
@@ -340,19 +362,42 @@ class TrajectoryMonitor(LeafSystem):
         over = np.flatnonzero(scaled > tau)
         if not over.size:
             return status
-        joints = [self._monitored[i] for i in over]
+        released = np.flatnonzero((scaled > tau) | (scaled > self._params.release_ratio * tau))
+        joints = [self._monitored[i] for i in released]
         detail = ", ".join(f"{self._monitored[i]} |e| = {abs(measured[i] - command[i]):.4g} "
                            f"rad, |e| k scale = {scaled[i]:.4g} > {tau[i]:.4g} N m"
                            for i in over)
         status = self._stop_goal(status, t, "interrupted", f"deviation: {detail}")
         request = ManagerRequest(
             status.request.request_id + 1, "release",
-            release_indices=tuple(int(self._index[i]) for i in over),
-            release_positions=tuple(float(measured[i]) for i in over))
-        status = self._event(status, t, f"replan: releasing {joints} to the measured "
+            release_indices=tuple(int(self._index[i]) for i in released),
+            release_positions=tuple(float(measured[i]) for i in released))
+        direction = np.where(measured[released] >= command[released], 1.0, -1.0)
+        status = self._event(status, t, f"replan: releasing {joints} (deviation ratio > "
+                                        f"{self._params.release_ratio:g}) to the measured "
                                         "position, stopping the others", logging.WARNING)
         return dataclasses.replace(status, request=request, release_request=request.request_id,
-                                   halted=True)
+                                   release_started=t, release_updates=0,
+                                   release_direction=direction, halted=True)
+
+    def _track_release(self, context, status, t):
+        """During `release_track_time`: moves the release targets out of the deviation to
+        the measured positions once one is more than `release_tolerance` further out."""
+        if t > status.release_started + self._params.release_track_time + 1e-9:
+            return status
+        last = status.request
+        mine = [self._monitored_of[j] for j in last.release_indices]
+        measured = self._position_measured_port.Eval(context)[mine]
+        out = status.release_direction
+        moved = np.maximum((measured - last.release_positions) * out, 0.0)
+        if np.max(moved) <= self._params.release_tolerance:
+            return status
+        target = np.asarray(last.release_positions) + out * moved
+        request = dataclasses.replace(last, request_id=last.request_id + 1,
+                                      kind="release_update",
+                                      release_positions=tuple(float(x) for x in target))
+        return dataclasses.replace(status, request=request, release_request=request.request_id,
+                                   release_updates=status.release_updates + 1)
 
     # ---- ports ------------------------------------------------------------------------------
     def get_command_input_port(self):

@@ -5,7 +5,8 @@ joint trajectory pieces running (each over a subset of the joints, started at it
 or a Cartesian track, and the progress of the request being served. `MotionPlanner` makes the
 next `Motion` from a request or a tick. Every plan starts from the current COMMANDS (q, v, a),
 never the measured state, so position and velocity commands stay continuous across an
-interruption (paper, III-A).
+interruption (paper, III-A). One exception, the deviation release: a blocked joint's command
+velocity (and acceleration) into the deviation is dropped (`_release`).
 
 Joints a request does not name: if moving, they decelerate smoothly to rest (a stop to the
 braking point q + v|v|/(2 a_max), allowing for the end ramp of the current acceleration), if
@@ -140,6 +141,8 @@ class MotionPlanner:
         running = ManagerProgress(request.request_id, "running", started=t)
         if request.kind == "release":
             return self._release(motion, request, t, running)
+        if request.kind == "release_update":
+            return self._release_update(motion, request, t, running)
         goal = request.goal
         if isinstance(goal, JointGoal):
             return self._joint(motion, goal, t, running)
@@ -175,17 +178,52 @@ class MotionPlanner:
 
     def _release(self, motion, request: ManagerRequest, t, running) -> Motion:
         """Offending joints: a rapid trajectory from their command to the measured position;
-        the others: a smooth stop to rest (paper, III-A)."""
-        lim = self._limits
+        the others: a smooth stop to rest (paper, III-A). A released joint is blocked (its
+        actual velocity is about 0), so the part of its command velocity and acceleration
+        that points further into the deviation (away from the measured position) is not
+        carried into the release: carried, it drives the command on into the obstacle while
+        braking. Dropping it leaves the position command continuous and only lowers the
+        push (the feedback is at its torque limit when the monitor fires); the progress
+        message names the joints where it was dropped."""
         idx = np.array(request.release_indices, dtype=int)
-        rapid, _ = self._plan(motion, idx, np.array(request.release_positions),
-                              lim.release_v_max[idx], lim.release_a_max[idx])
+        target = np.array(request.release_positions)
+        toward = np.sign(target - motion.q[idx])
+        v, a = motion.v.copy(), motion.a.copy()
+        into = (v[idx] * toward < 0.0) | (a[idx] * toward < 0.0)
+        v[idx] = np.where(v[idx] * toward < 0.0, 0.0, v[idx])
+        a[idx] = np.where(a[idx] * toward < 0.0, 0.0, a[idx])
+        pieces = [self._rapid(dataclasses.replace(motion, v=v, a=a), idx, target, t)]
         others = np.setdiff1d(self._all, idx)
-        pieces = [Piece(idx, rapid, t)]
         if others.size:
             pieces.extend(self.stop(motion, others, t).pieces)
+        if into.any():
+            names = [self._spec.joint_names[i] for i in idx[into]]
+            running = dataclasses.replace(running, message=(
+                f"release: command velocity/acceleration into the deviation dropped for "
+                f"{names}"))
         return dataclasses.replace(motion, pieces=tuple(pieces), cartesian=None, pending=None,
                                    progress=running)
+
+    def _release_update(self, motion, request: ManagerRequest, t, running) -> Motion:
+        """The released joints re-planned from their current commands (velocity included:
+        the command stays smooth) to the newest measured positions; the other joints' stops
+        go on unchanged."""
+        idx = np.array(request.release_indices, dtype=int)
+        kept = tuple(p for p in motion.pieces if not np.isin(p.indices, idx).any())
+        released = [p for p in motion.pieces if np.isin(p.indices, idx).any()]
+        if motion.cartesian is not None or any(set(p.indices) != set(idx) for p in released):
+            raise ValueError(f"release_update of joints {idx.tolist()}: no release of "
+                             "exactly these joints is running")
+        rapid = self._rapid(motion, idx, np.array(request.release_positions), t)
+        return dataclasses.replace(motion, pieces=(rapid, *kept), pending=None,
+                                   progress=running)
+
+    def _rapid(self, motion, idx, target, t) -> Piece:
+        """The rapid release piece of joints `idx` from the commands of `motion`."""
+        lim = self._limits
+        trajectory, _ = self._plan(motion, idx, target, lim.release_v_max[idx],
+                                   lim.release_a_max[idx])
+        return Piece(idx, trajectory, t)
 
     def _cartesian_request(self, motion, goal: CartesianGoal, t, running) -> Motion:
         base = self._spec.bases.index(goal.base or self._spec.bases[0])

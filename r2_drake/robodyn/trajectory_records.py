@@ -62,7 +62,11 @@ class MonitorStatus:
     queue: tuple[int, ...] = ()  # goal ids waiting, in order
     active: int | None = None  # goal id sent to the manager
     request: ManagerRequest = ManagerRequest(0, "none")  # the last request sent
-    release_request: int | None = None  # id of a running deviation release
+    release_request: int | None = None  # id of a running deviation release (its last request)
+    release_started: float = math.nan  # s, the replan that started the running release
+    release_updates: int = 0  # count, re-targets of the running release to the measurement
+    release_direction: np.ndarray = dataclasses.field(
+        default_factory=lambda: np.zeros(0))  # +-1 per released joint: out of the deviation
     halted: bool = False  # after a deviation or failure: hold until told how to go on
     events: tuple[str, ...] = ()  # "t = ... s: what happened", oldest first
     deviation_ratio: np.ndarray = dataclasses.field(

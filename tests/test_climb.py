@@ -15,7 +15,7 @@ from r2_drake.io.summary import read_summary
 from r2_drake.station import load_station_config
 
 SHORT = ClimbParams(steps=1, startup_wait=0.5, lift_duration=0.8, reach_duration=4.0,
-                    servo_max_corrections=2, lower_duration=1.0, grasp_wait=0.4,
+                    servo_max_corrections=3, lower_duration=1.0, grasp_wait=0.4,
                     settle_duration=0.6, blend_wait=0.4)
 CHANNELS = ("/joint_states", "/commands", "/torques", "/gains", "/motor_currents", "/monitor",
             "/transforms", "/load_cells")

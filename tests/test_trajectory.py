@@ -248,6 +248,61 @@ class TestTrapezoidEdgeCases(TrajectoryChecks):
         self.plan_and_check(q0=[0.0, 0.0], qf=[1.0, -1.0], v0=[1.0, -0.5], a0=[2.0, -2.0],
                             vf=[-1.0, 0.3], af=[-2.0, 2.0], v_max=1, a_max=2)
 
+    def assert_spread(self, trajectory, displacement, v_max, a_max, stretched):
+        """Rest to rest over a duration T: each joint's peak |a| is the rule's value
+        (thirds, 4.5 |d|/T^2, within the limits; else the least acceleration that meets T:
+        4 |d|/T^2, or V^2/(V T - |d|) when cruising at V), and where T is at least 1.2 x
+        the joint's own shortest duration no constant-acceleration phase is under T/10."""
+        T = trajectory.duration
+        times, _, v, a = dense(trajectory, 3000)
+        d = np.abs(displacement)
+        thirds = 4.5 * d / T**2
+        least = np.where(2 * d / T <= v_max, 4 * d / T**2, v_max**2 / (v_max * T - d))
+        within = (thirds <= a_max) & (1.5 * d / T <= v_max)
+        rule = np.where(within, thirds, np.minimum(least, a_max))
+        np.testing.assert_allclose(np.abs(a).max(axis=0), rule, rtol=1e-9, atol=1e-12)
+        self.assertLessEqual(np.max(np.abs(v).max(axis=0) - v_max), TOL)
+        dt = times[1] - times[0]
+        for joint in np.flatnonzero(stretched & (d > 0)):
+            sign = np.sign(np.where(np.abs(a[:, joint]) > 1e-9 * rule[joint], a[:, joint], 0))
+            edges = np.flatnonzero(np.diff(sign)) + 1
+            for run in np.split(sign, edges):
+                if run[0] != 0:
+                    with self.subTest(joint=joint):
+                        self.assertGreaterEqual(run.size * dt, T / 10 - 2 * dt)
+
+    def test_stretched_move_spreads_its_acceleration(self):
+        """A small move given a long duration is not a pair of ms pulses at a_max (which
+        50 Hz breadcrumbs alias into torque jolts): the brief's 1e-4 / 3e-3 rad in 0.6 s
+        accelerates for 0.2 s at 4.5 d/T^2 (<= 0.04 rad/s^2, a_max = 2), then random
+        sets synchronised to a slow joint or to a requested duration."""
+        q0, step = np.array([0.1, 0.2]), np.array([1e-4, -3e-3])
+        trajectory = plan_joint_trajectory(q0, q0 + step, v_max=1.0, a_max=2.0, duration=0.6)
+        self.assertEqual(trajectory.duration, 0.6)
+        self.assert_spread(trajectory, step, 1.0, 2.0, np.array([True, True]))
+        _, _, _, a = dense(trajectory)
+        self.assertLess(np.abs(a).max(), 0.02 * 2.0)
+        rng = np.random.default_rng(11)
+        for trial in range(6):
+            problem = random_problem(rng, 14, moving=False)
+            scale = rng.choice([1e-4, 1e-2, 1.0], 14)
+            problem["qf"] = problem["q0"] + scale * rng.uniform(-1, 1, 14)
+            problem["qf"][0] = problem["q0"][0] + 3.0  # the slow joint
+            desired = None if trial % 2 else rng.uniform(1.0, 8.0)
+            trajectory = plan_joint_trajectory(**problem, duration=desired)
+            alone = np.array([
+                plan_joint_trajectory(problem["q0"][i : i + 1], problem["qf"][i : i + 1],
+                                      v_max=problem["v_max"][i], a_max=problem["a_max"][i]
+                                      ).duration
+                for i in range(14)
+            ])
+            with self.subTest(trial=trial):
+                self.assert_boundary(trajectory, problem)
+                self.assert_continuous(trajectory)
+                self.assert_spread(trajectory, problem["qf"] - problem["q0"],
+                                   problem["v_max"], problem["a_max"],
+                                   trajectory.duration >= 1.2 * alone)
+
 
 class TestBadInputs(unittest.TestCase):
     def assert_names(self, field, allowed, **changes):

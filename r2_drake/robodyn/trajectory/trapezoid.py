@@ -6,13 +6,20 @@ velocity and acceleration; a desired duration that is met unless the limits need
 Profile of one joint (five pieces, each a polynomial of degree <= 3):
 
 1. start ramp, duration tau0: the acceleration goes linearly (constant jerk) from a0 to 0;
-2. full acceleration +-A from v1 = v0 + a0*tau0/2 to the peak velocity vp;
+2. constant acceleration a1 from v1 = v0 + a0*tau0/2 to the peak velocity vp;
 3. cruise at vp;
-4. full acceleration +-A from vp to v2 = vf - af*tauf/2;
+4. constant acceleration a3 from vp to v2 = vf - af*tauf/2;
 5. end ramp, duration tauf: the acceleration goes linearly from 0 to af.
 
-A longer (desired or synchronised) duration lowers |vp| (the accelerations stay +-A), so
-every joint of a synchronised set moves until the common end.
+The paper: "maximum velocity and acceleration as well as a desired duration which is
+achieved unless the constraints require a longer duration". At the shortest duration
+a1, a3 = +-A. A longer (desired or synchronised) duration T is spread over the whole move
+rather than met with +-A and a lower cruise (`trapezoid_profile.middle_profile`): the
+middle accelerates, cruises and accelerates for a third of its time each (rest to rest
+|a| = 4.5 |d| / T^2, |vp| = 1.5 |d| / T) when that is within V and A, otherwise it uses the
+smallest |a| <= A that covers the move in time T. Keeping +-A gave a small move pulses of
+|vp|/A (ms) at A, which a 50 Hz breadcrumb stream aliases into feedforward-torque jolts.
+Every joint of a synchronised set moves until the common end.
 
 Why the ramps: a trapezoid has piecewise-constant acceleration, so a boundary
 acceleration a0 != 0 can only be honoured as a value *at* t = 0. The ramps make the
@@ -23,7 +30,7 @@ they do not depend on the duration, so the middle stays an exact trapezoid probl
 = |a|/J, shortened (a steeper ramp, down to an acceleration step) when the velocity the
 ramp adds, a*tau/2, would exceed V. |a| <= A and |v| <= V hold throughout. The price:
 after a replan in mid-acceleration the acceleration dips to 0 over tau0 before the new
-profile's +-A, which costs at most about tau0/2 of extra time.
+profile's a1, which costs at most about tau0/2 of extra time.
 
 Synchronisation (the paper's method): each joint's shortest duration is found, then all
 joints are recomputed to the longest (or to the desired duration if longer). A joint with
@@ -33,8 +40,6 @@ is then raised to the earliest instant feasible for every joint.
 Parameters are computed once in `plan_trapezoid`; `sample` evaluates the stored
 polynomials for all joints with a few numpy operations (no solving).
 """
-
-import math
 
 import numpy as np
 
@@ -102,10 +107,9 @@ class _Joint:
         p0, v0, a0, pf, vf, af = self.boundary
         t0, tf, v1, v2, accel = self.tau0, self.tauf, self.v1, self.v2, self.accel
         middle = duration - t0 - tf
-        vp = profile.peak_velocity(self.p2 - self.p1, v1, v2, accel, self.vel, middle)
-        t1, t3 = abs(vp - v1) / accel, abs(v2 - vp) / accel
-        a1 = math.copysign(accel, vp - v1) if vp != v1 else 0.0
-        a3 = math.copysign(accel, v2 - vp) if vp != v2 else 0.0
+        vp, a1, t1, a3, t3 = profile.middle_profile(
+            self.p2 - self.p1, v1, v2, accel, self.vel, middle
+        )
         cruise_p = self.p1 + 0.5 * (v1 + vp) * t1
         decel_start = max(t0 + t1, duration - tf - t3)
         starts = (0.0, t0, t0 + t1, decel_start, duration - tf)

@@ -21,6 +21,29 @@ slower one is not, a much slower one that turns round is). `feasible_intervals` 
 as a union of closed intervals found from the closed-form roots of Dmax(T) = D and
 Dmin(T) = D; the planner then picks the earliest feasible time at or after the one it
 wants, so synchronised joints never get an impossible duration.
+
+Stretched durations (`middle_profile`): a duration T longer than the shortest one is not
+met with +-A and a lower cruise velocity: that squeezes the velocity change of a small
+move into pulses of |vp|/A (a few ms), which a 50 Hz breadcrumb stream aliases into
+one-sample torque-feedforward jolts. Instead, in order:
+
+1. Thirds: accelerate, cruise, accelerate for T/3 each. The displacement is then
+   (T/3)(2 vp + (v1 + v2)/2), so vp = 3D/(2T) - (v1 + v2)/4, a1 = 3(vp - v1)/T and
+   a3 = 3(v2 - vp)/T (rest to rest: |a| = 4.5 |D|/T^2, |vp| = 1.5 |D|/T). Used when
+   |vp| <= V and |a1|, |a3| <= A. Against the least-acceleration triangle below (4 |D|/T^2,
+   switching at T/2) it has 12.5 % more peak acceleration but 25 % less peak velocity and
+   acceleration steps of 4.5 |D|/T^2 instead of 8 |D|/T^2 in the middle of the move.
+2. Otherwise the smallest acceleration a <= A (`least_acceleration`) with the +-a family
+   above. The reachable set [Dmin, Dmax] grows with a (for a < b, a profile with |a'| <= a
+   is one with |a'| <= b), so the feasible accelerations for a fixed T are [a*, inf): a* solves
+   Dmax_a(T) = D (D above the single-ramp displacement (v1 + v2) T / 2; Dmin below, by
+   symmetry), in closed form:
+
+    no cruise, vp = (aT + v1 + v2)/2 <= V:  T^2 a^2 - 2 (2D - (v1 + v2) T) a - (v1 - v2)^2 = 0,
+    cruise at vp = V:                       a = ((V - v1)^2 + (V - v2)^2) / (2 (V T - D)).
+
+   Every feasible T has a* <= A (the feasibility gaps are those of A and are unchanged),
+   and at the shortest duration a* = A: the original full-acceleration profile.
 """
 
 import math
@@ -135,6 +158,58 @@ def peak_velocity(target, v1, v2, accel, vel, duration):
         return v1
     vp = (target - (fast - slow) * total / (2.0 * accel)) / slope
     return min(max(vp, slow), fast)
+
+
+def middle_profile(target, v1, v2, accel, vel, duration):
+    """(vp, a1, t1, a3, t3) of the middle for a feasible `duration`: peak velocity, the
+    accelerations and durations of the two acceleration phases (module docstring)."""
+    if duration > 0.0:
+        third = duration / 3.0
+        vp = 1.5 * target / duration - 0.25 * (v1 + v2)
+        a1, a3 = (vp - v1) / third, (v2 - vp) / third
+        if abs(vp) <= vel and max(abs(a1), abs(a3)) <= accel:
+            return vp, a1, third, a3, third
+    accel, vp = least_acceleration(target, v1, v2, accel, vel, duration)
+    if vp == v1:
+        a1, t1 = 0.0, 0.0
+    else:
+        a1, t1 = math.copysign(accel, vp - v1), abs(vp - v1) / accel
+    if vp == v2:
+        a3, t3 = 0.0, 0.0
+    else:
+        a3, t3 = math.copysign(accel, v2 - vp), abs(v2 - vp) / accel
+    return vp, a1, t1, a3, t3
+
+
+def least_acceleration(target, v1, v2, accel, vel, duration):
+    """(a, vp): the smallest peak acceleration a <= `accel` (and its peak velocity) that
+    covers `target` from v1 to v2 in exactly `duration` (feasible for `accel`); see the
+    module docstring. Falls back to (accel, peak_velocity(...)) when a* reaches `accel`."""
+    center = 0.5 * (v1 + v2) * duration
+    if duration > 0.0 and target < center:
+        a, vp = _least_acceleration_up(-target, -v1, -v2, vel, duration)
+        vp = -vp
+    elif duration > 0.0:
+        a, vp = _least_acceleration_up(target, v1, v2, vel, duration)
+    else:
+        a = math.inf
+    if a >= accel:
+        return accel, peak_velocity(target, v1, v2, accel, vel, duration)
+    return a, vp
+
+
+def _least_acceleration_up(target, v1, v2, vel, duration):
+    """a* and vp on the Dmax side (target >= (v1 + v2) duration / 2); a = inf when only
+    rounding separates the target from V * duration."""
+    total = v1 + v2
+    excess = 2.0 * target - total * duration  # >= 0, no cancellation in the root below
+    a = (excess + math.hypot(excess, (v1 - v2) * duration)) / (duration * duration)
+    if a * duration + total <= 2.0 * vel:
+        return a, 0.5 * (a * duration + total)
+    room = vel * duration - target
+    if room <= 0.0:
+        return math.inf, vel
+    return ((vel - v1) ** 2 + (vel - v2) ** 2) / (2.0 * room), vel
 
 
 def ramp_duration(v, a, vel, jerk):

@@ -31,15 +31,9 @@ inputs; `position_command` is in the manager's order):
 On a replan the offending joints get a rapid trajectory from their command to the measured
 position (a smooth release of force on the obstacle), the other joints stop smoothly; the
 goal is `interrupted`, its plan remembers the step, and the monitor holds (`halted`) until a
-new command or `resume(plan_id)`, which re-runs the plan from the interrupted step. The
-offending joints are those over the threshold and, pushing on the same obstacle, every
-monitored joint whose ratio is above `release_ratio`. As the force falls the obstacle's own
-compliance moves the joints back, so the measurement at detection ends up inside the
-obstacle: for `release_track_time` after the replan the release follows the measurement
-out of the deviation (a `release_update` whenever a released joint has moved more than
-`release_tolerance` further out than its release target; never back in, so command and
-joint cannot chase each other), and the command comes to rest where the joint actually is
-rather than pulling it back into the obstacle. Status
+new command or `resume(plan_id)`, which re-runs the plan from the interrupted step. Which
+joints are released (`release_ratio`) and how the release follows the measurement out of the
+deviation for `release_track_time` (`release_update`): `trajectory_release`. Status
 (records, queue, events) is the `monitor_status` output (a `MonitorStatus`); events are also
 logged (logger `r2_drake.robodyn.trajectory_monitor`); `deviation_ratio` is the left side over
 the right, per monitored joint (1 = threshold). Unconnected `stiffness`/`torque_limit` take the
@@ -73,6 +67,7 @@ from r2_drake.robodyn.trajectory_records import (
     PlanRecord,
     Resume,
 )
+from r2_drake.robodyn.trajectory_release import DeviationRelease
 from r2_drake.robodyn.validation import per_joint, require_in_range, require_positive
 
 _LOG = logging.getLogger(__name__)
@@ -116,7 +111,7 @@ class TrajectoryMonitor(LeafSystem):
                              f"{list(spec.joint_names)}")
         self._monitored = monitored
         self._index = np.array([spec.joint_names.index(n) for n in monitored], dtype=int)
-        self._monitored_of = {int(j): i for i, j in enumerate(self._index)}  # manager -> ours
+        self._release = DeviationRelease(params, monitored, self._index)
         m, n = len(monitored), len(spec.joint_names)
         self._k_default = require_positive("stiffness", per_joint("stiffness",
                                                                  params.stiffness, m))
@@ -293,8 +288,9 @@ class TrajectoryMonitor(LeafSystem):
         if running and self._position_measured_port.HasValue(context):
             status = self._check_deviation(context, status, t)
         elif status.release_request is not None and \
-                self._position_measured_port.HasValue(context):
-            status = self._track_release(context, status, t)
+                self._position_measured_port.HasValue(context) and \
+                self._release.tracking(status, t):
+            status = self._release.track(status, self._position_measured_port.Eval(context))
         state.get_mutable_abstract_state(self._status).set_value(self._dispatch(status, t))
 
     def _take_commands(self, status, commands, t):
@@ -319,8 +315,7 @@ class TrajectoryMonitor(LeafSystem):
         """Advances the records from the manager's progress on our last request."""
         if progress.request_id != status.request.request_id:
             return status
-        if status.release_request == progress.request_id and progress.state == "done" and \
-                t >= status.release_started + self._params.release_track_time - 1e-9:
+        if self._release.done(status, progress, t):
             status = self._event(status, t, f"release done ({status.release_updates} "
                                             "re-targets); holding the measured posture")
             return dataclasses.replace(status, release_request=None)
@@ -356,48 +351,14 @@ class TrajectoryMonitor(LeafSystem):
     def _check_deviation(self, context, status, t):
         measured = self._position_measured_port.Eval(context)
         command = self._position_command_port.Eval(context)[self._index]
-        k, tau = self._gains(context)
-        scaled = np.abs(measured - command) * k * self._params.scale
-        status = dataclasses.replace(status, deviation_ratio=scaled / tau)
-        over = np.flatnonzero(scaled > tau)
-        if not over.size:
+        deviation = self._release.measure(measured, command, *self._gains(context))
+        status = dataclasses.replace(status, deviation_ratio=deviation.ratio)
+        if not deviation.over.size:
             return status
-        released = np.flatnonzero((scaled > tau) | (scaled > self._params.release_ratio * tau))
-        joints = [self._monitored[i] for i in released]
-        detail = ", ".join(f"{self._monitored[i]} |e| = {abs(measured[i] - command[i]):.4g} "
-                           f"rad, |e| k scale = {scaled[i]:.4g} > {tau[i]:.4g} N m"
-                           for i in over)
-        status = self._stop_goal(status, t, "interrupted", f"deviation: {detail}")
-        request = ManagerRequest(
-            status.request.request_id + 1, "release",
-            release_indices=tuple(int(self._index[i]) for i in released),
-            release_positions=tuple(float(measured[i]) for i in released))
-        direction = np.where(measured[released] >= command[released], 1.0, -1.0)
-        status = self._event(status, t, f"replan: releasing {joints} (deviation ratio > "
-                                        f"{self._params.release_ratio:g}) to the measured "
-                                        "position, stopping the others", logging.WARNING)
-        return dataclasses.replace(status, request=request, release_request=request.request_id,
-                                   release_started=t, release_updates=0,
-                                   release_direction=direction, halted=True)
-
-    def _track_release(self, context, status, t):
-        """During `release_track_time`: moves the release targets out of the deviation to
-        the measured positions once one is more than `release_tolerance` further out."""
-        if t > status.release_started + self._params.release_track_time + 1e-9:
-            return status
-        last = status.request
-        mine = [self._monitored_of[j] for j in last.release_indices]
-        measured = self._position_measured_port.Eval(context)[mine]
-        out = status.release_direction
-        moved = np.maximum((measured - last.release_positions) * out, 0.0)
-        if np.max(moved) <= self._params.release_tolerance:
-            return status
-        target = np.asarray(last.release_positions) + out * moved
-        request = dataclasses.replace(last, request_id=last.request_id + 1,
-                                      kind="release_update",
-                                      release_positions=tuple(float(x) for x in target))
-        return dataclasses.replace(status, request=request, release_request=request.request_id,
-                                   release_updates=status.release_updates + 1)
+        status = self._stop_goal(status, t, "interrupted",
+                                 f"deviation: {self._release.detail(deviation)}")
+        status, text = self._release.start(status, deviation, t)
+        return self._event(status, t, text, logging.WARNING)
 
     # ---- ports ------------------------------------------------------------------------------
     def get_command_input_port(self):

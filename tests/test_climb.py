@@ -7,8 +7,8 @@ import tempfile
 import unittest
 from pathlib import Path
 
-from r2_drake.experiments.climb import ClimbParams, load_climb_params
 from r2_drake.experiments.climb import run as run_climb
+from r2_drake.experiments.climb_params import ClimbParams, load_climb_params
 from r2_drake.io.mcap_log import read_messages
 from r2_drake.io.meshcat_recording import animation_keyframes
 from r2_drake.io.summary import read_summary

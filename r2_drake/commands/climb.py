@@ -9,8 +9,8 @@ import dataclasses
 from pathlib import Path
 
 from r2_drake.commands.common import add_no_html_argument, add_params_argument, exit_status
-from r2_drake.experiments.climb import ClimbParams, load_climb_params
 from r2_drake.experiments.climb import run as run_climb
+from r2_drake.experiments.climb_params import ClimbParams, load_climb_params
 from r2_drake.station.config import load_station_config
 
 

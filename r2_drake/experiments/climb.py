@@ -27,104 +27,16 @@ from pathlib import Path
 import numpy as np
 from pydrake.math import RigidTransform
 
+from r2_drake.experiments.climb_params import ClimbParams, check_params
 from r2_drake.experiments.climb_report import report
 from r2_drake.experiments.harness import ExperimentHarness
 from r2_drake.experiments.sequencer import Sequencer
 from r2_drake.model.builder import X_WORLD_ROBOT_BASE
 from r2_drake.robodyn.inverse_kinematics import IkNode
 from r2_drake.station import StationConfig, load_station_config
-from r2_drake.yaml_config import load_typed
 
 LEGS = ("r2/left_leg", "r2/right_leg")
 DONE = ("done", "failed", "interrupted")
-
-
-@dataclasses.dataclass(frozen=True)
-class ClimbParams:
-    station: str = "climb.yaml"  # station config (diagrams/)
-    steps: int = 2  # count; step k grasps handrail_k, legs alternating (right first)
-    pelvis_start: list[float] = dataclasses.field(
-        default_factory=lambda: [0.3, 0.0, 1.2])  # m, r2/robot_world in world at t = 0
-    pelvis_ahead: float = 0.3  # m, pelvis kept this far ahead (+x) of the base handrail
-    hover_start: list[float] = dataclasses.field(
-        default_factory=lambda: [0.0, -0.3, 0.2])  # m, free right tip from handrail_0's point
-    approach_height: float = 0.12  # m, above the grasp point before lowering
-    lift_height: float = 0.12  # m, first move of a released gripper
-    operator_error: list[float] = dataclasses.field(
-        default_factory=lambda: [0.02, -0.015, 0.0])  # m, operator's place minus the true one
-    sensor_bias: list[float] = dataclasses.field(
-        default_factory=lambda: [0.002, -0.001, 0.0])  # m, end-effector sensor bias
-    sensor_noise: float = 0.001  # m, standard deviation per axis
-    servo_period: float = 0.5  # s, the visual servo's rate (2 Hz)
-    servo_tolerance: float = 0.002  # m, corrections below this end the servoing
-    servo_max_corrections: int = 5  # count
-    capture_radius: float = 0.015  # m, the gripper captures the rail only this close
-    stiff: list[float] = dataclasses.field(default_factory=lambda: [20.0, 1.2])  # wn, zeta
-    soft: list[float] = dataclasses.field(default_factory=lambda: [0.5, 1.5])  # wn, zeta
-    # Gravity factor of the base leg: with ARGOS through the centre of mass and the body as
-    # the gravity root, this compensates the base leg's own weight only (0: the paper's
-    # "effectively offloaded", which leaves that weight to the feedback).
-    base_gravity_scale: float = 1.0
-    strong: float = 100.0  # N m, base leg feedback torque limit
-    weak: float = 20.0  # N m, reaching leg feedback torque limit
-    lift_duration: float = 1.0  # s
-    reach_duration: float = 7.0  # s
-    lower_duration: float = 1.5  # s
-    closing_time: float = 0.5  # s, the jaws' pull ramps up over it
-    seat_tolerance: float = 0.001  # m, the grip locks (weld) once the tip is this close
-    seat_timeout: float = 2.0  # s
-    grasp_wait: float = 1.0  # s, after the grip locked, before the base switch
-    settle_duration: float = 1.0  # s, re-commanding the joints to where they are
-    blend_wait: float = 2.0  # s, for limits and dynamics to blend after the switch
-    jaw_closed: float = -0.03  # rad, onto the bar (the plates touch it just past 0)
-    jaw_open: float = 0.5  # rad, wide open (positive opens; the limit is 0.75)
-    jaw_contact: float = 0.04  # rad, the plates just short of the bar, before the squeeze
-    # s, a jaw stroke; closing straight onto the bar in 0.5-1.5 s slammed the plates on it and
-    # jolted the base leg (an 8 N m step between 5 kHz torque commands, measured), so the
-    # jaws come up to the bar, then squeeze it slowly.
-    jaw_duration: float = 1.0
-    squeeze_duration: float = 1.0  # s
-    startup_wait: float = 1.0  # s, holding the initial posture before the first goal
-    seed: int = 0
-    # Targets the run is judged against (summary.json, tests)
-    target_grasp_error_m: float = 0.01  # m, the paper's "< 1 cm"
-    # N m between consecutive 5 kHz commands: 3 % of the leg drive's 330 N m. (A first guess
-    # of 5 N m was missed: the blended gains, limits, gravity and base switches stay within
-    # 4.2 N m, but a one-tick link-velocity impulse on the base leg when a grasp begins gives
-    # 6-8 N m, measured; its cause is not yet isolated.)
-    target_max_torque_step_nm: float = 10.0
-
-
-def check_params(p: ClimbParams) -> None:
-    """ValueError naming the field for values out of range."""
-    if not 1 <= p.steps <= 3:
-        raise ValueError(f"steps = {p.steps}; allowed 1..3 (handrail_1..handrail_3)")
-    for name in ("approach_height", "lift_height", "sensor_noise", "servo_period",
-                 "servo_tolerance", "capture_radius", "strong", "weak", "lift_duration",
-                 "reach_duration", "lower_duration", "closing_time", "seat_tolerance",
-                 "seat_timeout", "settle_duration", "jaw_duration", "squeeze_duration"):
-        value = getattr(p, name)
-        if not (np.isfinite(value) and value > 0 or name == "sensor_noise" and value == 0):
-            raise ValueError(f"{name} = {value}; must be > 0")
-    for name in ("stiff", "soft"):
-        value = getattr(p, name)
-        if len(value) != 2 or min(value) <= 0:
-            raise ValueError(f"{name} = {value}; expected [natural frequency > 0 (rad/s), "
-                             "damping ratio > 0]")
-    for name in ("pelvis_start", "hover_start", "operator_error", "sensor_bias"):
-        if len(getattr(p, name)) != 3:
-            raise ValueError(f"{name} = {getattr(p, name)}; expected [x, y, z] (m)")
-    if not 0.0 <= p.base_gravity_scale <= 1.0:
-        raise ValueError(f"base_gravity_scale = {p.base_gravity_scale}; allowed [0, 1]")
-
-
-def load_climb_params(filename) -> ClimbParams:
-    params = load_typed(ClimbParams, filename=filename)
-    try:
-        check_params(params)
-    except ValueError as error:
-        raise ValueError(f"{filename}: {error}") from error
-    return params
 
 
 @dataclasses.dataclass
@@ -402,9 +314,10 @@ class Climb:
         return self.h.run(end_time, Sequencer(self.script()))
 
 
-def run(*, params: ClimbParams = ClimbParams(), out: Path, end_time: float = 150.0,
+def run(*, params: ClimbParams | None = None, out: Path, end_time: float = 150.0,
         config: StationConfig | None = None, record_html: bool = True):
     """Run the climb and write its outputs; returns (Climb, metrics)."""
+    params = params or ClimbParams()
     config = config or load_station_config(params.station)
     climb = Climb(params, config, out, record_html=record_html)
     climb.run(end_time)

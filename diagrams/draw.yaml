@@ -42,7 +42,7 @@ desired_dynamics:
   # N m s/rad. Damping sized on M_jj (300 N m s/rad on left joint0 at wn 20, 630 on the right
   # leg's joint0) is more than the 5 kHz loops render on the legs' internal modes: both legs
   # oscillate at 60-80 Hz holding still, feedback at the 30 N m limit (measured at the drawing
-  # posture, 1 s holds: d_max 100 and 75 oscillate, 60 and 50 hold at 0.1-1 mrad rms with no
+  # posture, 1 s holds: d_max 100 and 75 oscillate, 60 and 50 hold at 0.1-0.6 mrad rms with no
   # saturation). 50 keeps a margin; equation (3) then lowers the stiffness to keep zeta
   # (left joint0 k = 70 N m/rad instead of 2500).
   max_damping: [50.0]

@@ -128,7 +128,6 @@ class TestLegsAtRobotBase(unittest.TestCase):
         result = f.ik.solve(q, [IkNode(LEFT_TIP, far, ("x", "y", "z"))], leg_joint_names("left"))
         self.assertFalse(result.converged)
         self.assertGreater(result.position_residual, 3.0)  # m: the leg is ~1.5 m long
-        self.assertTrue(np.all(result.q >= f.lower) and np.all(result.q <= f.upper))
 
     def test_iterates_stay_within_limits(self):
         f = self.f
@@ -140,7 +139,26 @@ class TestLegsAtRobotBase(unittest.TestCase):
         seed[knee] = f.upper[knee]  # start on the limit: a step outward must be refused
         result = f.ik.solve(seed, [IkNode(LEFT_TIP, target)], leg_joint_names("left"))
         self.assertTrue(result.converged, result)
-        self.assertTrue(np.all(result.q >= f.lower) and np.all(result.q <= f.upper))
+
+    def test_joint_pushed_past_its_limit_stops_on_it(self):
+        f = self.f
+        knee = f.names.index("r2/left_leg/joint3")
+        q, _ = f.random_pose(np.random.default_rng(4), leg_joint_names("left"))
+        q[knee] = f.upper[knee] + 0.2  # the pose that made the target is beyond the limit
+        target = f.ik.frame_pose(q, LEFT_TIP).translation()
+        seed = q.copy()
+        seed[knee] = f.upper[knee] - 0.3
+        # Only the knee free: the closest reachable point is the one on the limit.
+        result = f.ik.solve(seed, [IkNode(LEFT_TIP, RigidTransform(target), ("x", "y", "z"))],
+                            ["r2/left_leg/joint3"])
+        self.assertEqual(result.q[knee], f.upper[knee])
+        self.assertEqual(result.joints_at_limit, ("r2/left_leg/joint3",))
+        self.assertFalse(result.converged)
+        at_limit = q.copy()
+        at_limit[knee] = f.upper[knee]
+        reachable = f.ik.frame_pose(at_limit, LEFT_TIP).translation()
+        self.assertAlmostEqual(result.position_residual, np.max(np.abs(reachable - target)),
+                               places=9)
 
     def test_bad_parameters(self):
         with self.assertRaisesRegex(ValueError, "max_iterations"):

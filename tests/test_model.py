@@ -103,7 +103,6 @@ class TestStructure(unittest.TestCase):
             joint = plant.GetJointByName(name)
             lower, upper = joint.position_lower_limits()[0], joint.position_upper_limits()[0]
             with self.subTest(joint=name):
-                self.assertTrue(lower <= angle <= upper)
                 self.assertEqual(angle, min(max(0.0, lower), upper))
         self.assertEqual(angles["r2/left_arm/joint2"], -0.3318)
 

@@ -283,15 +283,24 @@ class ImpedanceLoopTest(unittest.TestCase):
     def test_feedback_never_above_limit(self):
         loop, context = self.make(n=25, ki=50.0, integrator_enabled=True)
         rng = np.random.default_rng(7)
+        integral = np.zeros(25)  # I += T e each tick, except while winding up (docstring)
         for _ in range(200):
             limit = rng.uniform(0.0, 50.0, 25)
-            fix(loop, context, position_measured=rng.normal(0, 1, 25),
-                velocity_measured=rng.normal(0, 3, 25), desired_state=rng.normal(0, 1, 50),
-                stiffness=rng.uniform(0, 2000, 25), damping=rng.uniform(0, 50, 25),
+            q, qdot, desired = rng.normal(0, 1, 25), rng.normal(0, 3, 25), rng.normal(0, 1, 50)
+            k, d = rng.uniform(0, 2000, 25), rng.uniform(0, 50, 25)
+            fix(loop, context, position_measured=q, velocity_measured=qdot,
+                desired_state=desired, stiffness=k, damping=d,
                 torque_limit=limit, torque_feedforward=rng.normal(0, 20, 25),
                 gravity_torque=rng.normal(0, 20, 25))
+            e, de = desired[:25] - q, desired[25:] - qdot
+            unclipped = k * e + d * de + 50.0 * integral
             feedback = loop.get_feedback_torque_output_port().Eval(context)
-            self.assertTrue(np.all(np.abs(feedback) <= limit))
+            np.testing.assert_allclose(feedback, np.clip(unclipped, -limit, limit),
+                                       rtol=1e-12, atol=1e-9)
+            saturated = np.abs(unclipped) > limit
+            np.testing.assert_array_equal(
+                loop.get_feedback_saturated_output_port().Eval(context), saturated)
+            integral += np.where(saturated & (e * unclipped > 0.0), 0.0, T * e)
             step(loop, context)
 
     def test_integrator_switch(self):

@@ -126,11 +126,16 @@ class ElectricsUnitTest(unittest.TestCase):
                                    - g.gear_ratio * g.torque_constant
                                    * g.back_emf_constant * omega / g.resistance
                                    * (1.0 - self.mean_lag()), places=9)
-        self.fix(0.0, 200.0 / g.gear_ratio)
-        # Far from zero speed Coulomb is saturated: 1.5 F_c + 0.5 b omega.
-        self.assertAlmostEqual(self.friction(200.0),
-                               1.5 * g.coulomb_friction + 0.5 * g.viscous_friction * 200.0,
-                               places=9)
+        # Voltage equal to the back-EMF keeps the current at zero, so the output is friction
+        # alone: N (-F_c s_c tanh(w / w_s) - b s_b w) with s_c = 1.5, s_b = 0.5 (setUp).
+        omega = 200.0
+        self.fix(g.back_emf_constant * omega, omega / g.gear_ratio)
+        self.context.SetDiscreteState(np.zeros(1))
+        expected = -g.gear_ratio * (
+            1.5 * g.coulomb_friction * np.tanh(omega / self.config.coulomb_velocity_scale)
+            + 0.5 * g.viscous_friction * omega)
+        self.assertAlmostEqual(self.current(), 0.0, places=12)
+        self.assertAlmostEqual(self.actuation(), expected, places=9)
 
     def mean_lag(self):
         """(1 - a) L / (R T): the share of the period's mean current still to come."""

@@ -210,7 +210,6 @@ class TestBaseSwitch(InverseDynamicsCase):
                                       [1, 0, 1])
         # After the crossfade the outputs are the new base's model, gravity carried over.
         gravity = context.get_discrete_state_vector().get_value()[3:6]
-        _, ref, _ = reference(reference_plant("legs", "r2/robot_base", None), names, se, q, v, a)
         R = reference_plant("legs", "r2/robot_base", None)
         ctx = R.CreateDefaultContext()
         for name, qi in zip(names, q, strict=True):

@@ -255,9 +255,6 @@ class StandDiagram:
     def plant_context(self):
         return self.plant.GetMyMutableContextFromRoot(self.simulator.get_mutable_context())
 
-    def electrics_context(self):
-        return self.electrics.GetMyContextFromRoot(self.simulator.get_context())
-
     def run(self, duration: float) -> Record:
         """Initialize, simulate [0, duration] and return every logged signal."""
         self.simulator.Initialize()

@@ -171,6 +171,24 @@ class LoopFixture(unittest.TestCase):
         return self.monitor.status(self.context)
 
 
+class TestBreadcrumbsThroughTheMonitor(LoopFixture):
+    def test_breadcrumb_list_passes_through(self):
+        """A list of breadcrumbs given to the monitor's API reaches the commands unchanged at
+        its breadcrumb times (paper III-A: it bypasses trajectory generation)."""
+        times = (0.2, 0.4, 0.6)  # s after the goal starts (it starts from the commands)
+        knee = [0.1, 0.25, 0.3]  # rad
+        goal_id = self.monitor.submit_breadcrumbs(self.context, [LEG[3]], times,
+                                                  [[q] for q in knee])
+        self.assertEqual(self.status().goal(goal_id).kind, "breadcrumbs")
+        q, _ = self.advance(1.0)
+        knee_index = self.names.index(LEG[3])
+        self.assertEqual(self.status().goal(goal_id).state, "done")
+        started = self.status().goal(goal_id).started
+        for t, expected in zip(times, knee, strict=True):
+            tick = round((started + t) / DT)  # history[k]: the command held after tick k
+            self.assertAlmostEqual(q[tick, knee_index], expected, delta=1e-9)
+
+
 class TestReleaseAndResume(LoopFixture):
     def test_obstacle_release_stop_and_hold(self):
         self.knee_stop = 0.4

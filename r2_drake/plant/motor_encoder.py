@@ -1,7 +1,8 @@
 """MotorEncoder: the motor-mounted incremental encoder of each drive (paper II-A)."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.plant.config import SensorConfig
@@ -52,17 +53,24 @@ class MotorEncoder(LeafSystem):
         self._noise = NoiseStream(self, np.full(n, config.motor_velocity_noise),
                                   seed=config.seed, stream=_STREAM, period=config.period)
         tickets = {self._state_port.ticket(), self.xd_ticket()}
+        # counts, motor_position and electrical_angle share one count per tick (cache entry).
+        self._count = self.DeclareCacheEntry(
+            "counts", ValueProducer(allocate=AbstractValue.Make(np.zeros(n)).Clone,
+                                    calc=lambda c, v: v.set_value(self._counts(c))),
+            {self._state_port.ticket()})
 
-        def output(name, function):
+        def output(name, function, prerequisites):
             return self.DeclareVectorOutputPort(
-                name, n, lambda c, out: out.SetFromVector(function(c)), tickets)
+                name, n, lambda c, out: out.SetFromVector(function(c)), prerequisites)
 
-        self._counts_port = output("counts", self._counts)
+        counted = {self._count.ticket()}
+        self._counts_port = output("counts", self._count.Eval, counted)
         self._motor_position_port = output(
-            "motor_position", lambda c: self._counts(c) * self._rad_per_count)
-        self._motor_velocity_port = output("motor_velocity", self._velocity)
+            "motor_position", lambda c: self._count.Eval(c) * self._rad_per_count, counted)
+        self._motor_velocity_port = output("motor_velocity", self._velocity, tickets)
         self._electrical_angle_port = output(
-            "electrical_angle", lambda c: self._pole_pairs * self._rad_per_count * self._counts(c))
+            "electrical_angle",
+            lambda c: self._pole_pairs * self._rad_per_count * self._count.Eval(c), counted)
 
     def _counts(self, context):
         angle = self._gear * self._state_port.Eval(context)[self._q_index]

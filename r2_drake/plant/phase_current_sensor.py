@@ -1,7 +1,8 @@
 """PhaseCurrentSensor: the bridge's current sensing on two of the three legs (paper II-A)."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.multiloop.phase_currents import phase_currents_from_q
@@ -54,14 +55,20 @@ class PhaseCurrentSensor(LeafSystem):
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
         self._noise = NoiseStream(self, np.full(2 * n, config.phase_current_noise),
                                   seed=config.seed, stream=_STREAM, period=config.period)
-        tickets = {self._state_port.ticket(), self._motor_current_port.ticket(),
-                   self.xd_ticket()}
+        # The three phases come from one computation per tick (a cache entry, not per port).
+        self._sample = self.DeclareCacheEntry(
+            "phases", ValueProducer(allocate=AbstractValue.Make(()).Clone,
+                                    calc=lambda c, v: v.set_value(self._phases(c))),
+            {self._state_port.ticket(), self._motor_current_port.ticket(), self.xd_ticket()})
+        tickets = {self._sample.ticket()}
         self._phase_current_a_port = self.DeclareVectorOutputPort(
-            "phase_current_a", n, lambda c, out: out.SetFromVector(self._phases(c)[0]), tickets)
+            "phase_current_a", n, lambda c, out: out.SetFromVector(self._sample.Eval(c)[0]),
+            tickets)
         self._phase_current_b_port = self.DeclareVectorOutputPort(
-            "phase_current_b", n, lambda c, out: out.SetFromVector(self._phases(c)[1]), tickets)
+            "phase_current_b", n, lambda c, out: out.SetFromVector(self._sample.Eval(c)[1]),
+            tickets)
         self._phase_current_c_port = self.DeclareVectorOutputPort(
-            "phase_current_c", n, lambda c, out: out.SetFromVector(-sum(self._phases(c))),
+            "phase_current_c", n, lambda c, out: out.SetFromVector(-sum(self._sample.Eval(c))),
             tickets)
 
     def _phases(self, context):

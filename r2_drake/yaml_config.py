@@ -137,3 +137,14 @@ def load_typed(schema, *, filename: str | Path | None = None, data: str | None =
             return yaml_load_typed(schema=schema, data=data)
     except (RuntimeError, ValueError, TypeError, yaml.YAMLError) as error:
         raise ValueError(f"{source}: {error}") from error
+
+
+def load_checked(schema, filename: str | Path):
+    """`load_typed`, then the config's own `check()` (ranges the types cannot express), its
+    errors prefixed with the file."""
+    config = load_typed(schema, filename=filename)
+    try:
+        config.check()
+    except ValueError as error:
+        raise ValueError(f"{filename}: {error}") from error
+    return config

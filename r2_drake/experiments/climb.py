@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.math import RigidTransform
 
-from r2_drake.experiments.climb_params import ClimbParams, check_params
+from r2_drake.experiments.climb_params import ClimbParams
 from r2_drake.experiments.climb_report import report
 from r2_drake.experiments.harness import ExperimentHarness
 from r2_drake.experiments.sequencer import Sequencer
@@ -57,7 +57,7 @@ class Climb:
 
     def __init__(self, params: ClimbParams, config: StationConfig, out: Path, *,
                  record_html: bool = True):
-        check_params(params)
+        params.check()
         self.params = params
         self.rng = np.random.default_rng(params.seed)
         self.h = ExperimentHarness("climb", config, out, record_html=record_html,

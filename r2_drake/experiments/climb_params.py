@@ -4,7 +4,7 @@ import dataclasses
 
 import numpy as np
 
-from r2_drake.yaml_config import load_typed
+from r2_drake.yaml_config import load_checked
 
 
 @dataclasses.dataclass(frozen=True)
@@ -62,34 +62,29 @@ class ClimbParams:
     # 6-8 N m, measured; its cause is not yet isolated.)
     target_max_torque_step_nm: float = 10.0
 
-
-def check_params(p: ClimbParams) -> None:
-    """ValueError naming the field for values out of range."""
-    if not 1 <= p.steps <= 3:
-        raise ValueError(f"steps = {p.steps}; allowed 1..3 (handrail_1..handrail_3)")
-    for name in ("approach_height", "lift_height", "sensor_noise", "servo_period",
-                 "servo_tolerance", "capture_radius", "strong", "weak", "lift_duration",
-                 "reach_duration", "lower_duration", "closing_time", "seat_tolerance",
-                 "seat_timeout", "settle_duration", "jaw_duration", "squeeze_duration"):
-        value = getattr(p, name)
-        if not (np.isfinite(value) and value > 0 or name == "sensor_noise" and value == 0):
-            raise ValueError(f"{name} = {value}; must be > 0")
-    for name in ("stiff", "soft"):
-        value = getattr(p, name)
-        if len(value) != 2 or min(value) <= 0:
-            raise ValueError(f"{name} = {value}; expected [natural frequency > 0 (rad/s), "
-                             "damping ratio > 0]")
-    for name in ("pelvis_start", "hover_start", "operator_error", "sensor_bias"):
-        if len(getattr(p, name)) != 3:
-            raise ValueError(f"{name} = {getattr(p, name)}; expected [x, y, z] (m)")
-    if not 0.0 <= p.base_gravity_scale <= 1.0:
-        raise ValueError(f"base_gravity_scale = {p.base_gravity_scale}; allowed [0, 1]")
+    def check(self) -> None:
+        """ValueError naming the field for values out of range."""
+        p = self
+        if not 1 <= p.steps <= 3:
+            raise ValueError(f"steps = {p.steps}; allowed 1..3 (handrail_1..handrail_3)")
+        for name in ("approach_height", "lift_height", "sensor_noise", "servo_period",
+                     "servo_tolerance", "capture_radius", "strong", "weak", "lift_duration",
+                     "reach_duration", "lower_duration", "closing_time", "seat_tolerance",
+                     "seat_timeout", "settle_duration", "jaw_duration", "squeeze_duration"):
+            value = getattr(p, name)
+            if not (np.isfinite(value) and value > 0 or name == "sensor_noise" and value == 0):
+                raise ValueError(f"{name} = {value}; must be > 0")
+        for name in ("stiff", "soft"):
+            value = getattr(p, name)
+            if len(value) != 2 or min(value) <= 0:
+                raise ValueError(f"{name} = {value}; expected [natural frequency > 0 (rad/s), "
+                                 "damping ratio > 0]")
+        for name in ("pelvis_start", "hover_start", "operator_error", "sensor_bias"):
+            if len(getattr(p, name)) != 3:
+                raise ValueError(f"{name} = {getattr(p, name)}; expected [x, y, z] (m)")
+        if not 0.0 <= p.base_gravity_scale <= 1.0:
+            raise ValueError(f"base_gravity_scale = {p.base_gravity_scale}; allowed [0, 1]")
 
 
 def load_climb_params(filename) -> ClimbParams:
-    params = load_typed(ClimbParams, filename=filename)
-    try:
-        check_params(params)
-    except ValueError as error:
-        raise ValueError(f"{filename}: {error}") from error
-    return params
+    return load_checked(ClimbParams, filename)

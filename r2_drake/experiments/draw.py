@@ -38,7 +38,7 @@ from r2_drake.model.pen import PEN_BODY, PEN_MODEL, PEN_TIP_FRAME, PenConfig
 from r2_drake.robodyn.inverse_kinematics import IkNode
 from r2_drake.robodyn.trajectory_goals import CartesianGoal
 from r2_drake.station import StationConfig
-from r2_drake.yaml_config import load_typed
+from r2_drake.yaml_config import load_checked
 
 
 @dataclasses.dataclass(frozen=True)
@@ -80,9 +80,7 @@ class DrawParams:
 
 
 def load_draw_params(filename) -> DrawParams:
-    params = load_typed(DrawParams, filename=filename)
-    params.check()
-    return params
+    return load_checked(DrawParams, filename)
 
 
 @dataclasses.dataclass(frozen=True)

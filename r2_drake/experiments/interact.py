@@ -21,7 +21,7 @@ from r2_drake.io.summary import print_table, write_summary
 from r2_drake.plant.contact_force_sensor import ContactForceSensor
 from r2_drake.robodyn.trajectory_goals import JointGoal
 from r2_drake.station import StationConfig
-from r2_drake.yaml_config import load_typed
+from r2_drake.yaml_config import load_checked
 
 LOAD_CELL = {"r2/left_arm": "r2/left_arm/forearm/jr3", "r2/right_arm": "r2/right_arm/forearm/jr3"}
 
@@ -68,9 +68,7 @@ class InteractParams:
 
 
 def load_interact_params(filename) -> InteractParams:
-    params = load_typed(InteractParams, filename=filename)
-    params.check()
-    return params
+    return load_checked(InteractParams, filename)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -21,7 +21,7 @@ from r2_drake.robodyn.inverse_dynamics import InverseDynamicsParams
 from r2_drake.robodyn.torque_limits import TorqueLimitsParams
 from r2_drake.robodyn.trajectory_manager import TrajectoryManagerParams
 from r2_drake.robodyn.trajectory_monitor import TrajectoryMonitorParams
-from r2_drake.yaml_config import load_typed
+from r2_drake.yaml_config import load_checked
 
 
 @dataclasses.dataclass(frozen=True)
@@ -107,9 +107,4 @@ def load_station_config(filename: str | Path) -> StationConfig:
         path = DIAGRAMS_DIR / path
     if not path.exists():
         raise ValueError(f"station config {str(filename)!r} not found (nor in {DIAGRAMS_DIR})")
-    config = load_typed(StationConfig, filename=path)
-    try:
-        config.check()
-    except ValueError as error:
-        raise ValueError(f"{path}: {error}") from error
-    return config
+    return load_checked(StationConfig, path)

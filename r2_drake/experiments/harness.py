@@ -134,7 +134,7 @@ class ExperimentHarness:
         electrics = station.side.electrics
         ports = logger.add_vector_topic("/motor_currents", actuator_names(station.plant))
         builder.Connect(electrics.get_motor_current_output_port(), ports["current"])
-        builder.Connect(builder.GetSubsystemByName("voltage_to_actuators").get_output_port(),
+        builder.Connect(station.bridge_voltage,
                         ports["voltage"])
         status = builder.AddNamedSystem("monitor_json", MonitorStatusJson())
         builder.Connect(station.brainstem.monitor.get_monitor_status_output_port(),

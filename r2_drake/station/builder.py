@@ -9,7 +9,7 @@ import dataclasses
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 
 from r2_drake.model.actuation import load_actuation
 from r2_drake.model.posture import link_angles, set_link_angles
@@ -27,6 +27,7 @@ class Station:
     side: PlantSide
     chains: tuple[Chain, ...]
     brainstem: Brainstem
+    bridge_voltage: OutputPort  # every bridge's voltage command [V], actuator-index order
 
     @property
     def plant(self):
@@ -89,12 +90,12 @@ def add_station(builder: DiagramBuilder, config: StationConfig, *,
     gains = load_multiloop_gains(DIAGRAMS_DIR / config.multiloop_gains)
     side = add_plant_side(builder, config, actuation)
     models = build_models(config, actuation)
-    chains = add_joint_control(builder, side, config, actuation, gains,
+    chains, bridge_voltage = add_joint_control(builder, side, config, actuation, gains,
                                models.series_elastic_joint_names())
     brainstem = add_brainstem(builder, config, models, chains)
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(builder, side.scene_graph, meshcat)
-    return Station(config, side, tuple(chains), brainstem)
+    return Station(config, side, tuple(chains), brainstem, bridge_voltage)
 
 
 def build_station(config: StationConfig) -> tuple[Diagram, Station]:

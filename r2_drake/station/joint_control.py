@@ -10,6 +10,7 @@ actuator order for the motor electrics.
 import dataclasses
 
 import numpy as np
+from pydrake.systems.framework import OutputPort
 from pydrake.systems.primitives import MatrixGain, Multiplexer
 
 from r2_drake.model.actuation import ActuationConfig
@@ -59,8 +60,9 @@ def _actuator_model(plant, names, actuation: ActuationConfig) -> ActuatorModel:
 
 def add_joint_control(builder, side: PlantSide, config: StationConfig,
                       actuation: ActuationConfig, gains: MultiLoopGains,
-                      series_elastic_names) -> list[Chain]:
-    """All chains, wired to their sensors and, through one gather, to the motor electrics."""
+                      series_elastic_names) -> tuple[list[Chain], OutputPort]:
+    """All chains, wired to their sensors and, through one gather, to the motor electrics;
+    returns them and the bridge voltages in the plant's actuator order."""
     plant = side.plant
     actuated = actuator_names(plant)
     elastic = [n for n in series_elastic_names]
@@ -85,7 +87,7 @@ def add_joint_control(builder, side: PlantSide, config: StationConfig,
         "voltage_to_actuators", MatrixGain(selection_matrix(actuated, order)))
     builder.Connect(gather.get_output_port(0), permute.get_input_port())
     builder.Connect(permute.get_output_port(), side.electrics.get_bridge_voltage_input_port())
-    return chains
+    return chains, permute.get_output_port()
 
 
 def _chain(builder, side, config, actuation, gains, prefix, names, *, series_elastic) -> Chain:

@@ -1,0 +1,108 @@
+"""The golden trace: every 5 kHz sample of a moving station, to pin the hot path's results.
+
+Two runs, both on the stanchion of `interact.yaml` (the bench's station, `bench_config`):
+
+- `legs`, 0.5 s: the experiments' sensors (quantised encoders, no noise); at t = 0 RoboDyn
+  is sent a 0.4 s joint goal on three joints of each leg, so the breadcrumbs, the impedance,
+  torque, velocity and current loops and Inverse Dynamics all move.
+- `no_hands`, 0.2 s: the joint bench's noisy, quantised sensors (every noise stream and
+  quantiser runs) and a 0.15 s goal on the arms, the waist, the neck and the wrists (the 500
+  Hz rigid chain and the 5 kHz neck chain move too).
+
+Recorded per sample (a C++ `VectorLogSink` at the plant step): the plant's state (link,
+motor and spring angles and rates: the spring torques are k times the spring angles), every
+motor current and every bridge voltage. Record anew with `python -m tests.golden_trace`;
+`tests/test_golden_trace.py` reproduces both to 1e-9 relative.
+"""
+
+import dataclasses
+import sys
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from r2_drake.bench.diagram_bench import bench_config
+from r2_drake.plant.config import SensorConfig
+from r2_drake.station import add_station
+
+DATA_DIR = Path(__file__).parent / "data"
+SIGNALS = ("state", "motor_current", "bridge_voltage")
+
+NOISY_SENSORS = SensorConfig(  # diagrams/joint_bench.yaml's figures, seed 7
+    seed=7, motor_velocity_noise=0.02, link_position_resolution=2.4e-5,
+    link_velocity_noise=1.0e-3, deflection_resolution=1.2e-5, deflection_noise=1.0e-5,
+    phase_current_resolution=0.01, phase_current_noise=0.02)
+
+
+@dataclasses.dataclass(frozen=True)
+class Case:
+    variant: str
+    sim_seconds: float
+    goal: dict[str, float]  # link angle offsets from the start posture [rad]
+    goal_seconds: float
+    sensors: SensorConfig
+
+    @property
+    def path(self) -> Path:
+        return DATA_DIR / f"golden_{self.variant}.npz"
+
+
+CASES = (
+    Case("legs", 0.5, {f"r2/{side}_leg/joint{j}": 0.08 * sign
+                       for side, sign in (("left", 1.0), ("right", -1.0)) for j in (1, 3, 5)},
+         0.4, SensorConfig()),
+    Case("no_hands", 0.2, {"r2/left_arm/joint1": -0.1, "r2/right_arm/joint3": 0.1,
+                           "r2/waist/joint0": 0.05, "r2/neck/joint0": 0.1,
+                           "r2/left_arm/wrist/pitch": 0.1, "r2/right_arm/wrist/yaw": -0.1},
+         0.15, NOISY_SENSORS),
+)
+
+
+def run(case: Case) -> dict[str, np.ndarray]:
+    """Simulate `case`; returns the sample times and each of SIGNALS as (samples, n)."""
+    config = bench_config(case.variant)
+    config = dataclasses.replace(
+        config, plant=dataclasses.replace(config.plant, sensors=case.sensors))
+    builder = DiagramBuilder()
+    station = add_station(builder, config)
+    step = config.plant_time_step
+    sinks = {
+        "state": LogVectorOutput(station.plant.get_state_output_port(), builder, step),
+        "motor_current": LogVectorOutput(
+            station.side.electrics.get_motor_current_output_port(), builder, step),
+        "bridge_voltage": LogVectorOutput(station.bridge_voltage, builder, step),
+    }
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    station.initialize(context)
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    station.start_torques(context)
+    monitor = station.brainstem.monitor
+    start = dict(zip(station.brainstem.manager.joint_names(),
+                     station.brainstem.manager.get_position_command_output_port().Eval(
+                         station.brainstem.manager.GetMyContextFromRoot(context)), strict=True))
+    goal = {name: start[name] + offset for name, offset in case.goal.items()}
+    monitor.submit_joint_goal(monitor.GetMyMutableContextFromRoot(context), goal,
+                              duration=case.goal_seconds)
+    simulator.AdvanceTo(case.sim_seconds)
+    logs = {key: sink.FindLog(context) for key, sink in sinks.items()}
+    result = {"t": logs["state"].sample_times().copy()}
+    result.update({key: log.data().T.copy() for key, log in logs.items()})
+    return result
+
+
+def record() -> None:
+    DATA_DIR.mkdir(exist_ok=True)
+    for case in CASES:
+        trace = run(case)
+        np.savez_compressed(case.path, **trace)
+        print(f"{case.path}: {trace['t'].size} samples, "
+              + ", ".join(f"{k} {trace[k].shape[1]}" for k in SIGNALS))
+
+
+if __name__ == "__main__":
+    sys.exit(record())

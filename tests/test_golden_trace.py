@@ -1,0 +1,38 @@
+"""The 5 kHz hot path reproduces the golden trace (`tests/golden_trace.py`) to 1e-9 relative.
+
+A speed change must keep every sample: the plant's state, every motor current and bridge
+voltage of a moving `legs` station (0.5 s) and a moving, noisy `no_hands` one (0.2 s).
+"""
+
+import unittest
+
+import numpy as np
+
+from tests.golden_trace import CASES, SIGNALS, run
+
+RTOL = 1e-9
+
+
+class GoldenTraceTest(unittest.TestCase):
+    def test_every_sample_matches(self):
+        for case in CASES:
+            with self.subTest(variant=case.variant):
+                golden = np.load(case.path)
+                trace = run(case)
+                np.testing.assert_array_equal(trace["t"], golden["t"])
+                for key in SIGNALS:
+                    self.assertEqual(trace[key].shape, golden[key].shape, key)
+                    # Relative to each channel's own scale: a channel that passes through 0
+                    # (a current reversing) is held to 1e-9 of its largest magnitude.
+                    scale = np.maximum(np.abs(golden[key]).max(axis=0), 1e-300)
+                    error = np.abs(trace[key] - golden[key]) / scale
+                    worst = np.unravel_index(np.argmax(error), error.shape)
+                    self.assertLessEqual(
+                        error.max(), RTOL,
+                        f"{case.variant} {key}: sample {worst[0]} (t = "
+                        f"{golden['t'][worst[0]]:.4f} s) channel {worst[1]} differs by "
+                        f"{error.max():.3g} of the channel's scale")
+
+
+if __name__ == "__main__":
+    unittest.main()

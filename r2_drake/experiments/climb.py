@@ -280,9 +280,8 @@ class Climb:
         yield self.wait_for(goal)
         yield p.grasp_wait
         # Base switch: commands to where the joints are, then the new base takes over.
-        link = self.h.station.chain("multiloop").sensors.link
-        measured = link.get_position_measured_output_port().Eval(
-            link.GetMyContextFromRoot(self.h.context))
+        port = self.h.station.chain("multiloop").sensors.linear.position_measured
+        measured = port.Eval(port.get_system().GetMyContextFromRoot(self.h.context))
         names = self.h.station.chain("multiloop").joint_names
         settle = {n: float(q) for n, q in zip(names, measured, strict=True)
                   if n.startswith(LEGS)}

@@ -16,7 +16,7 @@ import numpy as np
 from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
 from r2_drake.io.mcap_log import McapRunLog
 from r2_drake.io.mcap_logger_system import McapLogger, McapLoggerParams
@@ -84,10 +84,9 @@ class ExperimentHarness:
         impedance = chain.loops.impedance
         period = config.robodyn_period
         signals = {
-            "link_position": (chain.sensors.link.get_position_measured_output_port(), elastic),
-            "link_velocity": (chain.sensors.link.get_velocity_measured_output_port(), elastic),
-            "torque_measured": (chain.sensors.deflection.get_torque_measured_output_port(),
-                                elastic),
+            "link_position": (chain.sensors.linear.position_measured, elastic),
+            "link_velocity": (chain.sensors.linear.velocity_measured, elastic),
+            "torque_measured": (chain.sensors.linear.torque_measured, elastic),
             "position_command": (brainstem.manager.get_position_command_output_port(), joints),
             "velocity_command": (brainstem.manager.get_velocity_command_output_port(), joints),
             "acceleration_command": (
@@ -103,9 +102,13 @@ class ExperimentHarness:
         }
         for key, (port, names) in signals.items():
             self._record(builder, key, port, names, period)
-        # Every 5 kHz torque command, for the largest step between consecutive ticks.
-        self._record(builder, "torque_desired", impedance.get_torque_desired_output_port(),
-                     elastic, config.plant_time_step)
+        # Every 5 kHz torque command, for the largest step between consecutive ticks (picked
+        # from the loop's bundle in C++: a Python port here would cost a crossing per tick).
+        torque_desired = builder.AddNamedSystem(
+            "torque_desired", MatrixGain(impedance.layout.selector("torque_desired")))
+        builder.Connect(impedance.get_bundle_output_port(), torque_desired.get_input_port())
+        self._record(builder, "torque_desired", torque_desired.get_output_port(), elastic,
+                     config.plant_time_step)
         if self.load_cell is not None:
             names = [f"{s}/{axis}" for s in self.load_cell.sensors()
                      for axis in ("tx", "ty", "tz", "fx", "fy", "fz")]

@@ -18,11 +18,12 @@ is reported as `stale` for the joints it changes.
 State layout (one discrete-state group of size 3 n + 2):
 [q_cmd (n), v_cmd (n), a (n), t_crumb, primed].
 
-Runs at every 5 kHz tick, so the common cases take short paths with the same arithmetic:
-an unchanged crumb leaves the state as it is (`next_state` None), and while the crumb is
-younger than every joint's max_extrapolation nothing is held (dt = t - t_crumb for all).
+Runs at every 5 kHz tick: an unchanged crumb leaves the state as it is (the changed flag
+0), and while the crumb is younger than every joint's max_extrapolation (`youngest_hold`)
+nothing is held (dt = t - t_crumb for all).
 """
 
+import numba
 import numpy as np
 
 
@@ -30,47 +31,63 @@ def initial_state(n: int) -> np.ndarray:
     return np.zeros(3 * n + 2)
 
 
-def _constant(value: np.ndarray) -> np.ndarray:
-    value.flags.writeable = False
-    return value
-
-
-class Breadcrumbs:
-    """The extrapolation of n joints; the state lives in the owning system's context."""
-
-    def __init__(self, max_extrapolation: np.ndarray):
-        n = max_extrapolation.size
-        self._n = n
-        self._max_extrapolation = max_extrapolation  # s, per joint
-        self._youngest_hold = float(max_extrapolation.min())  # s: below this none is held
-        self._zeros = _constant(np.zeros(n))
-        self._not_stale = _constant(np.zeros(n, dtype=bool))
-
-    def reference(self, state, crumb, t):
-        """(q_ref, v_ref, a_ref, stale, next_state) at time t for the input crumb
-        [q_cmd, v_cmd]; next_state is None when the state does not change. The arrays may
-        be views of `state` and `crumb`: use them before either changes."""
-        n = self._n
-        primed = state[3 * n + 1]
-        if not primed:  # the first crumb
-            q_c, v_c, a_c, t_c = crumb[:n], crumb[n:], self._zeros, t
-            next_state = np.concatenate((crumb, a_c, (t, 1.0)))
-        elif (crumb == state[:2 * n]).all():
-            q_c, v_c, a_c, t_c = state[:n], state[n:2 * n], state[2 * n:3 * n], state[3 * n]
-            next_state = None if primed == 1.0 else np.concatenate((state[:3 * n], (t_c, 1.0)))
-        else:  # a new crumb
-            q_c, v_c, t_c = crumb[:n], crumb[n:], state[3 * n]
-            a_c = (v_c - state[n:2 * n]) / (t - t_c) if t > t_c else self._zeros
-            t_c = t
-            next_state = np.concatenate((crumb, a_c, (t, 1.0)))
-        elapsed = t - t_c
-        if elapsed <= self._youngest_hold:
-            q_ref = q_c + v_c * elapsed + 0.5 * a_c * elapsed * elapsed
-            return q_ref, v_c + a_c * elapsed, a_c, self._not_stale, next_state
-        dt = np.minimum(elapsed, self._max_extrapolation)
-        moving = (v_c != 0.0) | (a_c != 0.0)
-        stale = (elapsed > self._max_extrapolation) & moving
-        q_ref = q_c + v_c * dt + 0.5 * a_c * dt * dt
-        v_ref = np.where(stale, 0.0, v_c + a_c * dt)
-        a_ref = np.where(stale, 0.0, a_c)
-        return q_ref, v_ref, a_ref, stale, next_state
+@numba.njit(cache=True, nogil=True)
+def breadcrumb_reference(state, crumb, t, max_extrapolation, youngest_hold, out, at):
+    """The reference at time t for the input crumb [q_cmd, v_cmd], written to out[at:]:
+    q_ref, v_ref, a_ref, stale (n each), the next state (3 n + 2) and 1.0 if the state
+    changes (compiled: the outer loops call it from their kernels at every tick)."""
+    n = crumb.size // 2
+    q_ref, v_ref, a_ref, stale = at, at + n, at + 2 * n, at + 3 * n
+    nxt = at + 4 * n
+    changed = nxt + 3 * n + 2
+    primed = state[3 * n + 1]
+    same = True
+    for i in range(2 * n):
+        if crumb[i] != state[i]:
+            same = False
+            break
+    if not primed:  # the first crumb
+        for i in range(2 * n):
+            out[nxt + i] = crumb[i]
+        for i in range(n):
+            out[nxt + 2 * n + i] = 0.0
+        t_c = t
+        out[nxt + 3 * n] = t
+        out[nxt + 3 * n + 1] = 1.0
+        out[changed] = 1.0
+        base = nxt
+    elif same:
+        for i in range(3 * n):
+            out[nxt + i] = state[i]
+        t_c = state[3 * n]
+        out[nxt + 3 * n] = t_c
+        out[nxt + 3 * n + 1] = 1.0
+        out[changed] = 0.0 if primed == 1.0 else 1.0
+        base = nxt
+    else:  # a new crumb
+        t_c = state[3 * n]
+        for i in range(2 * n):
+            out[nxt + i] = crumb[i]
+        for i in range(n):
+            out[nxt + 2 * n + i] = (crumb[n + i] - state[n + i]) / (t - t_c) if t > t_c \
+                else 0.0
+        t_c = t
+        out[nxt + 3 * n] = t
+        out[nxt + 3 * n + 1] = 1.0
+        out[changed] = 1.0
+        base = nxt
+    elapsed = t - t_c
+    for i in range(n):
+        q_c, v_c, a_c = out[base + i], out[base + n + i], out[base + 2 * n + i]
+        if elapsed <= youngest_hold:
+            out[q_ref + i] = q_c + v_c * elapsed + 0.5 * a_c * elapsed * elapsed
+            out[v_ref + i] = v_c + a_c * elapsed
+            out[a_ref + i] = a_c
+            out[stale + i] = 0.0
+        else:
+            dt = min(elapsed, max_extrapolation[i])
+            is_stale = elapsed > max_extrapolation[i] and (v_c != 0.0 or a_c != 0.0)
+            out[q_ref + i] = q_c + v_c * dt + 0.5 * a_c * dt * dt
+            out[v_ref + i] = 0.0 if is_stale else v_c + a_c * dt
+            out[a_ref + i] = 0.0 if is_stale else a_c
+            out[stale + i] = 1.0 if is_stale else 0.0

@@ -1,9 +1,9 @@
 """CurrentLoop: the innermost Multi-Loop loop, q-axis current to bridge voltage (paper II-A)."""
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
+from r2_drake.multiloop import kernels, layout
 from r2_drake.multiloop.config import (
     ActuatorModel,
     CurrentLoopConfig,
@@ -12,7 +12,6 @@ from r2_drake.multiloop.config import (
     nonnegative,
     stack,
 )
-from r2_drake.multiloop.phase_currents import q_current_from_phases
 
 
 class CurrentLoop(LeafSystem):
@@ -22,22 +21,25 @@ class CurrentLoop(LeafSystem):
 
         name: CurrentLoop
         input_ports:
-        - current_desired
-        - phase_current_a
-        - phase_current_b
-        - electrical_angle
-        - motor_velocity
+        - current_command
+        - phase_currents
+        - encoder
+        - sensed
         output_ports:
+        - bundle
         - voltage
         - voltage_saturated
         - current_limited
 
-    Ports (all size N, one entry per joint):
-      current_desired [A] q-axis; phase_current_a, phase_current_b [A] the two sensed bridge
-      phases (convention: `phase_currents.py`); electrical_angle [rad] = pole_pairs * motor
-      angle; motor_velocity [rad/s, motor side]. Outputs: voltage [V] the q-axis bridge
-      voltage command (d-axis commanded 0); voltage_saturated and current_limited: 1.0 where
-      the bus voltage or the current limit clipped this tick's value, else 0.0.
+    Ports (n joints): current_command, the VelocityLoop's bundle (`layout.velocity`), of
+    which current_desired [A] q-axis; phase_currents (`layout.phase_currents`) [A] the two
+    sensed bridge phases (convention: `phase_currents.py`); encoder (`layout.encoder`) of
+    which electrical_angle [rad] = pole_pairs * motor angle; sensed (`layout.sensed`) of
+    which motor_velocity [rad/s, motor side]. Output bundle (`layout.current`), whose first
+    field is the voltage [V], the q-axis bridge voltage command (d-axis commanded 0), read by
+    the plant side and this loop's update. Named fields (not on the 5 kHz path): voltage;
+    voltage_saturated and current_limited: 1.0 where the bus voltage or the current limit
+    clipped this tick's value, else 0.0.
 
     Equations (T = period; R, L, k_e the controller's belief (`ActuatorModel`); a = exp(-R T
     / L): the bridge holds the voltage over one period, so the believed winding is exactly
@@ -66,123 +68,103 @@ class CurrentLoop(LeafSystem):
     evaluated when every joint is sensorless (nor declared as prerequisites: no feedthrough
     from them); current_limited depends on current_desired only.
 
-    Firmware order: `voltage` is a direct-feedthrough function of this tick's inputs and the
+    Firmware order: the bundle is a direct-feedthrough function of this tick's inputs and the
     state (I, p) left by the previous tick, so the whole Multi-Loop chain is one
     algebraic evaluation per tick. The voltage must be latched ONCE downstream: a discrete
     plant stepping at `period` samples it, or put a ZeroOrderHold(period) in front of a
     continuous (or faster-stepping) plant. See `r2_drake/multiloop/__init__.py`.
     """
 
-    def __init__(self, configs: list[CurrentLoopConfig], actuators: ActuatorModel):
+    def __init__(self, configs: list[CurrentLoopConfig], actuators: ActuatorModel, *,
+                 series_elastic: bool):
         super().__init__()
         n = check_size(actuators, configs, "CurrentLoop")
         self._period = common_period(configs, "CurrentLoop")
-        self._kp = nonnegative(configs, "kp", "CurrentLoop")
-        self._ki = nonnegative(configs, "ki", "CurrentLoop")
-        self._sensed = stack(configs, "current_feedback").astype(bool)
-        self._any_sensed = bool(self._sensed.any())
-        self._all_sensed = bool(self._sensed.all())
+        sensed = stack(configs, "current_feedback").astype(bool)
+        self._any_sensed = bool(sensed.any())
+        self._all_sensed = bool(sensed.all())
         feedforward = stack(configs, "electrical_feedforward")
         resistance = actuators.resistance
-        self._decay = np.exp(-resistance * self._period / actuators.inductance)  # a
-        self._gain = (1.0 - self._decay) / resistance  # (1 - a) / R [A/V]
-        self._gain_ff = feedforward / self._gain  # R / (1 - a), 0 without feedforward
-        self._ke = actuators.back_emf_constant
-        self._ke_ff = feedforward * self._ke
+        decay = np.exp(-resistance * self._period / actuators.inductance)  # a
+        gain = (1.0 - decay) / resistance  # (1 - a) / R [A/V]
+        self._params = np.array([  # rows of kernels.current_law
+            actuators.current_limit, nonnegative(configs, "kp", "CurrentLoop"),
+            nonnegative(configs, "ki", "CurrentLoop"), sensed.astype(float), decay, gain,
+            feedforward / gain, actuators.back_emf_constant,
+            feedforward * actuators.back_emf_constant, actuators.bus_voltage])
         self._current_limit = actuators.current_limit
-        self._minus_current_limit = -actuators.current_limit
-        self._bus_voltage = actuators.bus_voltage
-        self._minus_bus_voltage = -actuators.bus_voltage
+        self._layout = layout.current(n)
+        self._no_phases = np.zeros(n)  # read in place of the phases when all are sensorless
 
-        self._current_desired_port = self.DeclareVectorInputPort("current_desired", n)
-        self._phase_current_a_port = self.DeclareVectorInputPort("phase_current_a", n)
-        self._phase_current_b_port = self.DeclareVectorInputPort("phase_current_b", n)
-        self._electrical_angle_port = self.DeclareVectorInputPort("electrical_angle", n)
-        self._motor_velocity_port = self.DeclareVectorInputPort("motor_velocity", n)
-        # Each only where it is read: I with sensing, p without.
-        if self._any_sensed:
-            self._integral_index = self.DeclareDiscreteState(n)  # integral of e [A s]
-        if not self._all_sensed:
-            self._predicted_index = self.DeclareDiscreteState(n)  # p, the model's i_q [A]
+        self._current_command_port = self.DeclareVectorInputPort(
+            "current_command", layout.velocity(n).size)
+        self._phase_currents_port = self.DeclareVectorInputPort(
+            "phase_currents", layout.phase_currents(n).size)
+        self._encoder_port = self.DeclareVectorInputPort("encoder", layout.encoder(n).size)
+        self._sensed_port = self.DeclareVectorInputPort(
+            "sensed", layout.sensed(n, series_elastic).size)
+        # [integral of e (n) [A s] where any joint is sensed, p the model's i_q (n) [A] where
+        # any is sensorless]
+        self.DeclareDiscreteState(n * (self._any_sensed + (not self._all_sensed)))
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
-        # The law once per tick, shared by the outputs and the update.
-        inputs = [self._current_desired_port, self._motor_velocity_port]
-        if self._any_sensed:
-            inputs += [self._phase_current_a_port, self._phase_current_b_port,
-                       self._electrical_angle_port]
-        self._law = self.DeclareCacheEntry(
-            "law", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc_law),
-            {self.xd_ticket()} | {port.ticket() for port in inputs})
-        law = {self._law.ticket()}
-        self._voltage_port = self.DeclareVectorOutputPort(
-            "voltage", n, lambda c, out: out.SetFromVector(self._law.Eval(c)[0]), law)
-        self._voltage_saturated_port = self.DeclareVectorOutputPort(
-            "voltage_saturated", n,
-            lambda c, out: out.SetFromVector(self._law.Eval(c)[1].astype(float)), law)
+        inputs = [self._current_command_port, self._sensed_port]
+        if self._any_sensed:  # no feedthrough from the phases of sensorless drives
+            inputs += [self._phase_currents_port, self._encoder_port]
+        tickets = {self.xd_ticket()} | {port.ticket() for port in inputs}
+        self._bundle_port = self.DeclareVectorOutputPort(
+            "bundle", self._layout.size, self._calc_bundle, tickets)
+        ports = layout.declare_field_outputs(self, self._bundle_port, self._layout,
+                                             ("voltage", "voltage_saturated"), tickets)
+        self._voltage_port = ports["voltage"]
+        self._voltage_saturated_port = ports["voltage_saturated"]
         self._current_limited_port = self.DeclareVectorOutputPort(
             "current_limited", n, self._calc_current_limited,
-            {self._current_desired_port.ticket()})
+            {self._current_command_port.ticket()})
 
     @property
     def period(self) -> float:
         return self._period
 
-    def _calc_law(self, context, value):
-        """(voltage, saturated, error, next prediction p or None) at this tick."""
-        i_cmd = self._current_desired_port.Eval(context).clip(
-            self._minus_current_limit, self._current_limit)
-        xd = context.get_discrete_state()
-        omega = self._motor_velocity_port.Eval(context)
-        i_hat = None if self._all_sensed else xd.value(self._predicted_index)
-        error, feedback = None, 0.0  # sensorless only: no feedback, no I
+    @property
+    def layout(self) -> layout.Layout:
+        return self._layout
+
+    def _calc_bundle(self, context, out):
         if self._any_sensed:
-            measured = q_current_from_phases(self._phase_current_a_port.Eval(context),
-                                             self._phase_current_b_port.Eval(context),
-                                             self._electrical_angle_port.Eval(context))
-            error = i_cmd - measured
-            if not self._all_sensed:
-                error = np.where(self._sensed, error, 0.0)
-                measured = np.where(self._sensed, measured, i_hat)
-            i_hat = measured
-            feedback = self._kp * error + self._ki * xd.value(self._integral_index)
-        v = self._gain_ff * (i_cmd - self._decay * i_hat) + self._ke_ff * omega + feedback
-        saturated = np.abs(v) > self._bus_voltage
-        v = v.clip(self._minus_bus_voltage, self._bus_voltage)
-        predicted = None if self._all_sensed else (
-            self._decay * i_hat + self._gain * (v - self._ke * omega))
-        value.set_value((v, saturated, error, predicted))
+            phases = self._phase_currents_port.Eval(context)
+            n = self._no_phases.size
+            phase_a, phase_b = phases[:n], phases[n:]
+            angle = self._encoder_port.Eval(context)[n:2 * n]
+        else:
+            phase_a = phase_b = angle = self._no_phases
+        kernels.current_law(self._params, self._current_command_port.Eval(context),
+                            self._sensed_port.Eval(context), phase_a, phase_b, angle,
+                            context.get_discrete_state_vector().value(), self._any_sensed,
+                            self._all_sensed, out.get_mutable_value())
 
     def _calc_current_limited(self, context, out):
-        desired = self._current_desired_port.Eval(context)
+        desired = self._current_command_port.Eval(context)[:self._current_limit.size]
         out.SetFromVector((np.abs(desired) > self._current_limit).astype(float))
 
     def _update(self, context, discrete_state):
-        # discrete_state starts as a copy of the context's: write only what changes.
-        v, saturated, error, predicted = self._law.Eval(context)
-        if self._any_sensed:
-            step = self._period * error
-            winding = saturated & (error * v > 0.0)
-            if winding.any():
-                step = np.where(winding, 0.0, step)
-            discrete_state.set_value(self._integral_index,
-                                     discrete_state.value(self._integral_index) + step)
-        if predicted is not None:
-            discrete_state.set_value(self._predicted_index, predicted)
+        kernels.current_update(self._bundle_port.Eval(context), self._any_sensed,
+                               self._all_sensed, self._period,
+                               discrete_state.get_mutable_value(0))
 
-    def get_current_desired_input_port(self):
-        return self._current_desired_port
+    def get_current_command_input_port(self):
+        return self._current_command_port
 
-    def get_phase_current_a_input_port(self):
-        return self._phase_current_a_port
+    def get_phase_currents_input_port(self):
+        return self._phase_currents_port
 
-    def get_phase_current_b_input_port(self):
-        return self._phase_current_b_port
+    def get_encoder_input_port(self):
+        return self._encoder_port
 
-    def get_electrical_angle_input_port(self):
-        return self._electrical_angle_port
+    def get_sensed_input_port(self):
+        return self._sensed_port
 
-    def get_motor_velocity_input_port(self):
-        return self._motor_velocity_port
+    def get_bundle_output_port(self):
+        return self._bundle_port
 
     def get_voltage_output_port(self):
         return self._voltage_port

@@ -1,9 +1,9 @@
 """TorqueLoop: joint torque from spring deflection to a motor velocity command (paper II-A)."""
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
+from r2_drake.multiloop import kernels, layout
 from r2_drake.multiloop.config import (
     ActuatorModel,
     TorqueLoopConfig,
@@ -21,23 +21,24 @@ class TorqueLoop(LeafSystem):
 
         name: TorqueLoop
         input_ports:
-        - torque_desired
-        - acceleration_desired
-        - spring_deflection
-        - velocity_measured
+        - torque_command
+        - sensed
         output_ports:
+        - bundle
         - motor_velocity_desired
         - motor_acceleration_desired
         - torque_measured
 
-    Ports (size N): torque_desired [N m, joint], acceleration_desired [rad/s^2, joint] (the
-    ImpedanceLoop's reference acceleration), spring_deflection [rad] = motor angle / N - link
-    angle (positive when the motor leads, so k_s * deflection is the torque the actuator
-    applies to the link; it is MINUS the position of the model's `NAME/spring` joint, whose
-    coordinate is link - motor), velocity_measured [rad/s] LINK velocity. Outputs:
-    motor_velocity_desired
-    [rad/s] and motor_acceleration_desired [rad/s^2], MOTOR side, to the VelocityLoop;
-    torque_measured [N m] = k_s * deflection (k_s: the controller's spring belief).
+    Ports (n joints): torque_command, the ImpedanceLoop's bundle (`layout.impedance`), of
+    which torque_desired [N m, joint] and acceleration_desired [rad/s^2, joint];
+    sensed (`layout.sensed`, series-elastic) of which spring_deflection [rad] = motor angle /
+    N - link angle (positive when the motor leads, so k_s * deflection is the torque the
+    actuator applies to the link; it is MINUS the position of the model's `NAME/spring`
+    joint, whose coordinate is link - motor) and velocity [rad/s] of the LINK. Output bundle
+    (`layout.torque`), read by the VelocityLoop and this loop's update; its named fields
+    (not on the 5 kHz path): motor_velocity_desired [rad/s] and motor_acceleration_desired
+    [rad/s^2], MOTOR side; torque_measured [N m] = k_s * deflection (k_s: the controller's
+    spring belief).
 
     A series spring turns motor velocity into torque rate, d tau/dt = k_s (w_m / N - qdot), so
 
@@ -51,9 +52,7 @@ class TorqueLoop(LeafSystem):
     de/dt = -kp e - ki I: kp [1/s] is the torque bandwidth. The motor acceleration
     feedforward lets the VelocityLoop supply the rotor's inertial torque while the link
     accelerates instead of waiting for a velocity error. Direct feedthrough (see
-    `r2_drake/multiloop/__init__.py`): motor_velocity_desired from torque_desired,
-    spring_deflection and velocity_measured; motor_acceleration_desired from
-    acceleration_desired only and torque_measured from spring_deflection only.
+    `r2_drake/multiloop/__init__.py`).
     """
 
     def __init__(self, configs: list[TorqueLoopConfig], actuators: ActuatorModel):
@@ -63,72 +62,65 @@ class TorqueLoop(LeafSystem):
         if not np.all(actuators.spring_stiffness > 0):
             raise ValueError(f"TorqueLoop: spring_stiffness = {actuators.spring_stiffness}; "
                              "every joint of a TorqueLoop must be series-elastic (> 0)")
-        self._stiffness = actuators.spring_stiffness
-        inv_k = 1.0 / actuators.spring_stiffness
-        self._gear = actuators.gear_ratio
-        self._kp_over_k = nonnegative(configs, "kp", "TorqueLoop") * inv_k
-        self._ki_over_k = nonnegative(configs, "ki", "TorqueLoop") * inv_k
-        self._rate_ff = stack(configs, "rate_feedforward")
-        self._torque_rate_gain = self._rate_ff * inv_k / self._period
-        self._accel_ff = stack(configs, "acceleration_feedforward") * actuators.gear_ratio
+        stiffness = actuators.spring_stiffness
+        inv_k = 1.0 / stiffness
+        gear = actuators.gear_ratio
+        rate_ff = stack(configs, "rate_feedforward")
+        self._params = np.array([  # rows of kernels.torque_law
+            stiffness, rate_ff, rate_ff * inv_k / self._period,
+            nonnegative(configs, "kp", "TorqueLoop") * inv_k,
+            nonnegative(configs, "ki", "TorqueLoop") * inv_k, gear,
+            stack(configs, "acceleration_feedforward") * gear])
+        self._stiffness = stiffness
+        self._layout = layout.torque(n)
+        self._sensed = layout.sensed(n, series_elastic=True)
 
-        self._torque_desired_port = self.DeclareVectorInputPort("torque_desired", n)
-        self._acceleration_desired_port = self.DeclareVectorInputPort("acceleration_desired", n)
-        self._spring_deflection_port = self.DeclareVectorInputPort("spring_deflection", n)
-        self._velocity_measured_port = self.DeclareVectorInputPort("velocity_measured", n)
-        self._integral_index = self.DeclareDiscreteState(n)  # integral of e [N m s]
-        self._previous_index = self.DeclareDiscreteState(n)  # tau_des at the last tick [N m]
+        self._torque_command_port = self.DeclareVectorInputPort(
+            "torque_command", layout.impedance(n).size)
+        self._sensed_port = self.DeclareVectorInputPort("sensed", self._sensed.size)
+        # [integral of e (n) [N m s], tau_des at the last tick (n) [N m]]
+        self.DeclareDiscreteState(2 * n)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
-        # The law once per tick, shared by the velocity output and the update.
-        self._law = self.DeclareCacheEntry(
-            "law", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc_law),
-            {self.xd_ticket(), self._torque_desired_port.ticket(),
-             self._spring_deflection_port.ticket(), self._velocity_measured_port.ticket()})
-        self._motor_velocity_desired_port = self.DeclareVectorOutputPort(
-            "motor_velocity_desired", n, lambda c, out: out.SetFromVector(self._law.Eval(c)[0]),
-            {self._law.ticket()})
-        self._motor_acceleration_desired_port = self.DeclareVectorOutputPort(
-            "motor_acceleration_desired", n, lambda c, out: out.SetFromVector(
-                self._accel_ff * self._acceleration_desired_port.Eval(c)),
-            {self._acceleration_desired_port.ticket()})
+        tickets = {self.xd_ticket(), self._torque_command_port.ticket(),
+                   self._sensed_port.ticket()}
+        self._bundle_port = self.DeclareVectorOutputPort(
+            "bundle", self._layout.size, self._calc_bundle, tickets)
+        ports = layout.declare_field_outputs(
+            self, self._bundle_port, self._layout,
+            ("motor_velocity_desired", "motor_acceleration_desired"), tickets)
+        self._motor_velocity_desired_port = ports["motor_velocity_desired"]
+        self._motor_acceleration_desired_port = ports["motor_acceleration_desired"]
         self._torque_measured_port = self.DeclareVectorOutputPort(
             "torque_measured", n, lambda c, out: out.SetFromVector(
-                self._stiffness * self._spring_deflection_port.Eval(c)),
-            {self._spring_deflection_port.ticket()})
+                self._stiffness * self._sensed.get(self._sensed_port.Eval(c),
+                                                   "spring_deflection")),
+            {self._sensed_port.ticket()})
 
     @property
     def period(self) -> float:
         return self._period
 
-    def _calc_law(self, context, value):
-        """(motor velocity command, error, desired torque) at this tick."""
-        tau_des = self._torque_desired_port.Eval(context)
-        error = tau_des - self._stiffness * self._spring_deflection_port.Eval(context)
-        xd = context.get_discrete_state()
-        link_rate = (self._rate_ff * self._velocity_measured_port.Eval(context)
-                     + self._torque_rate_gain * (tau_des - xd.value(self._previous_index)))
-        w_des = self._gear * (link_rate + self._kp_over_k * error
-                              + self._ki_over_k * xd.value(self._integral_index))
-        value.set_value((w_des, error, tau_des))
+    @property
+    def layout(self) -> layout.Layout:
+        return self._layout
+
+    def _calc_bundle(self, context, out):
+        kernels.torque_law(self._params, self._torque_command_port.Eval(context),
+                           self._sensed_port.Eval(context),
+                           context.get_discrete_state_vector().value(), out.get_mutable_value())
 
     def _update(self, context, discrete_state):
-        _, error, tau_des = self._law.Eval(context)
-        discrete_state.set_value(self._integral_index,
-                                 discrete_state.value(self._integral_index)
-                                 + self._period * error)
-        discrete_state.set_value(self._previous_index, tau_des)
+        kernels.torque_update(self._bundle_port.Eval(context), self._period,
+                              discrete_state.get_mutable_value(0))
 
-    def get_torque_desired_input_port(self):
-        return self._torque_desired_port
+    def get_torque_command_input_port(self):
+        return self._torque_command_port
 
-    def get_acceleration_desired_input_port(self):
-        return self._acceleration_desired_port
+    def get_sensed_input_port(self):
+        return self._sensed_port
 
-    def get_spring_deflection_input_port(self):
-        return self._spring_deflection_port
-
-    def get_velocity_measured_input_port(self):
-        return self._velocity_measured_port
+    def get_bundle_output_port(self):
+        return self._bundle_port
 
     def get_motor_velocity_desired_output_port(self):
         return self._motor_velocity_desired_port

@@ -1,17 +1,19 @@
 """Adding a Multi-Loop chain to a DiagramBuilder with its internal connections made.
 
 `add_series_elastic_loops` wires impedance -> torque -> velocity -> current; `add_rigid_loops`
-wires position -> velocity -> current. The caller connects the sensor inputs, RoboDyn's inputs
-and the voltage (the table in each returned dataclass' docstring). With `latch=True` a
-ZeroOrderHold at the CurrentLoop's period holds the voltage (for continuous or faster-stepping
-plants); leave it False when the plant is discrete at that period (its step is the latch).
+wires position -> velocity -> current; each loop's bundle output feeds the next loop's first
+input directly. `connect_driver_signals` connects the drivers' sensor vectors (`layout.sensed`,
+the encoder's, the phase currents'); the caller connects RoboDyn's inputs and `voltage` (a C++
+selection of the CurrentLoop bundle's voltage field). With `latch=True` a ZeroOrderHold at the
+CurrentLoop's period holds the voltage (for continuous or faster-stepping plants); leave it
+False when the plant is discrete at that period (its step is the latch).
 """
 
 import dataclasses
 from collections.abc import Sequence
 
 from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
-from pydrake.systems.primitives import ZeroOrderHold
+from pydrake.systems.primitives import MatrixGain, ZeroOrderHold
 
 from r2_drake.multiloop.config import ActuatorModel, RigidJointGains, SeriesElasticGains
 from r2_drake.multiloop.current_loop import CurrentLoop
@@ -23,30 +25,25 @@ from r2_drake.multiloop.velocity_loop import VelocityLoop
 
 @dataclasses.dataclass(frozen=True)
 class SeriesElasticLoops:
-    """Left for the caller to connect:
-    impedance: position_measured, velocity_measured (link), desired_state, stiffness, damping,
-      torque_limit, torque_feedforward, gravity_torque;
-    torque: spring_deflection, velocity_measured (link);
-    velocity: motor_position, motor_velocity;
-    current: phase_current_a, phase_current_b, electrical_angle, motor_velocity;
-    `voltage` to the plant.
-    """
+    """Left for the caller to connect: impedance desired_state and dynamics; the sensors
+    (`connect_driver_signals`); `voltage` to the plant."""
 
     impedance: ImpedanceLoop
     torque: TorqueLoop
     velocity: VelocityLoop
     current: CurrentLoop
     latch: LeafSystem | None
-    voltage: OutputPort  # the latched voltage when latch, else the CurrentLoop's
+    voltage: OutputPort  # [V] the bridge voltages (latched when latch)
+
+    @property
+    def outer(self) -> ImpedanceLoop:
+        return self.impedance
 
 
 @dataclasses.dataclass(frozen=True)
 class RigidLoops:
-    """Left for the caller to connect:
-    position: position_measured, desired_state; velocity: motor_position, motor_velocity;
-    current: phase_current_a, phase_current_b (unless sensorless), electrical_angle,
-    motor_velocity; `voltage` to the plant.
-    """
+    """Left for the caller to connect: position desired_state; the sensors
+    (`connect_driver_signals`); `voltage` to the plant."""
 
     position: PositionLoop
     velocity: VelocityLoop
@@ -54,29 +51,44 @@ class RigidLoops:
     latch: LeafSystem | None
     voltage: OutputPort
 
+    @property
+    def outer(self) -> PositionLoop:
+        return self.position
 
-def _add_inner(builder, prefix, gains, actuators, latch):
+
+def connect_driver_signals(builder: DiagramBuilder, loops: SeriesElasticLoops | RigidLoops, *,
+                           sensed: OutputPort, encoder: OutputPort,
+                           phase_currents: OutputPort) -> None:
+    """The drivers' sensor vectors into every loop of a chain that reads them."""
+    readers = [loops.outer, loops.velocity, loops.current]
+    if isinstance(loops, SeriesElasticLoops):
+        readers.append(loops.torque)
+    for loop in readers:
+        builder.Connect(sensed, loop.get_sensed_input_port())
+    builder.Connect(encoder, loops.velocity.get_encoder_input_port())
+    builder.Connect(encoder, loops.current.get_encoder_input_port())
+    builder.Connect(phase_currents, loops.current.get_phase_currents_input_port())
+
+
+def _add_inner(builder, prefix, gains, actuators, latch, series_elastic):
     velocity = builder.AddNamedSystem(
-        f"{prefix}/velocity_loop", VelocityLoop([g.velocity for g in gains], actuators))
+        f"{prefix}/velocity_loop",
+        VelocityLoop([g.velocity for g in gains], actuators, series_elastic=series_elastic))
     current = builder.AddNamedSystem(
-        f"{prefix}/current_loop", CurrentLoop([g.current for g in gains], actuators))
-    builder.Connect(velocity.get_current_desired_output_port(),
-                    current.get_current_desired_input_port())
+        f"{prefix}/current_loop",
+        CurrentLoop([g.current for g in gains], actuators, series_elastic=series_elastic))
+    builder.Connect(velocity.get_bundle_output_port(), current.get_current_command_input_port())
+    select = builder.AddNamedSystem(f"{prefix}/voltage",
+                                    MatrixGain(current.layout.selector("voltage")))
+    builder.Connect(current.get_bundle_output_port(), select.get_input_port())
     hold = None
-    voltage = current.get_voltage_output_port()
+    voltage = select.get_output_port()
     if latch:
         hold = builder.AddNamedSystem(f"{prefix}/voltage_hold",
                                       ZeroOrderHold(current.period, actuators.size))
         builder.Connect(voltage, hold.get_input_port())
         voltage = hold.get_output_port()
     return velocity, current, hold, voltage
-
-
-def _connect_velocity_command(builder, source, velocity):
-    builder.Connect(source.get_motor_velocity_desired_output_port(),
-                    velocity.get_motor_velocity_desired_input_port())
-    builder.Connect(source.get_motor_acceleration_desired_output_port(),
-                    velocity.get_motor_acceleration_desired_input_port())
 
 
 def add_series_elastic_loops(builder: DiagramBuilder, gains: Sequence[SeriesElasticGains],
@@ -87,12 +99,10 @@ def add_series_elastic_loops(builder: DiagramBuilder, gains: Sequence[SeriesElas
         f"{prefix}/impedance_loop", ImpedanceLoop([g.impedance for g in gains]))
     torque = builder.AddNamedSystem(
         f"{prefix}/torque_loop", TorqueLoop([g.torque for g in gains], actuators))
-    velocity, current, hold, voltage = _add_inner(builder, prefix, gains, actuators, latch)
-    builder.Connect(impedance.get_torque_desired_output_port(),
-                    torque.get_torque_desired_input_port())
-    builder.Connect(impedance.get_acceleration_desired_output_port(),
-                    torque.get_acceleration_desired_input_port())
-    _connect_velocity_command(builder, torque, velocity)
+    velocity, current, hold, voltage = _add_inner(builder, prefix, gains, actuators, latch,
+                                                  series_elastic=True)
+    builder.Connect(impedance.get_bundle_output_port(), torque.get_torque_command_input_port())
+    builder.Connect(torque.get_bundle_output_port(), velocity.get_velocity_command_input_port())
     return SeriesElasticLoops(impedance, torque, velocity, current, hold, voltage)
 
 
@@ -102,6 +112,8 @@ def add_rigid_loops(builder: DiagramBuilder, gains: Sequence[RigidJointGains],
     """Position -> velocity -> current for the joints of `gains` (one rate per call)."""
     position = builder.AddNamedSystem(
         f"{prefix}/position_loop", PositionLoop([g.position for g in gains], actuators))
-    velocity, current, hold, voltage = _add_inner(builder, prefix, gains, actuators, latch)
-    _connect_velocity_command(builder, position, velocity)
+    velocity, current, hold, voltage = _add_inner(builder, prefix, gains, actuators, latch,
+                                                  series_elastic=False)
+    builder.Connect(position.get_bundle_output_port(),
+                    velocity.get_velocity_command_input_port())
     return RigidLoops(position, velocity, current, hold, voltage)

@@ -98,9 +98,8 @@ class MotorElectrics(LeafSystem):
         self._actuation_port = self.DeclareVectorOutputPort(
             "actuation", n, self._calc_actuation,
             {self.xd_ticket(), self._bridge_voltage_port.ticket(), self._state_port.ticket()})
-        self._motor_current_port = self.DeclareVectorOutputPort(
-            "motor_current", n, lambda c, out: out.SetFromVector(
-                c.get_discrete_state(self._current_index).value()), {self.xd_ticket()})
+        self._motor_current_port = self.DeclareStateOutputPort(
+            "motor_current", self._current_index)  # served by Drake, no Python call
         self._voltage_saturated_port = self.DeclareVectorOutputPort(
             "voltage_saturated", n, lambda c, out: out.SetFromVector(
                 (np.abs(self._bridge_voltage_port.Eval(c)) > self._bus).astype(float)),

@@ -1,14 +1,14 @@
 """PhaseCurrentSensor: the bridge's current sensing on two of the three legs (paper II-A)."""
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
 from r2_drake.model.actuation import ActuationConfig
-from r2_drake.multiloop.phase_currents import phase_currents_from_q
+from r2_drake.multiloop import layout
+from r2_drake.plant import kernels
 from r2_drake.plant.config import SensorConfig
 from r2_drake.plant.drive_index import actuator_names, drive_index
-from r2_drake.plant.sensor_noise import NoiseStream, quantise
+from r2_drake.plant.sensor_noise import NoiseStream
 
 _STREAM = 4
 
@@ -23,13 +23,16 @@ class PhaseCurrentSensor(LeafSystem):
         - motor_current
         - state
         output_ports:
+        - phase_currents
         - phase_current_a
         - phase_current_b
         - phase_current_c
 
     Inputs: motor_current [A] the q-axis current of EVERY actuator of the plant in
     actuator-index order (MotorElectrics' output); state the plant's full state [q, v].
-    Outputs (n = len(joint_names), in that order) [A]:
+    Output phase_currents (`layout.phase_currents`, n = len(joint_names) in that order) =
+    [phase_current_a, phase_current_b] [A], read by the CurrentLoop; the named outputs (not
+    on the 5 kHz path) are its fields and the third phase:
 
         theta_e = pole_pairs * N * q_motor           true electrical angle
         (i_a, i_b) = phase_currents_from_q(i_q, theta_e)    r2_drake.multiloop.phase_currents
@@ -55,30 +58,28 @@ class PhaseCurrentSensor(LeafSystem):
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
         self._noise = NoiseStream(self, np.full(2 * n, config.phase_current_noise),
                                   seed=config.seed, stream=_STREAM, period=config.period)
-        # The three phases come from one computation per tick (a cache entry, not per port).
-        self._sample = self.DeclareCacheEntry(
-            "phases", ValueProducer(allocate=AbstractValue.Make(()).Clone,
-                                    calc=lambda c, v: v.set_value(self._phases(c))),
-            {self._state_port.ticket(), self._motor_current_port.ticket(), self.xd_ticket()})
-        tickets = {self._sample.ticket()}
-        self._phase_current_a_port = self.DeclareVectorOutputPort(
-            "phase_current_a", n, lambda c, out: out.SetFromVector(self._sample.Eval(c)[0]),
-            tickets)
-        self._phase_current_b_port = self.DeclareVectorOutputPort(
-            "phase_current_b", n, lambda c, out: out.SetFromVector(self._sample.Eval(c)[1]),
-            tickets)
+        self._layout = layout.phase_currents(n)
+        tickets = {self._state_port.ticket(), self._motor_current_port.ticket(),
+                   self.xd_ticket()}
+        self._phase_currents_port = self.DeclareVectorOutputPort(
+            "phase_currents", self._layout.size, self._calc_phases, tickets)
+        ports = layout.declare_field_outputs(
+            self, self._phase_currents_port, self._layout,
+            ("phase_current_a", "phase_current_b"), tickets)
+        self._phase_current_a_port = ports["phase_current_a"]
+        self._phase_current_b_port = ports["phase_current_b"]
         self._phase_current_c_port = self.DeclareVectorOutputPort(
-            "phase_current_c", n, lambda c, out: out.SetFromVector(-sum(self._sample.Eval(c))),
-            tickets)
+            "phase_current_c", n, lambda c, out: out.SetFromVector(
+                -sum(np.split(self._phase_currents_port.Eval(c), 2))), tickets)
 
-    def _phases(self, context):
-        i_q = self._motor_current_port.Eval(context)[self._actuator]
-        theta_e = self._electrical_per_joint * self._state_port.Eval(context)[self._q_index]
-        i_a, i_b = phase_currents_from_q(i_q, theta_e)
-        noise = self._noise.sample(context)
-        n = i_q.size
-        return (quantise(i_a + noise[:n], self._resolution),
-                quantise(i_b + noise[n:], self._resolution))
+    def _calc_phases(self, context, out):
+        kernels.phase_currents(self._electrical_per_joint, self._state_port.Eval(context),
+                               self._q_index, self._motor_current_port.Eval(context),
+                               self._actuator, self._noise.sample(context), self._resolution,
+                               out.get_mutable_value())
+
+    def get_phase_currents_output_port(self):
+        return self._phase_currents_port
 
     def get_motor_current_input_port(self):
         return self._motor_current_port

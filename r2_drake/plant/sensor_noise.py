@@ -28,6 +28,8 @@ class NoiseStream:
         self._enabled = bool(np.any(self._std > 0))
         self._seed = (int(seed), int(stream))
         self._rng = np.random.default_rng(self._seed)
+        self._zeros = np.zeros_like(self._std)
+        self._zeros.flags.writeable = False
         if not self._enabled:
             return
         self._index = system.DeclareDiscreteState(self._std.size)
@@ -41,7 +43,7 @@ class NoiseStream:
     def sample(self, context) -> np.ndarray:
         """This tick's noise (zeros when disabled)."""
         if not self._enabled:
-            return np.zeros_like(self._std)
+            return self._zeros
         return context.get_discrete_state(self._index).value()
 
     def _reseed(self, context, discrete_state):

@@ -9,7 +9,7 @@ damping, torque limit, feedforward and gravity torques; every position loop its 
 import dataclasses
 
 import numpy as np
-from pydrake.systems.primitives import MatrixGain
+from pydrake.systems.primitives import MatrixGain, Multiplexer
 
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.robodyn.desired_dynamics import DesiredDynamics
@@ -101,16 +101,16 @@ def add_brainstem(builder, config: StationConfig, models: RigidModels,
             continue
         if list(chain.joint_names) != elastic:
             raise ValueError(f"series-elastic chain order {chain.joint_names} != {elastic}")
-        impedance = chain.loops.impedance
-        connect(chain.sensors.link.get_position_measured_output_port(),
+        connect(chain.sensors.linear.position_measured,
                 monitor.get_position_measured_input_port())
-        connect(desired_dynamics.get_stiffness_output_port(), impedance.get_stiffness_input_port())
-        connect(desired_dynamics.get_damping_output_port(), impedance.get_damping_input_port())
-        connect(torque_limits.get_torque_limit_output_port(),
-                impedance.get_torque_limit_input_port())
-        connect(inverse_dynamics.get_feedforward_torque_output_port(),
-                impedance.get_torque_feedforward_input_port())
-        connect(inverse_dynamics.get_gravity_torque_output_port(),
-                impedance.get_gravity_torque_input_port())
+        # RoboDyn's 50 Hz signals gathered in C++: one input of the 5 kHz ImpedanceLoop.
+        dynamics = add(f"{chain.name}/dynamics", Multiplexer([n_se] * 5))
+        for i, port in enumerate((desired_dynamics.get_stiffness_output_port(),
+                                  desired_dynamics.get_damping_output_port(),
+                                  torque_limits.get_torque_limit_output_port(),
+                                  inverse_dynamics.get_feedforward_torque_output_port(),
+                                  inverse_dynamics.get_gravity_torque_output_port())):
+            connect(port, dynamics.get_input_port(i))
+        connect(dynamics.get_output_port(0), chain.loops.impedance.get_dynamics_input_port())
     return Brainstem(models, commands, monitor, manager, inverse_dynamics, desired_dynamics,
                      torque_limits, gravity_scale)

@@ -20,6 +20,7 @@ from r2_drake.multiloop.wiring import (
     SeriesElasticLoops,
     add_rigid_loops,
     add_series_elastic_loops,
+    connect_driver_signals,
 )
 from r2_drake.plant.drive_index import actuator_names
 from r2_drake.station.config import StationConfig
@@ -44,8 +45,7 @@ class Chain:
 
     @property
     def desired_state_input(self):
-        first = self.loops.impedance if self.series_elastic else self.loops.position
-        return first.get_desired_state_input_port()
+        return self.loops.outer.get_desired_state_input_port()
 
 
 def _actuator_model(plant, names, actuation: ActuationConfig) -> ActuatorModel:
@@ -98,34 +98,12 @@ def _chain(builder, side, config, actuation, gains, prefix, names, *, series_ela
     if series_elastic:
         loops = add_series_elastic_loops(builder, gains.for_groups(groups), model,
                                          prefix=prefix, latch=False)
-        _connect(builder, sensors.link.get_position_measured_output_port(),
-                 loops.impedance.get_position_measured_input_port())
-        _connect(builder, sensors.link.get_velocity_measured_output_port(),
-                 loops.impedance.get_velocity_measured_input_port(),
-                 loops.torque.get_velocity_measured_input_port())
-        _connect(builder, sensors.deflection.get_spring_deflection_output_port(),
-                 loops.torque.get_spring_deflection_input_port())
     else:
         period = gains.for_groups(groups[:1])[0].position.period
         latch = not np.isclose(period, config.plant_time_step)
         loops = add_rigid_loops(builder, gains.for_groups(groups), model, prefix=prefix,
                                 latch=latch)
-        _connect(builder, sensors.link.get_position_measured_output_port(),
-                 loops.position.get_position_measured_input_port())
-    _connect(builder, sensors.encoder.get_motor_position_output_port(),
-             loops.velocity.get_motor_position_input_port())
-    _connect(builder, sensors.encoder.get_motor_velocity_output_port(),
-             loops.velocity.get_motor_velocity_input_port(),
-             loops.current.get_motor_velocity_input_port())
-    _connect(builder, sensors.encoder.get_electrical_angle_output_port(),
-             loops.current.get_electrical_angle_input_port())
-    _connect(builder, sensors.phases.get_phase_current_a_output_port(),
-             loops.current.get_phase_current_a_input_port())
-    _connect(builder, sensors.phases.get_phase_current_b_output_port(),
-             loops.current.get_phase_current_b_input_port())
+    connect_driver_signals(builder, loops, sensed=sensors.linear.sensed,
+                           encoder=sensors.encoder.get_encoder_output_port(),
+                           phase_currents=sensors.phases.get_phase_currents_output_port())
     return Chain(prefix, tuple(names), loops, sensors)
-
-
-def _connect(builder, output, *inputs) -> None:
-    for port in inputs:
-        builder.Connect(output, port)

@@ -16,11 +16,10 @@ from r2_drake.model.obstacle import Obstacle, add_obstacle, add_obstacle_drivers
 from r2_drake.model.pen import add_pen
 from r2_drake.model.world import World, add_world
 from r2_drake.plant.argos_offload import ArgosOffload
-from r2_drake.plant.link_position_sensor import LinkPositionSensor
+from r2_drake.plant.linear_sensors import LinearSensors, add_linear_sensors
 from r2_drake.plant.motor_electrics import MotorElectrics
 from r2_drake.plant.motor_encoder import MotorEncoder
 from r2_drake.plant.phase_current_sensor import PhaseCurrentSensor
-from r2_drake.plant.spring_deflection_sensor import SpringDeflectionSensor
 from r2_drake.station.config import StationConfig
 
 
@@ -29,9 +28,8 @@ class DriverSensors:
     """The sensors of one group of drives (one Multi-Loop chain), in the chain's order."""
 
     encoder: MotorEncoder
-    link: LinkPositionSensor
     phases: PhaseCurrentSensor
-    deflection: SpringDeflectionSensor | None
+    linear: LinearSensors  # motor velocity, link position and velocity, spring deflection
 
 
 @dataclasses.dataclass(frozen=True)
@@ -83,7 +81,8 @@ def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -
 def add_driver_sensors(builder, side: PlantSide, prefix: str, joint_names, *,
                        actuation: ActuationConfig, config: StationConfig,
                        series_elastic: bool) -> DriverSensors:
-    """Encoder, link, phase-current (and spring) sensors for `joint_names`."""
+    """Encoder, phase-current and linear (link, spring, motor speed) sensors of
+    `joint_names`."""
     plant, sensors = side.plant, config.plant.sensors
 
     def add(kind, cls):
@@ -93,12 +92,12 @@ def add_driver_sensors(builder, side: PlantSide, prefix: str, joint_names, *,
         return system
 
     encoder = add("motor_encoder", MotorEncoder)
-    link = add("link_sensor", LinkPositionSensor)
     phases = add("phase_current_sensor", PhaseCurrentSensor)
     builder.Connect(side.electrics.get_motor_current_output_port(),
                     phases.get_motor_current_input_port())
-    deflection = add("spring_sensor", SpringDeflectionSensor) if series_elastic else None
-    return DriverSensors(encoder, link, phases, deflection)
+    linear = add_linear_sensors(builder, plant, prefix, joint_names, actuation=actuation,
+                                config=sensors, series_elastic=series_elastic)
+    return DriverSensors(encoder, phases, linear)
 
 
 def selection_matrix(rows: list[str], columns: list[str]) -> np.ndarray:

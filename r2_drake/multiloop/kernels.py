@@ -1,0 +1,215 @@
+"""The loops' per-tick arithmetic, compiled (numba): one call per law instead of ~20 numpy
+calls on 2- to 25-element arrays, whose dispatch, not arithmetic, was the 5 kHz cost.
+
+Each kernel is the equation block of its system's docstring, written element by element in
+the same operation order as the numpy it replaces, so the results are bit-identical (IEEE
++ - * / and sqrt are exact; numba contracts nothing without fastmath; sin and cos match
+numpy's here, checked by `tests/test_multiloop_kernels.py`). numpy's tanh does not match
+libm's in the last bit, so the VelocityLoop passes numpy's tanh in. Parameters arrive as
+rows of one 2-D array per system (`p[ROW, joint]`, rows named in each system); states as
+one vector per system.
+"""
+
+import math
+
+import numba
+
+from r2_drake.multiloop.breadcrumbs import breadcrumb_reference
+from r2_drake.multiloop.phase_currents import q_current_from_phases
+
+_JIT = numba.njit(cache=True, nogil=True)
+
+
+def _clip(value, low, high):
+    """np.clip's result for finite bounds low <= high."""
+    return low if value < low else (high if value > high else value)
+
+
+_clip = _JIT(_clip)
+
+
+@_JIT
+def impedance_law(p, sensed, desired, dynamics, state, t, youngest_hold, any_integrator,
+                  scratch, out):
+    """ImpedanceLoop. p rows: 0 max_extrapolation, 1 k_i (0 where disabled), 2 alpha.
+    state = [crumbs (3n+2), I (n), tau[k-1] (n)]; scratch: 7 n + 3 entries (the
+    reference); out: `layout.impedance`. Returns False if a torque limit is negative."""
+    n = desired.size // 2
+    crumbs = 3 * n + 2
+    breadcrumb_reference(state[:crumbs], desired, t, p[0], youngest_hold, scratch, 0)
+    ref = scratch
+    ok = True
+    for i in range(n):
+        limit = dynamics[2 * n + i]
+        if limit < 0.0:
+            ok = False
+        error = ref[i] - sensed[n + i]
+        feedback = dynamics[i] * error + dynamics[n + i] * (ref[n + i] - sensed[2 * n + i])
+        if any_integrator:
+            feedback = feedback + p[1, i] * state[crumbs + i]
+        tau_fb = _clip(feedback, -limit, limit)
+        raw = tau_fb + dynamics[3 * n + i] + dynamics[4 * n + i]
+        previous = state[crumbs + n + i]
+        out[i] = previous + p[2, i] * (raw - previous)
+        out[n + i] = ref[2 * n + i]
+        out[2 * n + i] = tau_fb
+        out[3 * n + i] = 1.0 if abs(feedback) > limit else 0.0
+        out[4 * n + i] = ref[3 * n + i]
+        out[5 * n + i] = error
+        out[6 * n + i] = feedback
+    for i in range(crumbs + 1):
+        out[7 * n + i] = ref[4 * n + i]
+    return ok
+
+
+@_JIT
+def impedance_update(p, bundle, enabled, period, any_integrator, state):
+    n = p.shape[1]
+    crumbs = 3 * n + 2
+    if bundle[7 * n + crumbs] != 0.0:
+        for i in range(crumbs):
+            state[i] = bundle[7 * n + i]
+    for i in range(n):
+        if any_integrator:
+            error, feedback = bundle[5 * n + i], bundle[6 * n + i]
+            winding = bundle[3 * n + i] != 0.0 and error * feedback > 0.0
+            state[crumbs + i] = state[crumbs + i] + (
+                period * error if enabled[i] and not winding else 0.0)
+        state[crumbs + n + i] = bundle[i]
+
+
+@_JIT
+def position_law(p, sensed, desired, state, t, youngest_hold, any_ki, scratch, out):
+    """PositionLoop. p rows: 0 max_extrapolation, 1 kp, 2 ki, 3 velocity feedforward,
+    4 gear, 5 gear * feedforward. state = [crumbs (3n+2), I (n)]; scratch: 7 n + 3 entries;
+    out: `layout.position`."""
+    n = desired.size // 2
+    crumbs = 3 * n + 2
+    breadcrumb_reference(state[:crumbs], desired, t, p[0], youngest_hold, scratch, 0)
+    for i in range(n):
+        error = scratch[i] - sensed[n + i]
+        rate = p[3, i] * scratch[n + i] + p[1, i] * error
+        if any_ki:
+            rate = rate + p[2, i] * state[crumbs + i]
+        out[i] = p[4, i] * rate
+        out[n + i] = p[5, i] * scratch[2 * n + i]
+        out[2 * n + i] = scratch[3 * n + i]
+        out[3 * n + i] = error
+    for i in range(crumbs + 1):
+        out[4 * n + i] = scratch[4 * n + i]
+
+
+@_JIT
+def position_update(bundle, period, state):
+    n = (state.size - 2) // 4
+    crumbs = 3 * n + 2
+    if bundle[4 * n + crumbs] != 0.0:
+        for i in range(crumbs):
+            state[i] = bundle[4 * n + i]
+    for i in range(n):
+        state[crumbs + i] = state[crumbs + i] + period * bundle[3 * n + i]
+
+
+@_JIT
+def torque_law(p, command, sensed, state, out):
+    """TorqueLoop. p rows: 0 k_s, 1 rate feedforward, 2 torque-rate gain, 3 kp / k_s,
+    4 ki / k_s, 5 gear, 6 gear * acceleration feedforward. state = [I, tau_des[k-1]];
+    out: `layout.torque`."""
+    n = p.shape[1]
+    for i in range(n):
+        tau_des = command[i]
+        error = tau_des - p[0, i] * sensed[3 * n + i]
+        link_rate = p[1, i] * sensed[2 * n + i] + p[2, i] * (tau_des - state[n + i])
+        out[i] = p[5, i] * (link_rate + p[3, i] * error + p[4, i] * state[i])
+        out[n + i] = p[6, i] * command[n + i]
+        out[2 * n + i] = error
+        out[3 * n + i] = tau_des
+
+
+@_JIT
+def torque_update(bundle, period, state):
+    n = state.size // 2
+    for i in range(n):
+        state[i] = state[i] + period * bundle[2 * n + i]
+        state[n + i] = bundle[3 * n + i]
+
+
+@_JIT
+def velocity_reference(p, command, motor_position, out):
+    """VelocityLoop, first half: w_cmd into out[2n:3n] (scratch), w_ref into out[3n:4n].
+    p rows: 0 speed limit, 1 gear, 2 2 a_hs, 3 upper, 4 lower."""
+    n = p.shape[1]
+    for i in range(n):
+        w_cmd = _clip(command[i], -p[0, i], p[0, i])
+        q_m = motor_position[i] / p[1, i]
+        w_up = p[1, i] * math.sqrt(p[2, i] * max(p[3, i] - q_m, 0.0))
+        w_lo = -p[1, i] * math.sqrt(p[2, i] * max(q_m - p[4, i], 0.0))
+        out[2 * n + i] = w_cmd
+        out[3 * n + i] = _clip(w_cmd, w_lo, w_up)
+
+
+@_JIT
+def velocity_law(p, command, sensed, state, tanh_ref, out):
+    """VelocityLoop, second half, after `velocity_reference` and numpy's
+    tanh(w_ref / w_s). p rows (after the reference's): 5 kp, 6 ki, 7 F_c, 8 b, 9 J,
+    10 1 / k_t. state = [I]; out: `layout.velocity`."""
+    n = p.shape[1]
+    for i in range(n):
+        desired, w_cmd, w_ref = command[i], out[2 * n + i], out[3 * n + i]
+        alpha = 0.0 if w_ref != desired else command[n + i]
+        error = w_ref - sensed[i]
+        torque = (p[5, i] * error + p[6, i] * state[i] + p[7, i] * tanh_ref[i]
+                  + p[8, i] * w_ref + p[9, i] * alpha)
+        out[i] = torque * p[10, i]
+        out[n + i] = 1.0 if w_cmd != desired else 0.0
+        out[2 * n + i] = 1.0 if w_ref != w_cmd else 0.0
+        out[3 * n + i] = error
+
+
+@_JIT
+def velocity_update(bundle, current_limit, period, state):
+    n = state.size
+    for i in range(n):
+        current, error = bundle[i], bundle[3 * n + i]
+        winding = abs(current) > current_limit[i] and error * current > 0.0
+        state[i] = state[i] + (0.0 if winding else period * error)
+
+
+@_JIT
+def current_law(p, command, sensed, phase_a, phase_b, electrical_angle, state, any_sensed,
+                all_sensed, out):
+    """CurrentLoop. p rows: 0 current limit, 1 kp, 2 ki, 3 sensed (1/0), 4 a, 5 (1-a)/R,
+    6 R/(1-a) (0 without feedforward), 7 k_e, 8 k_e feedforward, 9 bus voltage.
+    state = [I (n), p (n)] (I only, or p only, where every joint is sensed / sensorless);
+    out: `layout.current`. The phase inputs are read only when any_sensed."""
+    n = p.shape[1]
+    for i in range(n):
+        i_cmd = _clip(command[i], -p[0, i], p[0, i])
+        omega = sensed[i]
+        i_hat = 0.0 if all_sensed else state[(n if any_sensed else 0) + i]
+        error, feedback = 0.0, 0.0
+        if any_sensed:
+            measured = q_current_from_phases(phase_a[i], phase_b[i], electrical_angle[i])
+            error = i_cmd - measured
+            if p[3, i] == 0.0:
+                error, measured = 0.0, i_hat
+            i_hat = measured
+            feedback = p[1, i] * error + p[2, i] * state[i]
+        v = p[6, i] * (i_cmd - p[4, i] * i_hat) + p[8, i] * omega + feedback
+        out[n + i] = 1.0 if abs(v) > p[9, i] else 0.0
+        v = _clip(v, -p[9, i], p[9, i])
+        out[i] = v
+        out[2 * n + i] = error
+        out[3 * n + i] = 0.0 if all_sensed else p[4, i] * i_hat + p[5, i] * (v - p[7, i] * omega)
+
+
+@_JIT
+def current_update(bundle, any_sensed, all_sensed, period, state):
+    n = bundle.size // 4
+    for i in range(n):
+        if any_sensed:
+            v, error = bundle[i], bundle[2 * n + i]
+            winding = bundle[n + i] != 0.0 and error * v > 0.0
+            state[i] = state[i] + (0.0 if winding else period * error)
+        if not all_sensed:
+            state[(n if any_sensed else 0) + i] = bundle[3 * n + i]

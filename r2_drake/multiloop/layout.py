@@ -1,0 +1,128 @@
+"""The packed vectors ("bundles") that carry a loop's whole result to the next loop.
+
+At 5 kHz each Python crossing (a callback, an input `Eval`) costs about 2 us, so every loop
+computes its law once, in one output port, and writes one vector: its commands first (what
+the next loop reads), then its flags, then what its own discrete update needs. The next loop
+reads that port directly and picks its fields by offset; the update reads the same (cached)
+port. Each layout below is the contract between the system that writes it and those that
+read it; `Layout.pack` builds one (tests, sources), `Layout.get` reads a field.
+
+Fields are n entries (one per joint) unless a size is given. Flags are 1.0 or 0.0.
+"""
+
+import dataclasses
+
+import numpy as np
+
+
+@dataclasses.dataclass(frozen=True)
+class Layout:
+    """Named fields packed in order in one vector."""
+
+    fields: tuple[tuple[str, int], ...]
+
+    @property
+    def size(self) -> int:
+        return sum(size for _, size in self.fields)
+
+    def slice(self, name: str) -> slice:
+        start = 0
+        for field, size in self.fields:
+            if field == name:
+                return slice(start, start + size)
+            start += size
+        raise KeyError(f"field {name!r} not in {[f for f, _ in self.fields]}")
+
+    def get(self, vector, name: str) -> np.ndarray:
+        return np.asarray(vector)[self.slice(name)]
+
+    def selector(self, name: str) -> np.ndarray:
+        """S with S @ vector = the field (for a C++ `MatrixGain` that reads one field)."""
+        field = self.slice(name)
+        return np.eye(self.size)[field]
+
+    def pack(self, **values) -> np.ndarray:
+        """The vector with the named fields set (a scalar fills its field); others are 0."""
+        unknown = set(values) - {f for f, _ in self.fields}
+        if unknown:
+            raise KeyError(f"fields {sorted(unknown)} not in {[f for f, _ in self.fields]}")
+        vector = np.zeros(self.size)
+        for name, value in values.items():
+            vector[self.slice(name)] = value
+        return vector
+
+
+def _layout(n: int, *fields) -> Layout:
+    return Layout(tuple((f, n) if isinstance(f, str) else f for f in fields))
+
+
+def sensed(n: int, series_elastic: bool) -> Layout:
+    """The drivers' linear (and noise-added) sensor signals: motor_velocity [rad/s, motor
+    side], position and velocity of the link [rad, rad/s], spring_deflection [rad]."""
+    if series_elastic:
+        return _layout(n, "motor_velocity", "position", "velocity", "spring_deflection")
+    return _layout(n, "motor_velocity", "position", "velocity")
+
+
+def encoder(n: int) -> Layout:
+    """MotorEncoder: motor_position [rad, motor side], electrical_angle [rad], counts."""
+    return _layout(n, "motor_position", "electrical_angle", "counts")
+
+
+def phase_currents(n: int) -> Layout:
+    """PhaseCurrentSensor: the two sensed phases [A]."""
+    return _layout(n, "phase_current_a", "phase_current_b")
+
+
+def dynamics(n: int) -> Layout:
+    """RoboDyn's impedance parameters and feedforwards into the ImpedanceLoop (50 Hz)."""
+    return _layout(n, "stiffness", "damping", "torque_limit", "torque_feedforward",
+                   "gravity_torque")
+
+
+def crumbs_size(n: int) -> int:
+    """The breadcrumb state of n joints (`breadcrumbs.py`)."""
+    return 3 * n + 2
+
+
+def impedance(n: int) -> Layout:
+    return _layout(n, "torque_desired", "acceleration_desired", "feedback_torque",
+                   "feedback_saturated", "command_stale", "error", "feedback",
+                   ("crumbs_next", crumbs_size(n)), ("crumbs_changed", 1))
+
+
+def position(n: int) -> Layout:
+    return _layout(n, "motor_velocity_desired", "motor_acceleration_desired",
+                   "command_stale", "error", ("crumbs_next", crumbs_size(n)),
+                   ("crumbs_changed", 1))
+
+
+def torque(n: int) -> Layout:
+    return _layout(n, "motor_velocity_desired", "motor_acceleration_desired", "error",
+                   "torque_desired")
+
+
+def velocity_command(n: int, series_elastic: bool) -> Layout:
+    """What feeds a VelocityLoop: the TorqueLoop's bundle, or the PositionLoop's."""
+    return torque(n) if series_elastic else position(n)
+
+
+def velocity(n: int) -> Layout:
+    return _layout(n, "current_desired", "velocity_limited", "hardstop_active", "error")
+
+
+def current(n: int) -> Layout:
+    return _layout(n, "voltage", "voltage_saturated", "error", "predicted")
+
+
+def declare_field_outputs(system, bundle_port, layout: Layout, names, prerequisites):
+    """Output ports `names` of `system`, each one field of `bundle_port`'s vector: readable
+    signals for users and logs, not on the 5 kHz path (each is one more crossing)."""
+    ports = {}
+    for name in names:
+        field = layout.slice(name)
+        ports[name] = system.DeclareVectorOutputPort(
+            name, field.stop - field.start,
+            lambda c, out, field=field: out.SetFromVector(bundle_port.Eval(c)[field]),
+            prerequisites)
+    return ports

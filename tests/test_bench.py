@@ -30,12 +30,25 @@ class BenchCommandTest(unittest.TestCase):
         (row,) = self.result["rows"]
         self.assertEqual(row["variant"], "legs")
         for field in ("plant", "plant_side", "station", "drake", "station_over_plant_side",
-                      "station_over_drake"):
+                      "station_over_drake", "station_over_plant"):
             self.assertIsInstance(row[field], float, field)
             self.assertGreater(row[field], 0.0, field)
         self.assertAlmostEqual(row["station_over_plant_side"],
                                row["station"] / row["plant_side"], places=12)
+        self.assertAlmostEqual(row["station_over_plant"], row["station"] / row["plant"],
+                               places=12)
         self.assertGreater(row["num_velocities"], row["num_actuators"])  # motor + spring
+        self.assertEqual(list(row["us_per_tick"]), list(CASES))
+        for case, us in row["us_per_tick"].items():  # 5000 ticks per simulated second
+            self.assertAlmostEqual(us, 1e6 * row[case] / 5000.0, places=9, msg=case)
+
+    def test_crossings(self):
+        (crossings,) = self.result["crossings"]
+        self.assertEqual(crossings["variant"], "legs")
+        # The elastic chain alone makes 6 output callbacks per evaluation (two a tick) and 4
+        # updates: fewer would mean the count misses callbacks.
+        self.assertGreaterEqual(crossings["callbacks_per_tick"], 16.0)
+        self.assertGreaterEqual(crossings["evals_per_tick"], crossings["callbacks_per_tick"])
 
     def test_measurements(self):
         measurements = self.result["measurements"]
@@ -69,7 +82,9 @@ class BenchRowTest(unittest.TestCase):
         ms = [Measurement("legs", case, 0.5, wall, 0.0, 2, 0, 0.0)
               for case, wall in zip(CASES, (1.0, 2.0, 8.0, 1.0), strict=True)]
         self.assertEqual(bench_row(ms, 34, 16),
-                         BenchRow("legs", 34, 16, 2.0, 4.0, 16.0, 2.0, 4.0, 8.0))
+                         BenchRow("legs", 34, 16, 2.0, 4.0, 16.0, 2.0, 4.0, 8.0, 8.0,
+                                  {"plant": 400.0, "plant_side": 800.0, "station": 3200.0,
+                                   "drake": 400.0}))
 
 
 if __name__ == "__main__":

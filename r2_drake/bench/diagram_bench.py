@@ -86,6 +86,17 @@ class BenchRow:
     drake: float  # wall s / sim s, the plant under Drake's C++ PD and gravity compensation
     station_over_plant_side: float  # (c): what the controllers add to the plant side
     station_over_drake: float  # the Python controllers against C++ ones at the same rates
+    station_over_plant: float  # the station against the bare plant
+    us_per_tick: dict[str, float]  # us of wall time per plant step, each case
+
+
+@dataclasses.dataclass(frozen=True)
+class Crossings:
+    """Python crossings per 5 kHz tick of a station run (from cProfile's call counts)."""
+
+    variant: str
+    callbacks_per_tick: float  # Python functions called from C++ (outputs, updates, events)
+    evals_per_tick: float  # port and cache Evals made from Python
 
 
 @dataclasses.dataclass(frozen=True)
@@ -266,10 +277,12 @@ def bench_row(measurements: list[Measurement], num_velocities: int,
         raise ValueError(f"measurements of cases {sorted(by_case)} for variants "
                          f"{sorted({m.variant for m in measurements})}: need {list(CASES)} "
                          "of one variant")
+    ticks_per_second = 1.0 / bench_config(measurements[0].variant).plant_time_step
     return BenchRow(measurements[0].variant, num_velocities, num_actuators, by_case["plant"],
                     by_case["plant_side"], by_case["station"], by_case["drake"],
                     by_case["station"] / by_case["plant_side"],
-                    by_case["station"] / by_case["drake"])
+                    by_case["station"] / by_case["drake"], by_case["station"] / by_case["plant"],
+                    {c: 1e6 * by_case[c] / ticks_per_second for c in CASES})
 
 
 def plant_size(variant: str) -> tuple[int, int]:
@@ -278,14 +291,39 @@ def plant_size(variant: str) -> tuple[int, int]:
     return plant.num_velocities(), plant.num_actuators()
 
 
+def _profiled_station_run(variant: str, sim_seconds: float) -> dict:
+    """pstats of `sim_seconds` of the station: (file, line, function) -> (cc, nc, tt, ct,
+    callers)."""
+    _, plant, simulator, _ = _build(variant, "station")
+    simulator.AdvanceTo(WARMUP_STEPS * plant.time_step())  # compiled kernels loaded
+    end = simulator.get_context().get_time() + sim_seconds
+    profiler = cProfile.Profile()
+    # Through a lambda, so that AdvanceTo is a profiled builtin: the caller of the
+    # callbacks it makes (updates, events).
+    profiler.runcall(lambda: simulator.AdvanceTo(end))
+    return pstats.Stats(profiler).stats
+
+
+def count_crossings(variant: str, sim_seconds: float) -> Crossings:
+    """Callbacks (Python functions entered from C++: their profiled caller is a builtin,
+    the simulator's AdvanceTo or an Eval) and Evals per tick of a station run."""
+    stats = _profiled_station_run(variant, sim_seconds)
+    callbacks = evals = 0
+    for (filename, _, function), (_, calls, _, _, callers) in stats.items():
+        if filename == "~":
+            if function.endswith(".Eval>"):
+                evals += calls
+            continue
+        callbacks += sum(c[1] for key, c in callers.items()
+                         if key[0] == "~" and "pydrake" in key[2])
+    ticks = sim_seconds / bench_config(variant).plant_time_step
+    return Crossings(variant, callbacks / ticks, evals / ticks)
+
+
 def profile_station(variant: str, sim_seconds: float, top: int = 10):
     """cProfile of a station run: (total tottime s, by source file, by function), each list
     the `top` tottimes. C++ time shows under the builtin that ran it ("~")."""
-    _, _, simulator, _ = _build(variant, "station")
-    end = simulator.get_context().get_time() + sim_seconds
-    profiler = cProfile.Profile()
-    profiler.runcall(simulator.AdvanceTo, end)
-    stats = pstats.Stats(profiler).stats  # (file, line, function) -> (cc, nc, tt, ct, callers)
+    stats = _profiled_station_run(variant, sim_seconds)
     by_file: dict[str, list[float]] = {}
     by_function = []
     for (filename, line, function), (_, calls, tottime, _, _) in stats.items():

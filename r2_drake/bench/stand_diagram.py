@@ -29,6 +29,7 @@ from pydrake.systems.primitives import (
     ConstantVectorSource,
     LogVectorOutput,
     MatrixGain,
+    Multiplexer,
     TrajectorySource,
     ZeroOrderHold,
 )
@@ -37,14 +38,17 @@ from pydrake.trajectories import PiecewisePolynomial
 from r2_drake.bench.stand import StandJoint, add_stand
 from r2_drake.bench.stand_gravity import StandGravity
 from r2_drake.model.actuation import ActuationConfig
-from r2_drake.multiloop import ActuatorModel, CurrentLoop, VelocityLoop
-from r2_drake.multiloop.wiring import add_rigid_loops, add_series_elastic_loops
+from r2_drake.multiloop import ActuatorModel, CurrentLoop, VelocityLoop, layout
+from r2_drake.multiloop.wiring import (
+    add_rigid_loops,
+    add_series_elastic_loops,
+    connect_driver_signals,
+)
 from r2_drake.plant.config import PlantConfig
-from r2_drake.plant.link_position_sensor import LinkPositionSensor
+from r2_drake.plant.linear_sensors import add_linear_sensors
 from r2_drake.plant.motor_electrics import MotorElectrics
 from r2_drake.plant.motor_encoder import MotorEncoder
 from r2_drake.plant.phase_current_sensor import PhaseCurrentSensor
-from r2_drake.plant.spring_deflection_sensor import SpringDeflectionSensor
 
 MODE_INPUTS = {
     "current": ("current_desired",),
@@ -108,7 +112,7 @@ class StandDiagram:
         plant.Finalize()
         self.plant = plant
         names, state = [stand.name], plant.get_state_output_port()
-        sensors = plant_config.sensors
+        sensors, elastic = plant_config.sensors, stand.series_elastic
 
         def add(system):
             builder.AddSystem(system)
@@ -119,19 +123,23 @@ class StandDiagram:
         self.electrics = add(MotorElectrics(plant, actuation=actuation,
                                             config=plant_config.electrics))
         encoder = add(MotorEncoder(plant, names, actuation=actuation, config=sensors))
-        link = add(LinkPositionSensor(plant, names, actuation=actuation, config=sensors))
         phases = add(PhaseCurrentSensor(plant, names, actuation=actuation, config=sensors))
         builder.Connect(self.electrics.get_actuation_output_port(),
                         plant.get_actuation_input_port())
         builder.Connect(self.electrics.get_motor_current_output_port(),
                         phases.get_motor_current_input_port())
+        # Motor speed, link position and velocity, spring deflection: `layout.sensed`.
+        linear = add_linear_sensors(builder, plant, "stand", names, actuation=actuation,
+                                    config=sensors, series_elastic=elastic)
+        driver = dict(sensed=linear.sensed, encoder=encoder.get_encoder_output_port(),
+                      phase_currents=phases.get_phase_currents_output_port())
         model = ActuatorModel.from_groups([stand.group], position_lower=[stand.lower],
                                           position_upper=[stand.upper])
         latch = gains.current.period != self.period
         logs = {"state": state,
                 "motor_current": self.electrics.get_motor_current_output_port(),
                 "voltage_saturated": self.electrics.get_voltage_saturated_output_port(),
-                "position_measured": link.get_position_measured_output_port()}
+                "position_measured": linear.position_measured}
 
         def drive(name, port):
             value = np.asarray(signals[name], dtype=float)
@@ -144,40 +152,39 @@ class StandDiagram:
             builder.Connect(source.get_output_port(), port)
             logs[name] = source.get_output_port()
 
+        def drive_fields(fields: layout.Layout, driven, port):
+            """The signals `driven` placed (C++ gain) in their fields of a `fields` vector;
+            the vector into `port` (a loop's bundle input), every other field 0."""
+            place = builder.AddSystem(MatrixGain(np.hstack(
+                [np.asarray(fields.selector(name)).T for name in driven])))
+            if len(driven) == 1:
+                drive(driven[0], place.get_input_port())
+            else:
+                gather = builder.AddSystem(Multiplexer(
+                    [fields.selector(name).shape[0] for name in driven]))
+                for i, name in enumerate(driven):
+                    drive(name, gather.get_input_port(i))
+                builder.Connect(gather.get_output_port(0), place.get_input_port())
+            builder.Connect(place.get_output_port(), port)
+
         if mode == "impedance":
             loops = add_series_elastic_loops(builder, [gains], model, latch=latch)
-            self._connect_outer(builder, loops, link, stand, plant, actuation, sensors, logs)
-            for name in MODE_INPUTS["impedance"]:
-                drive(name, loops.impedance.GetInputPort(name))
+            connect_driver_signals(builder, loops, **driver)
+            drive("desired_state", loops.impedance.get_desired_state_input_port())
+            self._connect_dynamics(builder, loops, linear, stand, plant, logs, drive)
         elif mode == "position":
             loops = add_rigid_loops(builder, [gains], model, latch=latch)
-            builder.Connect(link.get_position_measured_output_port(),
-                            loops.position.get_position_measured_input_port())
+            connect_driver_signals(builder, loops, **driver)
             drive("desired_state", loops.position.get_desired_state_input_port())
         else:
-            loops = self._inner_loops(builder, gains, model, mode, latch)
+            loops = self._inner_loops(builder, gains, model, mode, latch, elastic, driver)
             if mode == "current":
-                drive("current_desired", loops.current.get_current_desired_input_port())
+                drive_fields(layout.velocity(1), MODE_INPUTS["current"],
+                             loops.current.get_current_command_input_port())
             else:
-                drive("motor_velocity_desired",
-                      loops.velocity.get_motor_velocity_desired_input_port())
-                drive("motor_acceleration_desired",
-                      loops.velocity.get_motor_acceleration_desired_input_port())
-        current = loops.current
-        for port, source in ((current.get_phase_current_a_input_port(),
-                              phases.get_phase_current_a_output_port()),
-                             (current.get_phase_current_b_input_port(),
-                              phases.get_phase_current_b_output_port()),
-                             (current.get_electrical_angle_input_port(),
-                              encoder.get_electrical_angle_output_port()),
-                             (current.get_motor_velocity_input_port(),
-                              encoder.get_motor_velocity_output_port())):
-            builder.Connect(source, port)
+                drive_fields(layout.velocity_command(1, elastic), MODE_INPUTS["velocity"],
+                             loops.velocity.get_velocity_command_input_port())
         if loops.velocity is not None:
-            builder.Connect(encoder.get_motor_position_output_port(),
-                            loops.velocity.get_motor_position_input_port())
-            builder.Connect(encoder.get_motor_velocity_output_port(),
-                            loops.velocity.get_motor_velocity_input_port())
             logs["hardstop_active"] = loops.velocity.get_hardstop_active_output_port()
         builder.Connect(loops.voltage, self.electrics.get_bridge_voltage_input_port())
         logs["voltage"] = loops.voltage
@@ -200,16 +207,26 @@ class StandDiagram:
         self._set_initial(initial_angle)
 
     @staticmethod
-    def _inner_loops(builder, gains, model, mode, latch):
-        """CurrentLoop (and, in velocity mode, the VelocityLoop feeding it) on their own."""
-        current = builder.AddNamedSystem("current_loop", CurrentLoop([gains.current], model))
+    def _inner_loops(builder, gains, model, mode, latch, series_elastic, driver):
+        """CurrentLoop (and, in velocity mode, the VelocityLoop feeding it) on their own,
+        reading the drivers' signals."""
+        current = builder.AddNamedSystem("current_loop", CurrentLoop(
+            [gains.current], model, series_elastic=series_elastic))
+        builder.Connect(driver["sensed"], current.get_sensed_input_port())
+        builder.Connect(driver["encoder"], current.get_encoder_input_port())
+        builder.Connect(driver["phase_currents"], current.get_phase_currents_input_port())
         velocity = None
         if mode == "velocity":
-            velocity = builder.AddNamedSystem("velocity_loop",
-                                              VelocityLoop([gains.velocity], model))
-            builder.Connect(velocity.get_current_desired_output_port(),
-                            current.get_current_desired_input_port())
-        voltage = current.get_voltage_output_port()
+            velocity = builder.AddNamedSystem("velocity_loop", VelocityLoop(
+                [gains.velocity], model, series_elastic=series_elastic))
+            builder.Connect(velocity.get_bundle_output_port(),
+                            current.get_current_command_input_port())
+            builder.Connect(driver["sensed"], velocity.get_sensed_input_port())
+            builder.Connect(driver["encoder"], velocity.get_encoder_input_port())
+        # The voltage field of the bundle, selected in C++ (as `wiring` does).
+        select = builder.AddNamedSystem("voltage", MatrixGain(current.layout.selector("voltage")))
+        builder.Connect(current.get_bundle_output_port(), select.get_input_port())
+        voltage = select.get_output_port()
         if latch:
             hold = builder.AddSystem(ZeroOrderHold(current.period, 1))
             builder.Connect(voltage, hold.get_input_port())
@@ -217,28 +234,24 @@ class StandDiagram:
         return InnerLoops(velocity=velocity, current=current, voltage=voltage)
 
     @staticmethod
-    def _connect_outer(builder, loops, link, stand, plant, actuation, sensors, logs):
-        """Spring sensor, link sensor and the stand's gravity into impedance and torque."""
-        spring = builder.AddSystem(SpringDeflectionSensor(
-            plant, [stand.name], actuation=actuation, config=sensors))
-        builder.Connect(plant.get_state_output_port(), spring.get_state_input_port())
+    def _connect_dynamics(builder, loops, linear, stand, plant, logs, drive):
+        """RoboDyn's inputs (driven) and the stand's gravity into the ImpedanceLoop's
+        `dynamics` (`layout.dynamics` order, gathered in C++)."""
         gravity = builder.AddSystem(StandGravity(stand, plant.gravity_field().gravity_vector()))
-        position = link.get_position_measured_output_port()
-        velocity = link.get_velocity_measured_output_port()
-        for source, port in (
-                (spring.get_spring_deflection_output_port(),
-                 loops.torque.get_spring_deflection_input_port()),
-                (velocity, loops.torque.get_velocity_measured_input_port()),
-                (position, gravity.get_position_measured_input_port()),
-                (gravity.get_gravity_torque_output_port(),
-                 loops.impedance.get_gravity_torque_input_port()),
-                (position, loops.impedance.get_position_measured_input_port()),
-                (velocity, loops.impedance.get_velocity_measured_input_port())):
-            builder.Connect(source, port)
+        builder.Connect(linear.position_measured, gravity.get_position_measured_input_port())
+        fields = layout.dynamics(1).fields
+        dynamics = builder.AddSystem(Multiplexer([size for _, size in fields]))
+        for i, (name, _) in enumerate(fields):
+            if name == "gravity_torque":
+                builder.Connect(gravity.get_gravity_torque_output_port(),
+                                dynamics.get_input_port(i))
+            else:
+                drive(name, dynamics.get_input_port(i))
+        builder.Connect(dynamics.get_output_port(0), loops.impedance.get_dynamics_input_port())
         logs.update(torque_desired=loops.impedance.get_torque_desired_output_port(),
                     feedback_torque=loops.impedance.get_feedback_torque_output_port(),
                     feedback_saturated=loops.impedance.get_feedback_saturated_output_port(),
-                    torque_measured=spring.get_torque_measured_output_port(),
+                    torque_measured=linear.torque_measured,
                     gravity_torque=gravity.get_gravity_torque_output_port())
 
     def _set_initial(self, angle):

@@ -1,9 +1,11 @@
 """Time the station against its plant alone and against Drake's C++ controllers (issue 6).
 
-Writes DIR/bench.json and prints wall seconds per simulated second for each variant: the
-bare plant, the plant side (plant + motor electrics at zero voltage), the whole station, and
-the plant under a C++ joint PD at the Multi-Loop rates with gravity compensation at 50 Hz;
-then the cProfile of a station run by source file (one system per file) and by function.
+Writes DIR/bench.json and prints wall seconds per simulated second (and us per 5 kHz tick)
+for each variant: the bare plant, the plant side (plant + motor electrics at zero voltage),
+the whole station, and the plant under a C++ joint PD at the Multi-Loop rates with gravity
+compensation at 50 Hz; the ratios station / plant side, / drake, / plant; the Python
+callbacks and Evals per tick of the station; then the cProfile of a station run by source
+file (one system per file) and by function.
 """
 
 import dataclasses
@@ -16,10 +18,13 @@ from r2_drake.bench.diagram_bench import (
     SETUP,
     WARMUP_STEPS,
     bench_row,
+    count_crossings,
     measure_all,
     plant_size,
     profile_station,
 )
+
+CROSSINGS_SECONDS = 0.02  # s of station run whose Python calls are counted
 
 
 def configure(parser) -> None:
@@ -68,6 +73,8 @@ def bench(variants, sim_seconds: float, repeats: int, profile_seconds: float) ->
                      "InverseDynamics gravity compensation behind a 0.02 s ZOH",
         },
         "rows": [dataclasses.asdict(r) for r in rows],
+        "crossings": [dataclasses.asdict(count_crossings(v, CROSSINGS_SECONDS))
+                      for v in variants],
         "measurements": [dict(dataclasses.asdict(m), wall_per_sim_second=m.wall_per_sim_second)
                          for m in measurements],
     }
@@ -92,6 +99,11 @@ def table(result: dict) -> str:
                      f"{r['plant']:7.2f} {r['plant_side']:7.2f} {r['station']:8.2f} "
                      f"{r['station_over_plant_side']:9.2f} {r['drake']:7.2f} "
                      f"{r['station_over_drake']:9.2f}")
+    lines.append("us per 5 kHz tick; station / bare plant; Python crossings per tick:")
+    for r, c in zip(result["rows"], result["crossings"], strict=True):
+        ticks = "  ".join(f"{case} {us:.0f}" for case, us in r["us_per_tick"].items())
+        lines.append(f"{r['variant']:9s} {ticks}  st/plant {r['station_over_plant']:.2f}  "
+                     f"callbacks {c['callbacks_per_tick']:.1f}  evals {c['evals_per_tick']:.1f}")
     lines.append(f"{'variant':9s} {'case':10s} {'systems':>7s} {'python':>6s} "
                  f"{'build s':>7s} {'drift rad':>9s}")
     for m in result["measurements"]:

@@ -3,7 +3,10 @@
 Discrete at the controller period, it holds the bridge voltage over each period (the single
 latch at the end of the Multi-Loop chain) and integrates with `substeps` semi-implicit Euler
 steps. State x = [i_q, motor angle, motor velocity, link angle, link velocity]; outputs are
-functions of the state only (no feedthrough from `voltage`).
+functions of the state only (no feedthrough from `voltage`): the separate signals below, and
+packed in the Multi-Loop's layouts (`r2_drake/multiloop/layout.py`) what the loops read:
+`sensed` (`layout.sensed`, series-elastic or not as the params), `encoder` (`layout.encoder`;
+counts are not modelled and stay 0) and `phase_currents` (`layout.phase_currents`).
 """
 
 import dataclasses
@@ -11,6 +14,7 @@ import dataclasses
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from r2_drake.multiloop import layout
 from r2_drake.multiloop.phase_currents import phase_currents_from_q
 
 
@@ -59,6 +63,24 @@ class JointTestPlant(LeafSystem):
             self.DeclareVectorOutputPort(
                 name, 1, lambda c, out, f=function: out.SetAtIndex(
                     0, f(c.get_discrete_state(self._state_index).value())), ticket)
+        sensed = {"motor_velocity": "motor_velocity", "position": "position_measured",
+                  "velocity": "velocity_measured"}
+        if params.series_elastic:
+            sensed["spring_deflection"] = "spring_deflection"
+        bundles = {  # name: (layout, {field: the output above})
+            "sensed": (layout.sensed(1, params.series_elastic), sensed),
+            "encoder": (layout.encoder(1), {"motor_position": "motor_position",
+                                            "electrical_angle": "electrical_angle"}),
+            "phase_currents": (layout.phase_currents(1), {"phase_current_a": "phase_current_a",
+                                                          "phase_current_b": "phase_current_b"}),
+        }
+        for name, (fields, signals) in bundles.items():
+            functions = {field: outputs[signal] for field, signal in signals.items()}
+            self.DeclareVectorOutputPort(
+                name, fields.size, lambda c, out, fields=fields, functions=functions:
+                out.SetFromVector(fields.pack(**{
+                    field: f(c.get_discrete_state(self._state_index).value())
+                    for field, f in functions.items()})), ticket)
 
     def _theta_e(self, x):
         return self._p.pole_pairs * x[1]

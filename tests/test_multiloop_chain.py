@@ -6,10 +6,20 @@ import unittest
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, Sine
+from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Multiplexer, Sine
 
-from r2_drake.multiloop import ActuatorModel, CurrentLoop, VelocityLoop, load_multiloop_gains
-from r2_drake.multiloop.wiring import add_rigid_loops, add_series_elastic_loops
+from r2_drake.multiloop import (
+    ActuatorModel,
+    CurrentLoop,
+    VelocityLoop,
+    layout,
+    load_multiloop_gains,
+)
+from r2_drake.multiloop.wiring import (
+    add_rigid_loops,
+    add_series_elastic_loops,
+    connect_driver_signals,
+)
 from tests.multiloop_test_plant import JointTestPlant, JointTestPlantParams
 
 GAINS = load_multiloop_gains()
@@ -38,15 +48,10 @@ def belief(p: JointTestPlantParams, velocity_limit, n=1, **overrides) -> Actuato
 
 
 def connect_sensors(builder, plant, loops):
-    """Wire the test plant's sensors into whichever loops exist (by port name)."""
-    for loop in (getattr(loops, name, None) for name in
-                 ("impedance", "torque", "position", "velocity", "current")):
-        if loop is None:
-            continue
-        for i in range(loop.num_input_ports()):
-            port = loop.get_input_port(i)
-            if plant.HasOutputPort(port.get_name()) and not builder.IsConnectedOrExported(port):
-                builder.Connect(plant.GetOutputPort(port.get_name()), port)
+    """Wire the test plant's sensor vectors into every loop of a chain that reads them."""
+    connect_driver_signals(builder, loops, sensed=plant.GetOutputPort("sensed"),
+                           encoder=plant.GetOutputPort("encoder"),
+                           phase_currents=plant.GetOutputPort("phase_currents"))
 
 
 def constant(builder, port, value):
@@ -64,15 +69,22 @@ class LatencyTest(unittest.TestCase):
         diagram = builder.Build()
         simulator = Simulator(diagram)
         root = simulator.get_mutable_context()
+        sensed = layout.sensed(2, series_elastic=True)
+        at_rest = sensed.pack(position=[0.0, 0.0], velocity=[0.0, 0.0],
+                              spring_deflection=[0.0, 0.0], motor_velocity=[0.0, 0.0])
         inputs = {
-            loops.impedance: dict(position_measured=[0.0, 0.0], velocity_measured=[0.0, 0.0],
-                                  desired_state=[0.01, -0.02, 0.0, 0.0], stiffness=[300, 300],
-                                  damping=[5, 5], torque_limit=[50, 50],
-                                  torque_feedforward=[0, 0], gravity_torque=[1, 1]),
-            loops.torque: dict(spring_deflection=[0.0, 0.0], velocity_measured=[0.0, 0.0]),
-            loops.velocity: dict(motor_position=[0.0, 0.0], motor_velocity=[0.0, 0.0]),
-            loops.current: dict(phase_current_a=[0.0, 0.0], phase_current_b=[0.0, 0.0],
-                                electrical_angle=[0.0, 0.0], motor_velocity=[0.0, 0.0]),
+            loops.impedance: dict(sensed=at_rest, desired_state=[0.01, -0.02, 0.0, 0.0],
+                                  dynamics=layout.dynamics(2).pack(
+                                      stiffness=[300, 300], damping=[5, 5],
+                                      torque_limit=[50, 50], torque_feedforward=[0, 0],
+                                      gravity_torque=[1, 1])),
+            loops.torque: dict(sensed=at_rest),
+            loops.velocity: dict(encoder=layout.encoder(2).pack(motor_position=[0.0, 0.0]),
+                                 sensed=at_rest),
+            loops.current: dict(phase_currents=layout.phase_currents(2).pack(
+                                    phase_current_a=[0.0, 0.0], phase_current_b=[0.0, 0.0]),
+                                encoder=layout.encoder(2).pack(electrical_angle=[0.0, 0.0]),
+                                sensed=at_rest),
         }
         for system, values in inputs.items():
             context = system.GetMyMutableContextFromRoot(root)
@@ -82,8 +94,11 @@ class LatencyTest(unittest.TestCase):
         for k in range(12):
             if k == change_at:  # half a tick before tick k: the next sample is the new one
                 simulator.AdvanceTo((k - 0.5) * T)
-                loops.impedance.get_position_measured_input_port().FixValue(
-                    loops.impedance.GetMyMutableContextFromRoot(root), np.array([0.005, 0.0]))
+                # The impedance loop's link position sample (only it reads position).
+                moved = at_rest.copy()
+                moved[sensed.slice("position")] = [0.005, 0.0]
+                loops.impedance.get_sensed_input_port().FixValue(
+                    loops.impedance.GetMyMutableContextFromRoot(root), moved)
             simulator.AdvanceTo((k + 0.5) * T)  # read the hold between ticks k and k+1
             held.append(loops.voltage.Eval(loops.latch.GetMyContextFromRoot(root)).copy())
         return np.array(held)
@@ -136,13 +151,10 @@ class ClosedLoopTest(unittest.TestCase):
         builder.Connect(loops.voltage, plant.get_input_port())
         connect_sensors(builder, plant, loops)
         impedance = loops.impedance
-        for port, value in ((impedance.get_desired_state_input_port(), [0.1, 0.0]),
-                            (impedance.get_stiffness_input_port(), [200.0]),
-                            (impedance.get_damping_input_port(), [4.5]),
-                            (impedance.get_torque_limit_input_port(), [40.0]),
-                            (impedance.get_torque_feedforward_input_port(), [0.0]),
-                            (impedance.get_gravity_torque_input_port(), [5.0])):
-            constant(builder, port, value)
+        constant(builder, impedance.get_desired_state_input_port(), [0.1, 0.0])
+        constant(builder, impedance.get_dynamics_input_port(), layout.dynamics(1).pack(
+            stiffness=[200.0], damping=[4.5], torque_limit=[40.0], torque_feedforward=[0.0],
+            gravity_torque=[5.0]))
         context = self.simulate(builder, 1.0)
         plant_context = plant.GetMyContextFromRoot(context)
         q = plant.GetOutputPort("position_measured").Eval(plant_context)[0]
@@ -162,19 +174,25 @@ class ClosedLoopTest(unittest.TestCase):
         model = belief(NECK, 2.0)
         builder = DiagramBuilder()
         plant = builder.AddSystem(JointTestPlant(NECK))
-        loop = builder.AddSystem(VelocityLoop([velocity], model))
-        current = builder.AddSystem(CurrentLoop([gains.current], model))
-        builder.Connect(loop.get_current_desired_output_port(),
-                        current.get_current_desired_input_port())
+        loop = builder.AddSystem(VelocityLoop([velocity], model, series_elastic=False))
+        current = builder.AddSystem(CurrentLoop([gains.current], model, series_elastic=False))
+        builder.Connect(loop.get_bundle_output_port(), current.get_current_command_input_port())
         builder.Connect(current.get_voltage_output_port(), plant.get_input_port())
-        for port in ("motor_position", "motor_velocity"):
+        for port in ("encoder", "sensed"):
             builder.Connect(plant.GetOutputPort(port), loop.GetInputPort(port))
-        for port in ("phase_current_a", "phase_current_b", "electrical_angle", "motor_velocity"):
+        for port in ("phase_currents", "encoder", "sensed"):
             builder.Connect(plant.GetOutputPort(port), current.GetInputPort(port))
         sine = builder.AddSystem(Sine(30.0, 2 * np.pi * 2.0, 0.0, 1))  # 30 rad/s motor, 2 Hz
-        builder.Connect(sine.get_output_port(0), loop.get_motor_velocity_desired_input_port())
-        builder.Connect(sine.get_output_port(1),
-                        loop.get_motor_acceleration_desired_input_port())
+        # [w_des, alpha_des] placed in the PositionLoop bundle a rigid VelocityLoop reads.
+        fields = layout.velocity_command(1, series_elastic=False)
+        command = builder.AddSystem(Multiplexer([1, 1]))
+        place = builder.AddSystem(MatrixGain(np.hstack(
+            [fields.selector(name).T for name in ("motor_velocity_desired",
+                                                   "motor_acceleration_desired")])))
+        builder.Connect(sine.get_output_port(0), command.get_input_port(0))
+        builder.Connect(sine.get_output_port(1), command.get_input_port(1))
+        builder.Connect(command.get_output_port(0), place.get_input_port())
+        builder.Connect(place.get_output_port(), loop.get_velocity_command_input_port())
         diagram = builder.Build()
         simulator = Simulator(diagram)
         context = simulator.get_mutable_context()
@@ -195,12 +213,12 @@ class ClosedLoopTest(unittest.TestCase):
                 plant = builder.AddSystem(JointTestPlant(NECK))
                 config = dataclasses.replace(GAINS.neck.current, current_feedback=feedback)
                 loop = builder.AddSystem(CurrentLoop(
-                    [config], belief(NECK, 2.0, resistance=[resistance])))
+                    [config], belief(NECK, 2.0, resistance=[resistance]), series_elastic=False))
                 builder.Connect(loop.get_voltage_output_port(), plant.get_input_port())
-                for port in ("electrical_angle", "motor_velocity") + (
-                        ("phase_current_a", "phase_current_b") if feedback else ()):
+                for port in ("encoder", "sensed") + (("phase_currents",) if feedback else ()):
                     builder.Connect(plant.GetOutputPort(port), loop.GetInputPort(port))
-                constant(builder, loop.get_current_desired_input_port(), [1.0])
+                constant(builder, loop.get_current_command_input_port(),
+                         layout.velocity(1).pack(current_desired=[1.0]))
                 context = self.simulate(builder, 0.02)  # the rotor spins up meanwhile
                 plant_context = plant.GetMyContextFromRoot(context)
                 self.assertGreater(plant.GetOutputPort("motor_velocity").Eval(

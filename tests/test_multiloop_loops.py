@@ -1,4 +1,7 @@
-"""Each Multi-Loop loop on its own: ports, one update with FixValue, limits, interpolation."""
+"""Each Multi-Loop loop on its own: ports, one update with FixValue, limits, interpolation.
+
+Inputs are built with the layouts' `pack` (`r2_drake/multiloop/layout.py`); the fields a
+test does not set are NaN, so a loop reading a field it should not turns its outputs NaN."""
 
 import dataclasses
 import unittest
@@ -13,6 +16,7 @@ from r2_drake.multiloop import (
     PositionLoop,
     TorqueLoop,
     VelocityLoop,
+    layout,
     load_multiloop_gains,
 )
 from r2_drake.multiloop.config import (
@@ -25,6 +29,9 @@ from r2_drake.multiloop.config import (
 from r2_drake.multiloop.phase_currents import phase_currents_from_q, q_current_from_phases
 
 T = 0.0002
+N = 2  # joints of `actuators()`
+SENSED = layout.sensed(N, series_elastic=True)
+ENCODER = layout.encoder(N)
 
 
 def actuators(**overrides):
@@ -36,6 +43,15 @@ def actuators(**overrides):
         position_lower=[-1.0, -2.0], position_upper=[1.0, 0.5])
     values.update(overrides)
     return ActuatorModel(**values)
+
+
+def pack(fields: layout.Layout, **values):
+    """`fields.pack(**values)` with every field not given NaN instead of 0."""
+    vector = fields.pack(**values)
+    for name, _ in fields.fields:
+        if name not in values:
+            vector[fields.slice(name)] = np.nan
+    return vector
 
 
 def fix(system, context, **inputs):
@@ -72,17 +88,23 @@ class CurrentLoopTest(unittest.TestCase):
     # 1 ohm / 2 mH); the deadbeat gain R / (1 - a) is 5.2542 and 10.5083 V/A.
     A = np.exp(-0.1)
     GAIN_FF = np.array([0.5, 1.0]) / (1.0 - np.exp(-0.1))
+    COMMAND = layout.velocity(N)  # the VelocityLoop's bundle
+    PHASES = layout.phase_currents(N)
 
-    def make(self, **config):
+    def make(self, series_elastic=True, **config):
         cfg = CurrentLoopConfig(period=T, kp=2.0, ki=100.0, **config)
-        return CurrentLoop([cfg, dataclasses.replace(cfg, kp=1.0, ki=50.0)], actuators())
+        return CurrentLoop([cfg, dataclasses.replace(cfg, kp=1.0, ki=50.0)], actuators(),
+                           series_elastic=series_elastic)
 
     def test_ports(self):
-        inputs, outputs = ports(self.make())
-        self.assertEqual(inputs, {"current_desired": 2, "phase_current_a": 2,
-                                  "phase_current_b": 2, "electrical_angle": 2,
-                                  "motor_velocity": 2})
-        self.assertEqual(outputs, {"voltage": 2, "voltage_saturated": 2, "current_limited": 2})
+        loop = self.make()
+        inputs, outputs = ports(loop)
+        self.assertEqual(inputs, {"current_command": 8, "phase_currents": 4, "encoder": 6,
+                                  "sensed": 8})
+        self.assertEqual(outputs, {"bundle": 8, "voltage": 2, "voltage_saturated": 2,
+                                   "current_limited": 2})
+        self.assertEqual(loop.layout, layout.current(N))
+        self.assertEqual(ports(self.make(series_elastic=False))[0]["sensed"], 6)
 
     def test_one_update(self):
         a, gain = self.A, self.GAIN_FF
@@ -93,10 +115,12 @@ class CurrentLoopTest(unittest.TestCase):
 
         def measure(i_q):
             i_a, i_b = phase_currents_from_q(np.array(i_q), theta)
-            fix(loop, context, phase_current_a=i_a, phase_current_b=i_b)
+            fix(loop, context, phase_currents=pack(self.PHASES, phase_current_a=i_a,
+                                                   phase_current_b=i_b))
 
-        fix(loop, context, current_desired=[1.0, 30.0], electrical_angle=theta,
-            motor_velocity=[10.0, -20.0])
+        fix(loop, context, current_command=pack(self.COMMAND, current_desired=[1.0, 30.0]),
+            encoder=pack(ENCODER, electrical_angle=theta),
+            sensed=pack(SENSED, motor_velocity=[10.0, -20.0]))
         measure([0.8, -3.0])
         # Tick 0 (I = 0): R (i - a i_hat)/(1 - a) + k_e w + kp e, e = i - i_hat; joint 1
         # limited to 10 A.
@@ -126,8 +150,10 @@ class CurrentLoopTest(unittest.TestCase):
         loop = self.make(electrical_feedforward=False)
         context = loop.CreateDefaultContext()
         i_a, i_b = phase_currents_from_q(np.array([0.8, 9.0]), np.zeros(2))
-        fix(loop, context, current_desired=[1.0, 30.0], phase_current_a=i_a,
-            phase_current_b=i_b, electrical_angle=[0.0, 0.0], motor_velocity=[10.0, -20.0])
+        fix(loop, context, current_command=pack(self.COMMAND, current_desired=[1.0, 30.0]),
+            phase_currents=pack(self.PHASES, phase_current_a=i_a, phase_current_b=i_b),
+            encoder=pack(ENCODER, electrical_angle=[0.0, 0.0]),
+            sensed=pack(SENSED, motor_velocity=[10.0, -20.0]))
         # kp e + ki I only, e = i_cmd - i_hat.
         np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
                                    [2.0 * 0.2, 1.0 * 1.0], atol=1e-12)
@@ -139,9 +165,10 @@ class CurrentLoopTest(unittest.TestCase):
         a, gain = self.A, self.GAIN_FF
         g = 1.0 / gain  # (1 - a) / R
         cfg = CurrentLoopConfig(period=T, kp=5.0, ki=5.0, current_feedback=False)
-        loop = CurrentLoop([cfg, cfg], actuators())
+        loop = CurrentLoop([cfg, cfg], actuators(), series_elastic=True)
         context = loop.CreateDefaultContext()
-        fix(loop, context, current_desired=[1.0, -10.0], motor_velocity=[10.0, -20.0])
+        fix(loop, context, current_command=pack(self.COMMAND, current_desired=[1.0, -10.0]),
+            sensed=pack(SENSED, motor_velocity=[10.0, -20.0]))
         # Joint 0: deadbeat, then R i + k_e w. Joint 1 clips at -48 V for two ticks; the
         # prediction p <- a p + (1 - a)(v - k_e w)/R follows the clipped voltage.
         p1 = g[1] * (-48.0 + 1.0)
@@ -152,7 +179,7 @@ class CurrentLoopTest(unittest.TestCase):
         saturated = [[0.0, 1.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]]
         for tick, (voltage, clipped) in enumerate(zip(expected, saturated, strict=True)):
             with self.subTest(tick=tick):
-                # Phase ports unconnected: would raise if evaluated.
+                # phase_currents and encoder unconnected: would raise if evaluated.
                 np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
                                            voltage, atol=1e-9)
                 np.testing.assert_array_equal(
@@ -161,26 +188,39 @@ class CurrentLoopTest(unittest.TestCase):
 
 
 class VelocityLoopTest(unittest.TestCase):
-    def make(self, **config):
+    def make(self, series_elastic, **config):
+        """The loop, and the layouts of its velocity_command and sensed inputs (the
+        TorqueLoop's bundle and 4n signals, or the PositionLoop's and 3n)."""
         cfg = VelocityLoopConfig(period=T, kp=0.01, ki=2.0, coulomb_smoothing_velocity=1.0,
                                  hardstop_deceleration=5.0, hardstop_margin=0.02, **config)
-        return VelocityLoop([cfg, cfg], actuators())
+        return (VelocityLoop([cfg, cfg], actuators(), series_elastic=series_elastic),
+                layout.velocity_command(N, series_elastic), layout.sensed(N, series_elastic))
 
     def test_ports(self):
-        inputs, outputs = ports(self.make())
-        self.assertEqual(inputs, {"motor_velocity_desired": 2, "motor_acceleration_desired": 2,
-                                  "motor_position": 2, "motor_velocity": 2})
-        self.assertEqual(outputs, {"current_desired": 2, "velocity_limited": 2,
+        loop, _, _ = self.make(series_elastic=True)
+        inputs, outputs = ports(loop)
+        self.assertEqual(inputs, {"velocity_command": 8, "encoder": 6, "sensed": 8})
+        self.assertEqual(outputs, {"bundle": 8, "current_desired": 2, "velocity_limited": 2,
                                    "hardstop_active": 2})
+        self.assertEqual(loop.layout, layout.velocity(N))
+        rigid, _, _ = self.make(series_elastic=False)
+        self.assertEqual(ports(rigid)[0], {"velocity_command": 17, "encoder": 6, "sensed": 6})
 
     def test_one_update_speed_limit_and_hardstop(self):
-        loop = self.make()
+        for series_elastic in (True, False):
+            with self.subTest(series_elastic=series_elastic):
+                self.check_one_update_speed_limit_and_hardstop(series_elastic)
+
+    def check_one_update_speed_limit_and_hardstop(self, series_elastic):
+        loop, command, sensed = self.make(series_elastic)
         context = loop.CreateDefaultContext()
         # Joint 0 free: w_des 50 rad/s. Joint 1 at 0.48 rad = 0.5 - margin - 0 ... 0.005 rad
         # room: w_up = 160 sqrt(2 * 5 * 0.005) = 35.78 rad/s < w_des = 150 (speed limit 160).
-        fix(loop, context, motor_velocity_desired=[50.0, 150.0],
-            motor_acceleration_desired=[1000.0, 1000.0],
-            motor_position=[0.0, 160.0 * 0.475], motor_velocity=[40.0, 30.0])
+        fix(loop, context,
+            velocity_command=pack(command, motor_velocity_desired=[50.0, 150.0],
+                                  motor_acceleration_desired=[1000.0, 1000.0]),
+            encoder=pack(ENCODER, motor_position=[0.0, 160.0 * 0.475]),
+            sensed=pack(sensed, motor_velocity=[40.0, 30.0]))
         w_up = 160.0 * np.sqrt(2 * 5.0 * 0.005)
         tau0 = 0.01 * 10.0 + 0.01 * np.tanh(50.0) + 1e-4 * 50.0 + 1e-5 * 1000.0
         tau1 = 0.01 * (w_up - 30.0) + 0.02 * np.tanh(w_up) + 2e-4 * w_up  # alpha zeroed
@@ -192,19 +232,25 @@ class VelocityLoopTest(unittest.TestCase):
         tau0 += 2.0 * T * 10.0
         self.assertAlmostEqual(loop.get_current_desired_output_port().Eval(context)[0],
                                tau0 / 0.05, places=12)
-        fix(loop, context, motor_velocity_desired=[250.0, -150.0])  # limits 200, 160 rad/s
+        fix(loop, context,  # limits 200, 160 rad/s
+            velocity_command=pack(command, motor_velocity_desired=[250.0, -150.0],
+                                  motor_acceleration_desired=[1000.0, 1000.0]))
         np.testing.assert_array_equal(loop.get_velocity_limited_output_port().Eval(context),
                                       [1.0, 0.0])
 
     def test_hardstop_zero_at_limit(self):
-        loop = self.make(friction_feedforward=False)
-        context = loop.CreateDefaultContext()
-        fix(loop, context, motor_velocity_desired=[10.0, 10.0],
-            motor_acceleration_desired=[0.0, 0.0], motor_position=[100.0 * 0.99, 0.0],
-            motor_velocity=[0.0, 10.0])
-        current = loop.get_current_desired_output_port().Eval(context)
-        self.assertEqual(current[0], 0.0)  # past upper - margin: only moving away allowed
-        self.assertEqual(current[1], 0.0)  # on target, no friction feedforward
+        for series_elastic in (True, False):
+            with self.subTest(series_elastic=series_elastic):
+                loop, command, sensed = self.make(series_elastic, friction_feedforward=False)
+                context = loop.CreateDefaultContext()
+                fix(loop, context,
+                    velocity_command=pack(command, motor_velocity_desired=[10.0, 10.0],
+                                          motor_acceleration_desired=[0.0, 0.0]),
+                    encoder=pack(ENCODER, motor_position=[100.0 * 0.99, 0.0]),
+                    sensed=pack(sensed, motor_velocity=[0.0, 10.0]))
+                current = loop.get_current_desired_output_port().Eval(context)
+                self.assertEqual(current[0], 0.0)  # past upper - margin: only moving away
+                self.assertEqual(current[1], 0.0)  # on target, no friction feedforward
 
 
 class TorqueLoopTest(unittest.TestCase):
@@ -212,13 +258,16 @@ class TorqueLoopTest(unittest.TestCase):
         cfg = TorqueLoopConfig(period=T, kp=50.0, ki=400.0)
         loop = TorqueLoop([cfg, cfg], actuators())
         inputs, outputs = ports(loop)
-        self.assertEqual(inputs, {"torque_desired": 2, "acceleration_desired": 2,
-                                  "spring_deflection": 2, "velocity_measured": 2})
-        self.assertEqual(outputs, {"motor_velocity_desired": 2,
+        self.assertEqual(inputs, {"torque_command": 23, "sensed": 8})
+        self.assertEqual(outputs, {"bundle": 8, "motor_velocity_desired": 2,
                                    "motor_acceleration_desired": 2, "torque_measured": 2})
+        self.assertEqual(loop.layout, layout.torque(N))
+        command = layout.impedance(N)  # the ImpedanceLoop's bundle
         context = loop.CreateDefaultContext()
-        fix(loop, context, torque_desired=[10.0, -20.0], acceleration_desired=[1.0, 2.0],
-            spring_deflection=[0.008, -0.004], velocity_measured=[0.5, -0.1])
+        fix(loop, context,
+            torque_command=pack(command, torque_desired=[10.0, -20.0],
+                                acceleration_desired=[1.0, 2.0]),
+            sensed=pack(SENSED, spring_deflection=[0.008, -0.004], velocity=[0.5, -0.1]))
         np.testing.assert_allclose(loop.get_torque_measured_output_port().Eval(context),
                                    [8.0, -16.0])
         np.testing.assert_allclose(
@@ -228,7 +277,9 @@ class TorqueLoopTest(unittest.TestCase):
                     160.0 * (-0.1 + (50.0 * -4.0 + 400.0 * T * -4.0) / 4000.0)]
         np.testing.assert_allclose(
             loop.get_motor_velocity_desired_output_port().Eval(context), expected, rtol=1e-12)
-        fix(loop, context, torque_desired=[11.0, -20.0])  # rate feedforward (1 N m in one T)
+        fix(loop, context,  # rate feedforward (1 N m in one T)
+            torque_command=pack(command, torque_desired=[11.0, -20.0],
+                                acceleration_desired=[1.0, 2.0]))
         self.assertAlmostEqual(
             loop.get_motor_velocity_desired_output_port().Eval(context)[0],
             100.0 * (0.5 + (1.0 / T + 50.0 * 3.0 + 400.0 * T * 2.0) / 1000.0), places=9)
@@ -243,26 +294,27 @@ class ImpedanceLoopTest(unittest.TestCase):
         cfg = ImpedanceLoopConfig(period=T, filter_time_constant=0.0, **config)
         loop = ImpedanceLoop([cfg] * n)
         context = loop.CreateDefaultContext()
-        fix(loop, context, position_measured=np.zeros(n), velocity_measured=np.zeros(n),
-            desired_state=np.zeros(2 * n), stiffness=np.full(n, 100.0),
-            damping=np.full(n, 5.0), torque_limit=np.full(n, 10.0),
-            torque_feedforward=np.full(n, 1.0), gravity_torque=np.full(n, 2.0))
+        fix(loop, context,
+            sensed=pack(layout.sensed(n, True), position=np.zeros(n), velocity=np.zeros(n)),
+            desired_state=np.zeros(2 * n),
+            dynamics=pack(layout.dynamics(n), stiffness=np.full(n, 100.0),
+                          damping=np.full(n, 5.0), torque_limit=np.full(n, 10.0),
+                          torque_feedforward=np.full(n, 1.0), gravity_torque=np.full(n, 2.0)))
         return loop, context
 
     def test_ports(self):
         loop, _ = self.make(n=3)
         inputs, outputs = ports(loop)
-        self.assertEqual(inputs, {"position_measured": 3, "velocity_measured": 3,
-                                  "desired_state": 6, "stiffness": 3, "damping": 3,
-                                  "torque_limit": 3, "torque_feedforward": 3,
-                                  "gravity_torque": 3})
-        self.assertEqual(outputs, {"torque_desired": 3, "acceleration_desired": 3,
+        self.assertEqual(inputs, {"sensed": 12, "desired_state": 6, "dynamics": 15})
+        self.assertEqual(outputs, {"bundle": 33, "torque_desired": 3, "acceleration_desired": 3,
                                    "feedback_torque": 3, "feedback_saturated": 3,
                                    "command_stale": 3})
+        self.assertEqual(loop.layout, layout.impedance(3))
 
     def test_one_update_limit_and_filter(self):
         loop, context = self.make()
-        fix(loop, context, desired_state=[0.05, 0.3, 0.0, 0.0], velocity_measured=[0.2, 0.0])
+        fix(loop, context, desired_state=[0.05, 0.3, 0.0, 0.0],
+            sensed=pack(SENSED, position=[0.0, 0.0], velocity=[0.2, 0.0]))
         # joint 0: 100 * 0.05 - 5 * 0.2 = 4; joint 1: 100 * 0.3 = 30 -> limited to 10.
         np.testing.assert_allclose(loop.get_feedback_torque_output_port().Eval(context),
                                    [4.0, 10.0])
@@ -272,9 +324,10 @@ class ImpedanceLoopTest(unittest.TestCase):
                                       [0.0, 1.0])
         smooth = ImpedanceLoop([ImpedanceLoopConfig(period=T, filter_time_constant=3 * T)])
         c2 = smooth.CreateDefaultContext()
-        fix(smooth, c2, position_measured=[0.0], velocity_measured=[0.0],
-            desired_state=[0.05, 0.0], stiffness=[100.0], damping=[0.0], torque_limit=[10.0],
-            torque_feedforward=[1.0], gravity_torque=[3.0])
+        fix(smooth, c2, sensed=pack(layout.sensed(1, True), position=[0.0], velocity=[0.0]),
+            desired_state=[0.05, 0.0],
+            dynamics=pack(layout.dynamics(1), stiffness=[100.0], damping=[0.0],
+                          torque_limit=[10.0], torque_feedforward=[1.0], gravity_torque=[3.0]))
         self.assertAlmostEqual(smooth.get_torque_desired_output_port().Eval(c2)[0], 9.0 / 4)
         step(smooth, c2)  # tau = 9/4 + (9 - 9/4) / 4
         self.assertAlmostEqual(smooth.get_torque_desired_output_port().Eval(c2)[0],
@@ -282,16 +335,18 @@ class ImpedanceLoopTest(unittest.TestCase):
 
     def test_feedback_never_above_limit(self):
         loop, context = self.make(n=25, ki=50.0, integrator_enabled=True)
+        sensed, dynamics = layout.sensed(25, True), layout.dynamics(25)
         rng = np.random.default_rng(7)
         integral = np.zeros(25)  # I += T e each tick, except while winding up (docstring)
         for _ in range(200):
             limit = rng.uniform(0.0, 50.0, 25)
             q, qdot, desired = rng.normal(0, 1, 25), rng.normal(0, 3, 25), rng.normal(0, 1, 50)
             k, d = rng.uniform(0, 2000, 25), rng.uniform(0, 50, 25)
-            fix(loop, context, position_measured=q, velocity_measured=qdot,
-                desired_state=desired, stiffness=k, damping=d,
-                torque_limit=limit, torque_feedforward=rng.normal(0, 20, 25),
-                gravity_torque=rng.normal(0, 20, 25))
+            fix(loop, context, sensed=pack(sensed, position=q, velocity=qdot),
+                desired_state=desired,
+                dynamics=pack(dynamics, stiffness=k, damping=d, torque_limit=limit,
+                              torque_feedforward=rng.normal(0, 20, 25),
+                              gravity_torque=rng.normal(0, 20, 25)))
             e, de = desired[:25] - q, desired[25:] - qdot
             unclipped = k * e + d * de + 50.0 * integral
             feedback = loop.get_feedback_torque_output_port().Eval(context)
@@ -316,8 +371,10 @@ class ImpedanceLoopTest(unittest.TestCase):
 
     def test_breadcrumb_extrapolation(self):
         loop, context = self.make(n=1, max_extrapolation=0.04)
-        fix(loop, context, stiffness=[1.0], damping=[0.0], torque_limit=[1e9],
-            torque_feedforward=[0.0], gravity_torque=[0.0], desired_state=[1.0, 2.0])
+        fix(loop, context,
+            dynamics=pack(layout.dynamics(1), stiffness=[1.0], damping=[0.0],
+                          torque_limit=[1e9], torque_feedforward=[0.0], gravity_torque=[0.0]),
+            desired_state=[1.0, 2.0])
         tau = loop.get_feedback_torque_output_port()
 
         def at(t):
@@ -343,11 +400,13 @@ class PositionLoopTest(unittest.TestCase):
         cfg = PositionLoopConfig(period=0.002, kp=20.0, ki=10.0)
         loop = PositionLoop([cfg, cfg], actuators())
         inputs, outputs = ports(loop)
-        self.assertEqual(inputs, {"position_measured": 2, "desired_state": 4})
-        self.assertEqual(outputs, {"motor_velocity_desired": 2,
+        self.assertEqual(inputs, {"sensed": 6, "desired_state": 4})
+        self.assertEqual(outputs, {"bundle": 17, "motor_velocity_desired": 2,
                                    "motor_acceleration_desired": 2, "command_stale": 2})
+        self.assertEqual(loop.layout, layout.position(N))
         context = loop.CreateDefaultContext()
-        fix(loop, context, position_measured=[0.1, -0.2], desired_state=[0.2, -0.2, 0.5, 0.0])
+        fix(loop, context, sensed=pack(layout.sensed(N, False), position=[0.1, -0.2]),
+            desired_state=[0.2, -0.2, 0.5, 0.0])
         np.testing.assert_allclose(loop.get_motor_velocity_desired_output_port().Eval(context),
                                    [100.0 * (0.5 + 2.0), 0.0])
         step(loop, context)
@@ -381,16 +440,17 @@ class ConfigTest(unittest.TestCase):
         self.assertEqual(model.spring_stiffness[0], actuation.groups["leg"].spring_stiffness)
         gains = load_multiloop_gains().for_groups(groups)
         loop = TorqueLoop([g.torque for g in gains], model)
-        self.assertEqual(loop.get_torque_desired_input_port().size(), 25)
+        self.assertEqual(loop.get_torque_command_input_port().size(), layout.impedance(25).size)
+        self.assertEqual(loop.get_sensed_input_port().size(), 4 * 25)
 
     def test_bad_arguments(self):
         with self.assertRaisesRegex(ValueError, "period"):
             CurrentLoop([CurrentLoopConfig(period=T), CurrentLoopConfig(period=0.002)],
-                        actuators())
+                        actuators(), series_elastic=True)
         with self.assertRaisesRegex(ValueError, "ActuatorModel.resistance"):
             actuators(resistance=[0.5])
         with self.assertRaisesRegex(ValueError, "kp"):
-            VelocityLoop([VelocityLoopConfig(kp=-1.0)] * 2, actuators())
+            VelocityLoop([VelocityLoopConfig(kp=-1.0)] * 2, actuators(), series_elastic=True)
 
 
 if __name__ == "__main__":

@@ -2,15 +2,19 @@
 
 Series-elastic joints (legs, waist, arm joint0..4), all at 5 kHz on the joint drivers::
 
-    ImpedanceLoop --torque_desired, acceleration_desired--> TorqueLoop
-      --motor_velocity_desired, motor_acceleration_desired--> VelocityLoop
-      --current_desired--> CurrentLoop --voltage--> (latch) --> plant
+    ImpedanceLoop --bundle--> TorqueLoop --bundle--> VelocityLoop --bundle--> CurrentLoop
+      --bundle (voltage first)--> voltage selection (C++) --> (latch) --> plant
 
 Rigid joints (neck and grippers at 5 kHz on their drivers; wrists and fingers at 500 Hz on
 the brainstem)::
 
-    PositionLoop --motor_velocity_desired, motor_acceleration_desired--> VelocityLoop
-      --current_desired--> CurrentLoop --voltage--> (latch) --> plant
+    PositionLoop --bundle--> VelocityLoop --bundle--> CurrentLoop --> ... --> plant
+
+A bundle (`layout.py`) is one vector with the loop's whole result: its commands, its flags
+and what its own update needs; the named outputs (torque_desired, voltage, ...) are fields
+of it for users and logs. Every loop also reads the drivers' sensor vectors: `sensed`
+(linear in the plant state: one C++ gain per chain, `r2_drake/plant/linear_sensors.py`),
+the encoder's and the phase currents'.
 
 Each system is vectorised over the joints it serves (N from the length of its per-joint
 config list); gains per joint group come from `diagrams/multiloop_gains.yaml`
@@ -42,14 +46,15 @@ in discrete state, Drake's simultaneous discrete updates would add a tick per lo
    it), or a `ZeroOrderHold(current_loop.period)` sits between `voltage` and a continuous or
    faster-stepping plant. Sample at t_k, voltage applied over [t_k, t_k+1): one tick.
 
-Each loop computes its law ONCE per tick, in a cache entry ("law") whose prerequisites are
-the loop's input ports, its discrete state and (outer loops, for the breadcrumbs) the time;
-its outputs and its update both read it, and each output declares the cache entry (or the
-one input it depends on) as its prerequisite, so Drake's feedthrough and invalidation are
-exact.
+Each loop computes its law ONCE per evaluation, in its bundle output (a compiled kernel,
+`kernels.py`), whose prerequisites are the loop's input ports, its discrete state and (outer
+loops, for the breadcrumbs) the time; its named outputs and its update read the (cached)
+bundle, so Drake's feedthrough and invalidation are exact. Each evaluation costs one Python
+callback and one Eval per input port: at 5 kHz every crossing counts (about 2 us), so the
+loops read whole vectors, never one signal per port.
 
-Contract for the plant side: sensor outputs (encoder position/velocity, spring deflection,
-link position/velocity, phase currents via `phase_currents.phase_currents_from_q`,
+Contract for the plant side: sensor outputs (encoder position, motor velocity, spring
+deflection, link position/velocity, phase currents via `phase_currents.phase_currents_from_q`,
 electrical angle = pole_pairs * motor angle) must be direct functions of the plant state at
 the tick (quantisation and noise are fine); a sensor that latches its own sample in a
 discrete update at the same tick would add a tick of delay. The plant's outputs must not

@@ -43,7 +43,7 @@ class Series:
 class ExperimentHarness:
     def __init__(self, name: str, config: StationConfig, out: Path, *,
                  load_cells: list[str] = (), record_html: bool = True,
-                 visual_period: float = 1.0 / 30.0):
+                 record_mcap: bool = True, visual_period: float = 1.0 / 30.0):
         self.name, self.out = name, Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
         builder = DiagramBuilder()
@@ -61,7 +61,8 @@ class ExperimentHarness:
                 "load_cells", LoadCell(plant, list(load_cells), self.station.side.r2))
             builder.Connect(plant.get_reaction_forces_output_port(),
                             self.load_cell.get_reaction_forces_input_port())
-        self.log = McapRunLog(self.out / f"{name}.mcap")
+        # record_mcap False (benchmarks of the recorders' cost only): no log, no logger.
+        self.log = McapRunLog(self.out / f"{name}.mcap") if record_mcap else None
         self._sinks = {}
         self._add_recorders(builder, config)
         self.diagram = builder.Build()
@@ -114,7 +115,8 @@ class ExperimentHarness:
                      for axis in ("tx", "ty", "tz", "fx", "fy", "fz")]
             self._record(builder, "load_cell", self.load_cell.get_wrench_output_port(), names,
                          period)
-        self._add_mcap(builder, signals, period)
+        if self.log is not None:
+            self._add_mcap(builder, signals, period)
 
     def _add_mcap(self, builder, signals, period) -> None:
         station = self.station
@@ -183,7 +185,8 @@ class ExperimentHarness:
                 bar.update(self.time)
         finally:
             self.wall_seconds += time.perf_counter() - start
-            self.log.flush()
+            if self.log is not None:
+                self.log.flush()
             bar.close(self.time)
         return self.time
 
@@ -198,8 +201,10 @@ class ExperimentHarness:
 
     def finish(self) -> dict[str, Path]:
         """Close the log and write the playback; returns the files written."""
-        self.log.finish()
-        files = {"mcap": self.out / f"{self.name}.mcap"}
+        files = {}
+        if self.log is not None:
+            self.log.finish()
+            files["mcap"] = self.out / f"{self.name}.mcap"
         if self._visualizer is not None:
             self._visualizer.StopRecording()
             self._visualizer.PublishRecording()

@@ -42,6 +42,14 @@ class BenchCommandTest(unittest.TestCase):
         for case, us in row["us_per_tick"].items():  # 5000 ticks per simulated second
             self.assertAlmostEqual(us, 1e6 * row[case] / 5000.0, places=9, msg=case)
 
+    def test_targets(self):
+        (target,) = self.result["targets"]
+        (row,) = self.result["rows"]
+        self.assertEqual((target["variant"], target["metric"], target["target"]),
+                         ("legs", "station_over_plant_side", 2.2))
+        self.assertEqual(target["value"], row["station_over_plant_side"])
+        self.assertEqual(target["met"], row["station_over_plant_side"] <= 2.2)
+
     def test_crossings(self):
         (crossings,) = self.result["crossings"]
         self.assertEqual(crossings["variant"], "legs")

@@ -25,6 +25,8 @@ from r2_drake.bench.diagram_bench import (
 )
 
 CROSSINGS_SECONDS = 0.02  # s of station run whose Python calls are counted
+# Issue 9's targets: the station at most this many times the plant with its electrics.
+STATION_OVER_PLANT_SIDE_TARGETS = {"legs": 2.2, "no_hands": 1.8}
 
 
 def configure(parser) -> None:
@@ -73,6 +75,11 @@ def bench(variants, sim_seconds: float, repeats: int, profile_seconds: float) ->
                      "InverseDynamics gravity compensation behind a 0.02 s ZOH",
         },
         "rows": [dataclasses.asdict(r) for r in rows],
+        "targets": [{"variant": r.variant, "metric": "station_over_plant_side",
+                     "value": r.station_over_plant_side,
+                     "target": STATION_OVER_PLANT_SIDE_TARGETS[r.variant],
+                     "met": r.station_over_plant_side
+                     <= STATION_OVER_PLANT_SIDE_TARGETS[r.variant]} for r in rows],
         "crossings": [dataclasses.asdict(count_crossings(v, CROSSINGS_SECONDS))
                       for v in variants],
         "measurements": [dict(dataclasses.asdict(m), wall_per_sim_second=m.wall_per_sim_second)
@@ -104,6 +111,9 @@ def table(result: dict) -> str:
         ticks = "  ".join(f"{case} {us:.0f}" for case, us in r["us_per_tick"].items())
         lines.append(f"{r['variant']:9s} {ticks}  st/plant {r['station_over_plant']:.2f}  "
                      f"callbacks {c['callbacks_per_tick']:.1f}  evals {c['evals_per_tick']:.1f}")
+    for t in result["targets"]:
+        lines.append(f"target {t['variant']} {t['metric']} {t['value']:.2f} <= {t['target']}: "
+                     + ("met" if t["met"] else "MISSED"))
     lines.append(f"{'variant':9s} {'case':10s} {'systems':>7s} {'python':>6s} "
                  f"{'build s':>7s} {'drift rad':>9s}")
     for m in result["measurements"]:

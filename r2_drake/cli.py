@@ -16,14 +16,33 @@ COMMANDS = {
 }
 
 
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter,
+                     argparse.RawDescriptionHelpFormatter):
+    """Every option's default shown (unless it is none or off, or the help names it); the
+    commands' docstrings as written."""
+
+    def _get_help_string(self, action):
+        if action.default in (None, False) or "default" in (action.help or ""):
+            return action.help
+        return super()._get_help_string(action)
+
+
+def _summary(doc: str) -> str:
+    """A docstring's first paragraph on one line (the subcommand's one-line help)."""
+    return " ".join(doc.strip().split("\n\n")[0].split())
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="r2-sim", description=__doc__)
+    parser = argparse.ArgumentParser(prog="r2-sim", description=__doc__,
+                                     formatter_class=_HelpFormatter)
     subparsers = parser.add_subparsers(dest="command", required=True)
     modules = {}
     for name, module_name in COMMANDS.items():
         module = importlib.import_module(f"r2_drake.commands.{module_name}")
         modules[name] = module
-        module.configure(subparsers.add_parser(name, help=module.__doc__.splitlines()[0]))
+        module.configure(subparsers.add_parser(
+            name, help=_summary(module.__doc__), description=module.__doc__,
+            formatter_class=_HelpFormatter))
     args = parser.parse_args(argv)
     try:
         return modules[args.command].run(args) or 0

@@ -10,7 +10,6 @@ file (one system per file) and by function.
 
 import dataclasses
 import json
-from pathlib import Path
 
 from r2_drake.bench.diagram_bench import (
     BENCH_VARIANTS,
@@ -23,6 +22,7 @@ from r2_drake.bench.diagram_bench import (
     plant_size,
     profile_station,
 )
+from r2_drake.commands.common import add_out_argument
 
 CROSSINGS_SECONDS = 0.02  # s of station run whose Python calls are counted
 # Issue 9's targets: the station at most this many times the plant with its electrics.
@@ -30,13 +30,13 @@ STATION_OVER_PLANT_SIDE_TARGETS = {"legs": 2.2, "no_hands": 1.8}
 
 
 def configure(parser) -> None:
-    parser.add_argument("--out", type=Path, required=True, help="output directory (created)")
+    add_out_argument(parser, "bench")
     parser.add_argument("--sim-seconds", type=float, default=0.3,
                         help="simulated seconds timed per diagram (default 0.3)")
     parser.add_argument("--repeats", type=int, default=3,
                         help="rounds over all diagrams; each keeps its fastest (default 3)")
     parser.add_argument("--variants", nargs="+", default=list(BENCH_VARIANTS),
-                        choices=list(BENCH_VARIANTS))
+                        choices=list(BENCH_VARIANTS), help="R2 model variants to time")
     parser.add_argument("--profile-seconds", type=float, default=0.1,
                         help="simulated seconds of the profiled station run of the first "
                              "variant; 0: no profile (default 0.1)")

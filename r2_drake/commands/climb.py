@@ -6,17 +6,22 @@ files are written either way).
 """
 
 import dataclasses
-from pathlib import Path
 
-from r2_drake.commands.common import add_no_html_argument, add_params_argument, exit_status
+from r2_drake.commands.common import (
+    add_no_html_argument,
+    add_out_argument,
+    add_params_argument,
+    exit_status,
+)
 from r2_drake.experiments.climb import run as run_climb
 from r2_drake.experiments.climb_params import ClimbParams, load_climb_params
 from r2_drake.station.config import load_station_config
 
 
 def configure(parser) -> None:
-    parser.add_argument("--out", type=Path, default=Path("out"), help="output directory")
-    parser.add_argument("--steps", type=int, default=None, help="climbing steps (>= 1)")
+    add_out_argument(parser, "climb")
+    parser.add_argument("--steps", type=int, default=None,
+                        help="climbing steps (>= 1; default: the params' step count)")
     add_params_argument(parser, "r2_drake.experiments.climb.ClimbParams")
     parser.add_argument("--config", default=None,
                         help="station YAML (default: the params' station, diagrams/climb.yaml)")

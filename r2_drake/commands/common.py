@@ -1,5 +1,22 @@
-"""What the experiment subcommands (`interact`, `draw`, `climb`) share: the `--params` and
-`--no-html` arguments and the exit status from the metrics, so they cannot drift apart."""
+"""What the subcommands share, so they cannot drift apart: the one `--out` rule (every
+command writes into `--out`, default `out/<command>`), the experiments' `--params` and
+`--no-html` arguments, the `--variant` choice and the exit status from the metrics."""
+
+from pathlib import Path
+
+from r2_drake.model.variants import VARIANTS
+
+
+def add_out_argument(parser, command: str) -> None:
+    """`--out DIR`: where the command writes its files (created); default out/<command>."""
+    parser.add_argument("--out", type=Path, default=Path("out") / command,
+                        help="output directory, created if missing")
+
+
+def add_variant_argument(parser, default: str = "full") -> None:
+    parser.add_argument("--variant", default=default, choices=VARIANTS,
+                        help="R2 model: full, no_hands (fingers welded relaxed) or legs "
+                             "(pelvis and climbing legs)")
 
 
 def add_params_argument(parser, schema: str) -> None:

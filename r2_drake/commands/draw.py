@@ -5,16 +5,20 @@ Writes DIR/draw.html, DIR/draw.mcap, PNG plots and DIR/summary.json, and prints 
 table. Exit status 1 if a target was missed (the files are written either way).
 """
 
-from pathlib import Path
 
-from r2_drake.commands.common import add_no_html_argument, add_params_argument, exit_status
+from r2_drake.commands.common import (
+    add_no_html_argument,
+    add_out_argument,
+    add_params_argument,
+    exit_status,
+)
 from r2_drake.experiments.draw import DrawParams, load_draw_params
 from r2_drake.experiments.draw import run as run_draw
 from r2_drake.station.config import load_station_config
 
 
 def configure(parser) -> None:
-    parser.add_argument("--out", type=Path, required=True, help="output directory (created)")
+    add_out_argument(parser, "draw")
     parser.add_argument("--laps", type=int, default=3, help="rectangles to draw (>= 1)")
     parser.add_argument("--config", default="draw.yaml",
                         help="station YAML (schema StationConfig, with robot.pen_gripper and "

@@ -5,16 +5,15 @@ Writes DIR/interact.html, DIR/interact.mcap, PNG plots and DIR/summary.json, and
 metrics table.
 """
 
-from pathlib import Path
 
-from r2_drake.commands.common import add_no_html_argument, add_params_argument
+from r2_drake.commands.common import add_no_html_argument, add_out_argument, add_params_argument
 from r2_drake.experiments.interact import InteractParams, load_interact_params
 from r2_drake.experiments.interact import run as run_interact
 from r2_drake.station.config import load_station_config
 
 
 def configure(parser) -> None:
-    parser.add_argument("--out", type=Path, required=True, help="output directory (created)")
+    add_out_argument(parser, "interact")
     parser.add_argument("--config", default="interact.yaml",
                         help="station YAML (schema StationConfig, with an `obstacle`); "
                              "a bare name is looked up in diagrams/")

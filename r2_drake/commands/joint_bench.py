@@ -5,12 +5,13 @@ Writes DIR/joint_bench.json and a PNG per test, and prints the metrics table.
 
 from r2_drake.bench.config import DEFAULT_BENCH_FILE, load_bench_config
 from r2_drake.bench.joint_bench import TESTS, run_joint_bench, table, write_outputs
+from r2_drake.commands.common import add_out_argument
 
 
 def configure(parser) -> None:
     parser.add_argument("--joint", required=True, help="source joint name, e.g. "
                         "r2/left_leg/joint3 (series-elastic) or r2/neck/joint0 (rigid)")
-    parser.add_argument("--out", required=True, help="output directory (created)")
+    add_out_argument(parser, "joint-bench")
     parser.add_argument("--tests", default=None,
                         help=f"comma-separated subset of {','.join(TESTS)} "
                              "(default: every test that applies to the joint)")

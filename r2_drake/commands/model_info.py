@@ -2,12 +2,12 @@
 
 import json
 
+from r2_drake.commands.common import add_variant_argument
 from r2_drake.model.info import model_info
-from r2_drake.model.variants import VARIANTS
 
 
 def configure(parser) -> None:
-    parser.add_argument("--variant", default="full", choices=VARIANTS)
+    add_variant_argument(parser)
     parser.add_argument("--rigid", action="store_true", help="the controllers' rigid model")
     parser.add_argument("--json", action="store_true", help="print JSON instead of tables")
 

@@ -1,22 +1,21 @@
 """Render R2 standing in its default pose among the handrails to a Meshcat HTML file."""
 
-from pathlib import Path
 
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
+from r2_drake.commands.common import add_out_argument, add_variant_argument
 from r2_drake.io.meshcat_recording import headless_meshcat, write_html
 from r2_drake.model import add_r2
 from r2_drake.model.builder import X_WORLD_ROBOT_BASE
-from r2_drake.model.variants import VARIANTS
 from r2_drake.model.world import add_world
 
 
 def configure(parser) -> None:
-    parser.add_argument("--variant", default="full", choices=VARIANTS)
-    parser.add_argument("--out", type=Path, default=Path("out"), help="output directory")
+    add_variant_argument(parser)
+    add_out_argument(parser, "render")
 
 
 def run(args) -> int:

@@ -9,13 +9,17 @@ $(STAMP): pyproject.toml constraints.txt
 	$(VENV)/bin/pip install --quiet -c constraints.txt -e '.[test]'
 	touch $(STAMP)
 
-.PHONY: demo test lint
+.PHONY: demo test test-unit lint
 demo: $(STAMP)
 	$(VENV)/bin/r2-sim climb --out out
 
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/python -m unittest discover -s tests -t . -v
+
+# Day-to-day: the unit tier only (no simulation longer than 0.5 s simulated).
+test-unit: $(STAMP)
+	$(VENV)/bin/python -m unittest discover -s tests/unit -t . -v
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -12,7 +12,7 @@ Two runs, both on the stanchion of `interact.yaml` (the bench's station, `bench_
 Recorded per sample (a C++ `VectorLogSink` at the plant step): the plant's state (link,
 motor and spring angles and rates: the spring torques are k times the spring angles), every
 motor current and every bridge voltage. Record anew with `python -m tests.golden_trace`;
-`tests/test_golden_trace.py` reproduces both to 1e-9 relative.
+`tests/system/test_golden_trace.py` reproduces both to 1e-9 relative.
 """
 
 import dataclasses

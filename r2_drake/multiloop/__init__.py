@@ -58,7 +58,7 @@ deflection, link position/velocity, phase currents via `phase_currents.phase_cur
 electrical angle = pole_pairs * motor angle) must be direct functions of the plant state at
 the tick (quantisation and noise are fine); a sensor that latches its own sample in a
 discrete update at the same tick would add a tick of delay. The plant's outputs must not
-feed through from `voltage` (no algebraic loop). `tests/test_multiloop_chain.py` checks the
+feed through from `voltage` (no algebraic loop). `tests/unit/test_multiloop_chain.py` checks the
 one-tick latency.
 """
 

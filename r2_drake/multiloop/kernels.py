@@ -4,7 +4,7 @@ calls on 2- to 25-element arrays, whose dispatch, not arithmetic, was the 5 kHz 
 Each kernel is the equation block of its system's docstring, written element by element in
 the same operation order as the numpy it replaces, so the results are bit-identical (IEEE
 + - * / and sqrt are exact; numba contracts nothing without fastmath; sin and cos match
-numpy's here, checked by `tests/test_multiloop_kernels.py`). numpy's tanh does not match
+numpy's here, checked by `tests/unit/test_multiloop_kernels.py`). numpy's tanh does not match
 libm's in the last bit, so the VelocityLoop passes numpy's tanh in. Parameters arrive as
 rows of one 2-D array per system (`p[ROW, joint]`, rows named in each system); states as
 one vector per system.

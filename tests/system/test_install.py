@@ -1,7 +1,8 @@
 """The package as a user installs it: a wheel that carries its models and configs.
 
-Builds the wheel with `pip wheel .`, installs it (no dependencies) into a temporary
-folder, and runs `r2-sim` from that copy in another folder (PYTHONPATH puts it ahead of the
+Builds the wheel with `pip wheel` (from a copy of the sources, so no build folder is left
+in the checkout), installs it (no dependencies) into a temporary folder, and runs `r2-sim`
+from that copy in another folder (PYTHONPATH puts it ahead of the
 editable checkout): `model-info`, `render` and a short `climb` must find every model and
 config inside the installed package. The dependencies are this environment's (a fresh
 virtual environment would reinstall Drake on every test run).
@@ -9,13 +10,15 @@ virtual environment would reinstall Drake on every test run).
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
 import unittest
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
+SOURCES = ("pyproject.toml", "README.md", "r2_drake", "models", "diagrams")  # what a wheel needs
 
 
 class WheelTest(unittest.TestCase):
@@ -25,10 +28,17 @@ class WheelTest(unittest.TestCase):
         tmp = Path(cls._tmp.name)
         wheels, cls.site, cls.cwd = tmp / "wheels", tmp / "site", tmp / "elsewhere"
         cls.cwd.mkdir()
-        subprocess.run([sys.executable, "-m", "pip", "wheel", str(REPO), "--no-deps", "-q",
+        source = tmp / "source"
+        source.mkdir()
+        for name in SOURCES:
+            if (REPO / name).is_dir():
+                shutil.copytree(REPO / name, source / name, symlinks=True,
+                                ignore=shutil.ignore_patterns("__pycache__"))
+            else:
+                shutil.copy2(REPO / name, source / name)
+        subprocess.run([sys.executable, "-m", "pip", "wheel", str(source), "--no-deps", "-q",
                         "-w", str(wheels)], check=True)
         (wheel,) = wheels.glob("r2_drake-*.whl")
-        cls.wheel = wheel
         subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
                         "--target", str(cls.site), str(wheel)], check=True)
 

@@ -19,6 +19,7 @@ from r2_drake.experiments.draw_analysis import (
     rectangle_corners,
 )
 from r2_drake.io.mcap_log import read_messages
+from r2_drake.io.meshcat_recording import animation_keyframes
 from r2_drake.model import add_r2
 from r2_drake.model.pen import PEN_TIP_FRAME, PenConfig, add_pen
 from r2_drake.paths import DIAGRAMS_DIR
@@ -87,9 +88,12 @@ class AnalysisTest(unittest.TestCase):
 
 
 class DrawConfigTest(unittest.TestCase):
+    def setUp(self):
+        self._tmp = tempfile.TemporaryDirectory()
+        self.addCleanup(self._tmp.cleanup)
+
     def _write(self, text: str) -> Path:
-        directory = Path(tempfile.mkdtemp())
-        path = directory / "station.yaml"
+        path = Path(self._tmp.name) / "station.yaml"
         path.write_text(text)
         return path
 
@@ -104,9 +108,9 @@ class DrawConfigTest(unittest.TestCase):
 
     def test_bad_station_config_names_the_field(self):
         base = (DIAGRAMS_DIR / "draw.yaml").read_text()
-        with self.assertRaisesRegex(Exception, "pen_grip"):
+        with self.assertRaisesRegex(ValueError, "pen_grip"):
             load_station_config(self._write(base.replace("pen_gripper:", "pen_grip:")))
-        with self.assertRaisesRegex(Exception, "robodyn_period"):
+        with self.assertRaisesRegex(ValueError, "robodyn_period"):
             load_station_config(self._write(base.replace("robodyn_period: 0.02",
                                                          "robodyn_period: -0.02")))
         config = load_station_config("draw.yaml")
@@ -122,15 +126,15 @@ class DrawConfigTest(unittest.TestCase):
             DrawParams(size=[0.1, -0.1]).check()
         with self.assertRaisesRegex(ValueError, "press_depth"):
             DrawParams(press_depth=-0.001).check()
-        with self.assertRaisesRegex(Exception, "sides"):
+        with self.assertRaisesRegex(ValueError, "sides"):
             load_draw_params(self._write("sides: 4\n"))
 
     def test_wrong_type_names_the_field(self):
         base = (DIAGRAMS_DIR / "draw.yaml").read_text()
-        with self.assertRaisesRegex(Exception, "robodyn_period"):
+        with self.assertRaisesRegex(ValueError, "robodyn_period"):
             load_station_config(self._write(base.replace("robodyn_period: 0.02",
                                                          "robodyn_period: fast")))
-        with self.assertRaisesRegex(Exception, "press_depth"):
+        with self.assertRaisesRegex(ValueError, "press_depth"):
             load_draw_params(self._write("press_depth: deep\n"))
 
 
@@ -139,7 +143,9 @@ class DrawRunTest(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.out = Path(tempfile.mkdtemp(prefix="test_draw_"))
+        cls._tmp = tempfile.TemporaryDirectory(prefix="test_draw_")
+        cls.addClassCleanup(cls._tmp.cleanup)
+        cls.out = Path(cls._tmp.name)
         cls.params = DrawParams(size=[0.02, 0.015], approach_distance=0.01)
         cls.result = run(config=load_station_config("draw.yaml"), out=cls.out, laps=1,
                          params=cls.params)
@@ -154,15 +160,11 @@ class DrawRunTest(unittest.TestCase):
         self.assertLess(self.metrics["max_feedback_torque_ratio"], 1.0)  # 1: saturated
 
     def test_pen_stays_on_the_board(self):
-        """Fails today (contact in about 57 % of the drawing samples): the whiteboard's
-        collision geometry has no contact material, so SceneGraph's default relaxation time
-        0.1 s applies, and SAP sums the pair's relaxation times: the contact damping is
-        k tau = 2e4 N/m x 0.1 s = 2000 N s/m, a wall of mud that stops the pen within a few
-        microns and lets the leg's elasticity throw it off again (micro-bounces at about
-        60 Hz, impacts of 10-30 N). With the board's relaxation time 0 (a rigid melamine face;
-        the felt tip carries the compliance and dissipation; tried by replacing its
-        proximity properties in the context) the same lap stays in contact in 100 % of the
-        samples (3.7 N mean, 4.7 N max). Needs a contact material in whiteboard.sdf."""
+        """The pen lands, settles and stays in contact. It needs the whiteboard's contact
+        material (whiteboard.sdf: relaxation time 0, a rigid melamine face; the felt tip
+        carries the compliance): with SceneGraph's default 0.1 s, which SAP sums over the
+        pair, the contact damping k tau = 2e4 N/m x 0.1 s is a wall of mud that throws the
+        pen off again (about 57 % contact, micro-bounces near 60 Hz)."""
         self.assertLess(self.metrics["settle_wait_s"], self.params.settle_timeout)
         self.assertGreaterEqual(self.metrics["contact_fraction"],
                                 self.params.contact_fraction_target)
@@ -183,7 +185,7 @@ class DrawRunTest(unittest.TestCase):
         for topic in TOPICS:
             self.assertGreater(len(contents.topic(topic)), 10, topic)
         html = (self.out / "draw.html").read_text()
-        self.assertIn("animation", html)
+        self.assertGreater(animation_keyframes(html), 100)  # the recorded run, not a still
         for name in ("pen_path", "path_error", "tracking_error", "feedback_torque", "gains",
                      "pen_contact_force"):
             self.assertGreater((self.out / f"{name}.png").stat().st_size, 1000, name)

@@ -24,7 +24,7 @@ from r2_drake.multiloop.config import (
     TorqueLoopConfig,
     VelocityLoopConfig,
 )
-from tests.test_multiloop_loops import actuators
+from tests.unit.test_multiloop_loops import actuators
 
 T = 0.0002
 N = 2  # joints of `actuators()`

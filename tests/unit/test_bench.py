@@ -69,7 +69,11 @@ class BenchCommandTest(unittest.TestCase):
         for m in measurements:
             self.assertAlmostEqual(m["wall_per_sim_second"], m["wall_seconds"] / 0.01)
             self.assertGreater(m["wall_seconds"], 0.0)
-            self.assertGreaterEqual(m["max_link_drift"], 0.0)
+        # The unactuated plant sags under gravity (about 2 mrad in these 10 ms); the station,
+        # which starts with its gravity torques, holds (0.4 mrad measured).
+        self.assertGreater(by_case["plant"]["max_link_drift"], 1e-3)
+        self.assertLess(by_case["station"]["max_link_drift"],
+                        0.5 * by_case["plant"]["max_link_drift"])
 
     def test_profile(self):
         profile = self.result["profile"]

@@ -8,7 +8,7 @@ import unittest
 import numpy as np
 
 from r2_drake.robodyn.trajectory import plan_joint_trajectory
-from tests.test_trajectory import GENERATOR_NAMES, TOL, TrajectoryChecks, dense, random_problem
+from tests.unit.test_trajectory import GENERATOR_NAMES, TOL, TrajectoryChecks, dense, random_problem
 
 
 class TestTrapezoidEdgeCases(TrajectoryChecks):

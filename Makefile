@@ -17,7 +17,7 @@ test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/python -m unittest discover -s tests -t . -v
 
-# Day-to-day: the unit tier only (component tests, no run of the whole station).
+# Day-to-day: the unit tier only (component tests and short runs, no experiment).
 test-unit: $(STAMP)
 	$(VENV)/bin/python -m unittest discover -s tests/unit -t . -v
 

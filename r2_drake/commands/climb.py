@@ -42,4 +42,4 @@ def run(args) -> int:
     html = args.out / "climb.html"
     if html.exists():
         print(f"open {html.resolve()} in a browser to play the run back")
-    return exit_status(metrics)
+    return exit_status(args.out / "summary.json")

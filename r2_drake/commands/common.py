@@ -4,6 +4,7 @@ command writes into `--out`, default `out/<command>`), the experiments' `--param
 
 from pathlib import Path
 
+from r2_drake.io.summary import read_summary
 from r2_drake.model.variants import VARIANTS
 
 
@@ -29,7 +30,13 @@ def add_no_html_argument(parser) -> None:
     parser.add_argument("--no-html", action="store_true", help="skip the Meshcat recording")
 
 
-def exit_status(metrics: dict) -> int:
-    """0 if no metric failed (a metric without a `passed` verdict does not fail), else 1."""
-    passed = all(getattr(m, "passed", None) is not False for m in metrics.values())
-    return 0 if passed else 1
+INTERRUPTED = 130  # the shell's status for a run stopped by SIGINT
+
+
+def exit_status(summary_path: Path) -> int:
+    """From the run's summary.json: INTERRUPTED if the run was stopped, 1 if a metric missed
+    its target, else 0 (a metric without a target does not fail)."""
+    summary = read_summary(summary_path)
+    if summary.get("run", {}).get("interrupted"):
+        return INTERRUPTED
+    return 1 if summary["passed"] is False else 0

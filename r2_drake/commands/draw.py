@@ -34,4 +34,4 @@ def run(args) -> int:
                       record_html=not args.no_html)
     files = [p for key, p in result.files.items() if key != "plots"] + result.files["plots"]
     print("wrote " + ", ".join(str(p) for p in files))
-    return exit_status(result.metrics)
+    return exit_status(args.out / "summary.json")

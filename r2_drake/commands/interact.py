@@ -6,7 +6,12 @@ metrics table.
 """
 
 
-from r2_drake.commands.common import add_no_html_argument, add_out_argument, add_params_argument
+from r2_drake.commands.common import (
+    add_no_html_argument,
+    add_out_argument,
+    add_params_argument,
+    exit_status,
+)
 from r2_drake.experiments.interact import InteractParams, load_interact_params
 from r2_drake.experiments.interact import run as run_interact
 from r2_drake.station.config import load_station_config
@@ -27,4 +32,4 @@ def run(args) -> int:
     result = run_interact(config=config, out=args.out, params=params,
                           record_html=not args.no_html)
     print("wrote " + ", ".join(str(p) for p in result.files.values()))
-    return 0
+    return exit_status(args.out / "summary.json")

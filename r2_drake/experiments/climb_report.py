@@ -45,7 +45,7 @@ def report(climb) -> dict:
                        "t_grasp": s.t_grasp, "corrections": s.corrections}
                       for s in climb.steps],
             "monitor_events": list(climb.monitor.status(climb.monitor_context).events)}
-    write_summary(h.out / "summary.json", values, info)
+    write_summary(h.out / "summary.json", values, info, h.run_record())
     print_table(values, title="climb")
     if climb.failure:
         print(f"climb stopped: {climb.failure}")

@@ -264,7 +264,8 @@ def run(*, config: StationConfig, out, laps: int = 3, params: DrawParams = DrawP
                                  params.contact_threshold)
     info = {"config": config.name, "params": dataclasses.asdict(params), "laps_asked": laps,
             "message": supervisor.message, "wall_time_s": harness.wall_seconds}
-    files["summary"] = write_summary(out / "summary.json", metrics, info)
+    files["summary"] = write_summary(out / "summary.json", metrics, info,
+                                     harness.run_record())
     print_table(metrics, title=f"draw: {supervisor.laps_done}/{laps} laps")
     if supervisor.message:
         print(f"draw: {supervisor.message}")

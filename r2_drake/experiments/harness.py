@@ -4,12 +4,26 @@ and the outputs (Meshcat HTML, MCAP log, recorded series for plots and metrics).
 A script builds an `ExperimentHarness`, then `run(end_time, supervisor)` advances the
 simulator in steps of `supervisor_period`, calling `supervisor(t)` between steps (the
 supervisory layer of the paper's Fig. 3, which talks to RoboDyn through the monitor and the
-dynamics commands). The MCAP log is written as the run goes, so a run stopped part-way
-leaves a readable file; `finish()` closes it and writes the HTML playback.
+dynamics commands). The MCAP log is written as the run goes; `finish()` closes it and writes
+the HTML playback.
+
+`--out` is the run's folder: the harness first clears the previous run's outputs there
+(summary.json, NAME.html, NAME.mcap, the PNG plots), so old results never sit beside new
+ones. From construction to `finish()`, Ctrl-C or SIGTERM stops the run at the next
+supervisor step (a second one stops at once): the script then finishes as usual on the
+partial run, and `run_record()` says it was interrupted (summary.json's "run", with the run
+id, start time, command line and config hash).
 """
 
 import dataclasses
+import datetime
+import hashlib
+import json
+import signal
+import sys
+import threading
 import time
+import uuid
 from pathlib import Path
 
 import numpy as np
@@ -44,8 +58,22 @@ class ExperimentHarness:
     def __init__(self, name: str, config: StationConfig, out: Path, *,
                  load_cells: list[str] = (), record_html: bool = True,
                  record_mcap: bool = True, visual_period: float = 1.0 / 30.0):
+        self.interrupted = False
+        self._restore_signals = self._catch_stop_signals()
         self.name, self.out = name, Path(out)
+        if self.out.exists() and not self.out.is_dir():
+            raise ValueError(f"--out {str(self.out)!r} is a file; give a folder for the run")
         self.out.mkdir(parents=True, exist_ok=True)
+        for old in [self.out / f"{name}.html", self.out / f"{name}.mcap",
+                    self.out / "summary.json", *self.out.glob("*.png")]:
+            old.unlink(missing_ok=True)
+        self._run_record = {
+            "run_id": uuid.uuid4().hex,
+            "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+            "command": " ".join(sys.argv),
+            "config_hash": hashlib.sha256(json.dumps(
+                dataclasses.asdict(config), sort_keys=True, default=str).encode()).hexdigest(),
+        }
         builder = DiagramBuilder()
         self.meshcat = headless_meshcat() if record_html else None
         self.station: Station = add_station(builder, config)
@@ -178,7 +206,7 @@ class ExperimentHarness:
         bar = ProgressBar(self.time, end_time, label=self.name)
         start = time.perf_counter()
         try:
-            while self.time < end_time - 1e-9:
+            while self.time < end_time - 1e-9 and not self.interrupted:
                 if supervisor(self.time):
                     break
                 self.simulator.AdvanceTo(min(self.time + period, end_time))
@@ -188,7 +216,29 @@ class ExperimentHarness:
             if self.log is not None:
                 self.log.flush()
             bar.close(self.time)
+        if self.interrupted:
+            print(f"{self.name}: interrupted at t = {self.time:.3f} s; partial outputs in "
+                  f"{self.out}", file=sys.stderr)
         return self.time
+
+    def _catch_stop_signals(self):
+        """SIGINT and SIGTERM set `interrupted` (the loop stops at its next step); a second
+        one acts as usual. Returns the function that puts the previous handlers back."""
+        if threading.current_thread() is not threading.main_thread():
+            return lambda: None
+        previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+
+        def stop(signum, frame):
+            self.interrupted = True
+            signal.signal(signum, previous[signum])
+
+        for s in previous:
+            signal.signal(s, stop)
+        return lambda: [signal.signal(s, h) for s, h in previous.items()]
+
+    def run_record(self) -> dict:
+        """What summary.json says of the run itself (see the module docstring)."""
+        return dict(self._run_record, interrupted=self.interrupted, stopped_at_s=self.time)
 
     def series(self, key: str) -> Series:
         sink, names = self._sinks[key]
@@ -201,6 +251,7 @@ class ExperimentHarness:
 
     def finish(self) -> dict[str, Path]:
         """Close the log and write the playback; returns the files written."""
+        self._restore_signals()
         files = {}
         if self.log is not None:
             self.log.finish()

@@ -176,7 +176,8 @@ def run(*, config: StationConfig, out: Path, params: InteractParams | None = Non
     info = {"config": config.name, "variant": config.robot.variant, "events": list(events),
             "tap_time_s": supervisor.tap_time, "resume_time_s": supervisor.resume_time,
             "tap_rule_peak_impulse_ns": supervisor.rule.peak_impulse}
-    files["summary"] = write_summary(out / "summary.json", result_metrics, info)
+    files["summary"] = write_summary(out / "summary.json", result_metrics, info,
+                                     harness.run_record())
     if not quiet:
         print_table(result_metrics, title="interact")
     return InteractResult(result_metrics, files, tuple(events), supervisor.tap_time,

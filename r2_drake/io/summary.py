@@ -55,10 +55,12 @@ def _metric(name: str, metric) -> Metric:
     return dataclasses.replace(metric, value=value)
 
 
-def summary_record(metrics: Mapping[str, object], info: Mapping | None = None) -> dict:
+def summary_record(metrics: Mapping[str, object], info: Mapping | None = None,
+                   run: Mapping | None = None) -> dict:
     """The JSON-able summary: {"metrics": {name: {value, unit, target, passed}}, "passed",
-    "notes", "info"}; "passed" is True/False over the metrics with a target, else None.
-    `info`: run facts (config, seed, durations), any JSON-able mapping."""
+    "notes", "info", "run"}; "passed" is True/False over the metrics with a target, else
+    None. `info`: run facts (config, seed, durations), any JSON-able mapping; `run`: the run
+    itself (id, start, command line, config hash, interrupted: the harness' run_record)."""
     record, notes = {}, []
     for name, metric in metrics.items():
         metric = _metric(name, metric)
@@ -82,14 +84,15 @@ def summary_record(metrics: Mapping[str, object], info: Mapping | None = None) -
         "passed": all(verdicts) if verdicts else None,
         "notes": notes,
         "info": jsonable(info or {}),
+        "run": jsonable(run or {}),
     }
 
 
-def write_summary(path, metrics: Mapping[str, object], info=None) -> Path:
+def write_summary(path, metrics: Mapping[str, object], info=None, run=None) -> Path:
     """Writes summary.json (see `summary_record`); returns the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(summary_record(metrics, info), indent=2, allow_nan=False)
+    text = json.dumps(summary_record(metrics, info, run), indent=2, allow_nan=False)
     path.write_text(text + "\n", encoding="utf-8")
     return path
 

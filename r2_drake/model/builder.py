@@ -85,11 +85,8 @@ def add_r2(
 def _add_joint(plant, instance, joint: JointDescription, variant, series_elastic, actuation):
     parent = plant.GetBodyByName(joint.parent, instance)
     child = plant.GetBodyByName(joint.child, instance)
-    X_PJ = RigidTransform(RollPitchYaw(joint.rpy), joint.xyz)
-    welded = variants.welded_angle(joint.name, variant) if joint.type == "revolute" else None
-    if joint.type == "fixed" or welded is not None:
-        if welded is not None:
-            X_PJ = X_PJ @ RigidTransform(_axis_rotation(joint.axis, welded))
+    X_PJ = joint_pose(joint, variant)
+    if not is_moving(joint, variant):
         plant.AddJoint(WeldJoint(joint.name, parent.body_frame(), child.body_frame(), X_PJ))
         return
     frame_J = plant.AddFrame(FixedOffsetFrame(f"{joint.name}/frame", parent.body_frame(), X_PJ))
@@ -125,6 +122,18 @@ def _add_joint(plant, instance, joint: JointDescription, variant, series_elastic
     if variants.coupled_driver(joint.name) is None:
         rotor_inertia = 0.0 if group.series_elastic else group.rotor_inertia
         _add_actuator(plant, joint.name, rigid, group.gear_ratio, rotor_inertia)
+
+
+def is_moving(joint: JointDescription, variant: str) -> bool:
+    """A revolute joint that this variant does not weld."""
+    return joint.type == "revolute" and variants.welded_angle(joint.name, variant) is None
+
+
+def joint_pose(joint: JointDescription, variant: str) -> RigidTransform:
+    """The child's pose in the parent at zero angle, at the welded angle where welded."""
+    X_PJ = RigidTransform(RollPitchYaw(joint.rpy), joint.xyz)
+    welded = variants.welded_angle(joint.name, variant) if joint.type == "revolute" else None
+    return X_PJ if welded is None else X_PJ @ RigidTransform(_axis_rotation(joint.axis, welded))
 
 
 def _default_angle(joint: JointDescription) -> float:

@@ -6,6 +6,8 @@ arms gold, the rest white, as R2 is painted. Collisions only where contact matte
 jaws, palms and fingertips (handrails, the whiteboard and the pen are the world's).
 """
 
+import dataclasses
+
 import numpy as np
 from pydrake.geometry import (
     AddContactMaterial,
@@ -13,6 +15,7 @@ from pydrake.geometry import (
     Capsule,
     CollisionFilterDeclaration,
     ProximityProperties,
+    Shape,
     Sphere,
 )
 from pydrake.math import RigidTransform, RotationMatrix
@@ -24,7 +27,9 @@ WHITE = np.array([0.93, 0.93, 0.90, 1.0])
 GOLD = np.array([0.80, 0.64, 0.25, 1.0])
 DARK = np.array([0.25, 0.25, 0.28, 1.0])
 _DENSITY = 1000.0  # kg/m^3, for sizing the centre-of-mass spheres only
-_FRICTION = CoulombFriction(0.8, 0.6)
+CONTACT_FRICTION = CoulombFriction(0.8, 0.6)  # static, dynamic
+CONTACT_DISSIPATION = 2.0  # s/m, Hunt-Crossley
+CONTACT_STIFFNESS = 2e5  # N/m, point contact
 
 
 def _color(link: str) -> np.ndarray:
@@ -51,34 +56,56 @@ def _segment_pose(p: np.ndarray) -> RigidTransform:
     return RigidTransform(RotationMatrix.MakeFromOneVector(z, 2), p / 2)
 
 
-def register_geometry(plant, instance, description: RobotDescription, links: list[str]) -> None:
+@dataclasses.dataclass(frozen=True)
+class LinkShape:
+    """One shape on a link: what `register_geometry` adds and what the exporters write."""
+
+    link: str
+    name: str  # the geometry's name in SceneGraph
+    X_BG: RigidTransform  # pose in the link frame
+    shape: Shape  # Box, Capsule or Sphere
+    color: np.ndarray  # rgba
+    collision: bool  # also a collision shape (with CONTACT_* properties)
+
+
+def link_shapes(description: RobotDescription, links: list[str]) -> list[LinkShape]:
+    """Every shape of the given links, in registration order."""
     link_set = set(links)
+    shapes = []
     for name in links:
-        body = plant.GetBodyByName(name, instance)
         color, radius = _color(name), _radius(name)
         for joint in description.children_of[name]:
             p = np.asarray(joint.xyz)
             if joint.child in link_set and np.linalg.norm(p) > 0.01:
-                plant.RegisterVisualGeometry(
-                    body, _segment_pose(p), Capsule(radius, np.linalg.norm(p)),
-                    f"{name}/segment/{joint.name}", color,
-                )
+                shapes.append(LinkShape(
+                    name, f"{name}/segment/{joint.name}", _segment_pose(p),
+                    Capsule(radius, np.linalg.norm(p)), color, False,
+                ))
         link = description.link_by_name[name]
         if link.mass > 1.0:
             r = (3.0 * link.mass / (4.0 * np.pi * _DENSITY)) ** (1.0 / 3.0)
-            plant.RegisterVisualGeometry(
-                body, RigidTransform(link.com), Sphere(r), f"{name}/mass", color
-            )
+            shapes.append(LinkShape(
+                name, f"{name}/mass", RigidTransform(link.com), Sphere(r), color, False
+            ))
         for shape_name, X_BG, shape in _contact_shapes(name):
-            plant.RegisterVisualGeometry(body, X_BG, shape, f"{name}/{shape_name}/visual", DARK)
-            plant.RegisterCollisionGeometry(
-                body, X_BG, shape, f"{name}/{shape_name}", _proximity()
-            )
+            shapes.append(LinkShape(name, f"{name}/{shape_name}", X_BG, shape, DARK, True))
+    return shapes
+
+
+def register_geometry(plant, instance, description: RobotDescription, links: list[str]) -> None:
+    for s in link_shapes(description, links):
+        body = plant.GetBodyByName(s.link, instance)
+        if not s.collision:
+            plant.RegisterVisualGeometry(body, s.X_BG, s.shape, s.name, s.color)
+            continue
+        plant.RegisterVisualGeometry(body, s.X_BG, s.shape, f"{s.name}/visual", s.color)
+        plant.RegisterCollisionGeometry(body, s.X_BG, s.shape, s.name, _proximity())
 
 
 def _proximity() -> ProximityProperties:
     props = ProximityProperties()
-    AddContactMaterial(dissipation=2.0, point_stiffness=2e5, friction=_FRICTION, properties=props)
+    AddContactMaterial(dissipation=CONTACT_DISSIPATION, point_stiffness=CONTACT_STIFFNESS,
+                       friction=CONTACT_FRICTION, properties=props)
     return props
 
 

@@ -8,6 +8,7 @@ import sys
 COMMANDS = {
     "model-info": "model_info",
     "render": "render",
+    "export": "export",
     "joint-bench": "joint_bench",
     "interact": "interact",
     "draw": "draw",
@@ -23,7 +24,8 @@ def main(argv: list[str] | None = None) -> int:
     for name, module_name in COMMANDS.items():
         module = importlib.import_module(f"r2_drake.commands.{module_name}")
         modules[name] = module
-        module.configure(subparsers.add_parser(name, help=module.__doc__.splitlines()[0]))
+        module.configure(subparsers.add_parser(
+            name, help=module.__doc__.splitlines()[0], description=module.__doc__))
     args = parser.parse_args(argv)
     try:
         return modules[args.command].run(args) or 0

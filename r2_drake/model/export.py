@@ -43,6 +43,7 @@ from r2_drake.model.geometry import (
 FORMATS = ("urdf", "sdf")
 DRAKE_NS = "http://drake.mit.edu"
 BASE_LINK = "r2/robot_base"
+MODEL_NAME = "r2"  # add_r2's model instance name, so scoped names match
 WORLD_JOINT = "world_welds_to_" + variants.ROOT_LINK
 _MATERIALS = {tuple(WHITE): "r2_white", tuple(GOLD): "r2_gold", tuple(DARK): "r2_dark"}
 
@@ -104,7 +105,7 @@ def urdf(variant: str, *, description: RobotDescription | None = None,
          actuation: ActuationConfig | None = None) -> ET.ElementTree:
     """The variant as a URDF document (Drake's extensions in the drake: namespace)."""
     description, actuation, links, joints, shapes = _parts(variant, description, actuation)
-    robot = ET.Element("robot", {"name": f"r2_{variant}", "xmlns:drake": DRAKE_NS})
+    robot = ET.Element("robot", {"name": MODEL_NAME, "xmlns:drake": DRAKE_NS})
     robot.append(_header(variant))
     for rgba, name in _MATERIALS.items():
         _sub(_sub(robot, "material", name=name), "color", rgba=_v(rgba))
@@ -222,7 +223,7 @@ def sdf(variant: str, *, description: RobotDescription | None = None,
     description, actuation, links, joints, shapes = _parts(variant, description, actuation)
     root = ET.Element("sdf", {"version": "1.9", "xmlns:drake": DRAKE_NS})
     root.append(_header(variant))
-    model = _sub(root, "model", name=f"r2_{variant}")
+    model = _sub(root, "model", name=MODEL_NAME)
     parent_pose = {variants.ROOT_LINK: ("__model__", _root_pose(description))}
     for joint in joints:
         parent_pose[joint.child] = (joint.parent, joint_pose(joint, variant))

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import yourdfpy
-from pydrake.geometry import Role
+from pydrake.geometry import Box, Role, Sphere
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
@@ -51,7 +51,9 @@ def _finalized(fill) -> tuple[MultibodyPlant, list]:
     fill(plant)
     plant.Finalize()
     context = plant.CreateDefaultContext()
-    plant.SetPositions(context, np.zeros(plant.num_positions()))
+    for joint in _joints(plant).values():
+        if joint.num_positions() == 1:  # every revolute joint at zero, also outside its limits
+            joint.set_angle(context, 0.0)
     return plant, context
 
 
@@ -156,10 +158,32 @@ def _geometries(fill) -> dict:
         found[role] = {
             inspector.GetName(g): (plant.GetBodyFromFrameId(inspector.GetFrameId(g)).name(),
                                    inspector.GetShape(g).__class__.__name__,
-                                   inspector.GetPoseInFrame(g).GetAsMatrix4())
+                                   inspector.GetPoseInFrame(g).GetAsMatrix4(),
+                                   _size(inspector.GetShape(g)))
             for g in inspector.GetAllGeometryIds(role)
         }
+    found["contact"] = {
+        inspector.GetName(g): _contact(inspector.GetProximityProperties(g))
+        for g in inspector.GetAllGeometryIds(Role.kProximity)
+    }
     return found
+
+
+def _contact(props) -> list[float]:
+    """Friction (static, dynamic), Hunt-Crossley dissipation, point stiffness."""
+    friction = props.GetProperty("material", "coulomb_friction")
+    return [friction.static_friction(), friction.dynamic_friction(),
+            props.GetProperty("material", "hunt_crossley_dissipation"),
+            props.GetProperty("material", "point_contact_stiffness")]
+
+
+def _size(shape) -> list[float]:
+    """Box: its size; Sphere: [radius]; Capsule, Cylinder: [radius, length]."""
+    if isinstance(shape, Box):
+        return list(shape.size())
+    if isinstance(shape, Sphere):
+        return [shape.radius()]
+    return [shape.radius(), shape.length()]
 
 
 class GeometryTest(ExportCase):
@@ -169,9 +193,10 @@ class GeometryTest(ExportCase):
     def _compare(self, built: dict, parsed: dict, names=None):
         for name in names or built:
             self.assertIn(name, parsed)
-            body, shape, X = built[name]
+            body, shape, X, size = built[name]
             self.assertEqual(parsed[name][:2], (body, shape), name)
             np.testing.assert_allclose(parsed[name][2], X, rtol=0, atol=TOL, err_msg=name)
+            np.testing.assert_allclose(parsed[name][3], size, rtol=0, atol=TOL, err_msg=name)
 
     def test_sdf_shapes_are_the_builders(self):
         for variant in ("legs", "full"):
@@ -180,9 +205,10 @@ class GeometryTest(ExportCase):
                                                                 series_elastic=False))
                 path = write(variant, "sdf", self.dir)
                 parsed = _geometries(lambda p, f=path: Parser(p).AddModels(str(f)))
-                for role in built:
+                for role in (Role.kProximity, Role.kIllustration):
                     self.assertEqual(sorted(parsed[role]), sorted(built[role]))
                     self._compare(built[role], parsed[role])
+                self.assertEqual(parsed["contact"], built["contact"])
 
     def test_urdf_shapes_are_the_builders(self):
         built = _geometries(lambda p: add_r2(p, variant="full", series_elastic=False))
@@ -190,17 +216,21 @@ class GeometryTest(ExportCase):
         parsed = _geometries(lambda p: Parser(p).AddModels(str(path)))
         self.assertEqual(sorted(parsed[Role.kProximity]), sorted(built[Role.kProximity]))
         self._compare(built[Role.kProximity], parsed[Role.kProximity])
+        self.assertEqual(parsed["contact"], built["contact"])
         visuals, parsed_visuals = built[Role.kIllustration], parsed[Role.kIllustration]
-        capsules = [n for n, (_, shape, _) in visuals.items() if shape == "Capsule"]
+        capsules = [n for n, (_, shape, _, _) in visuals.items() if shape == "Capsule"]
         self.assertGreater(len(capsules), 50)
         self._compare(visuals, parsed_visuals, [n for n in visuals if n not in capsules])
         self.assertEqual(len(parsed_visuals), len(visuals) + 2 * len(capsules))
         for name in capsules:
-            body, _, X = visuals[name]
+            body, _, X, (radius, length) = visuals[name]
             self.assertEqual(parsed_visuals[name][:2], (body, "Cylinder"))
             np.testing.assert_allclose(parsed_visuals[name][2], X, rtol=0, atol=TOL)
-            for end in ("end0", "end1"):
-                self.assertEqual(parsed_visuals[f"{name}/{end}"][:2], (body, "Sphere"))
+            np.testing.assert_allclose(parsed_visuals[name][3], [radius, length], atol=TOL)
+            for end, z in (("end0", -length / 2), ("end1", length / 2)):
+                _, shape, X_end, size = parsed_visuals[f"{name}/{end}"]
+                self.assertEqual((shape, size), ("Sphere", [radius]))
+                np.testing.assert_allclose(X_end[:3, 3], X[:3, 3] + z * X[:3, 2], atol=TOL)
 
 
 class YourdfpyReadsTheExportTest(ExportCase):
@@ -247,6 +277,33 @@ class YourdfpyReadsTheExportTest(ExportCase):
                 robot.get_transform(name, "world"),
                 built.EvalBodyPoseInWorld(context, bodies[name]).GetAsMatrix4(),
                 rtol=0, atol=TOL, err_msg=name)
+
+
+class FloatingTest(ExportCase):
+    def test_floating_is_the_builders_free_robot(self):
+        """No world link: Drake gives r2/robot_world a free joint, as add_r2(base_frame=None);
+        the links sit where the builder puts them relative to r2/robot_world."""
+        for fmt in ("urdf", "sdf"):
+            with self.subTest(fmt=fmt):
+                path = write("legs", fmt, self.dir, floating=True)
+                built, built_context = _finalized(lambda p: add_r2(
+                    p, variant="legs", series_elastic=False, base_frame=None))
+                parsed, parsed_context = _parsed(path)
+                self.assertEqual(parsed.num_positions(), built.num_positions())
+                self.assertEqual(parsed.GetFloatingBaseBodies(), {parsed.GetBodyByName(
+                    "r2/robot_world").index()})
+                built_bodies, parsed_bodies = _bodies(built), _bodies(parsed)
+                for name, body in built_bodies.items():
+                    frame = built.GetFrameByName("r2/robot_world")
+                    X_built = built.CalcRelativeTransform(built_context, frame, body.body_frame())
+                    X_parsed = parsed.CalcRelativeTransform(
+                        parsed_context, parsed.GetFrameByName("r2/robot_world"),
+                        parsed_bodies[name].body_frame())
+                    np.testing.assert_allclose(X_parsed.GetAsMatrix4(), X_built.GetAsMatrix4(),
+                                               rtol=0, atol=TOL, err_msg=name)
+        robot = yourdfpy.URDF.load(str(write("legs", "urdf", self.dir, floating=True)),
+                                   load_meshes=False)
+        self.assertEqual(robot.base_link, "r2/robot_world")
 
 
 class SeriesElasticFiguresTest(ExportCase):
@@ -298,9 +355,13 @@ class McapFramesTest(ExportCase):
 
 class CommandTest(ExportCase):
     def test_writes_the_file_and_rejects_an_unknown_format(self):
-        self.assertEqual(main(["export", "--variant", "legs", "--format", "sdf",
-                               "--out", str(self.dir / "out")]), 0)
-        self.assertTrue((self.dir / "out" / "r2_legs.sdf").is_file())
+        with contextlib.redirect_stdout(io.StringIO()) as out:
+            status = main(["export", "--variant", "legs", "--format", "sdf",
+                           "--out", str(self.dir / "out")])
+        self.assertEqual(status, 0)
+        path = self.dir / "out" / "r2_legs.sdf"
+        self.assertEqual(out.getvalue(), f"wrote {path}\n")
+        self.assertEqual(ET.parse(path).getroot().find("model").get("name"), "r2")
         with self.assertRaises(SystemExit), contextlib.redirect_stderr(io.StringIO()) as err:
             main(["export", "--format", "mjcf", "--out", str(self.dir)])
         self.assertIn("invalid choice: 'mjcf'", err.getvalue())

@@ -4,7 +4,8 @@ parser) can load the robot. Drake 1.51 parses both formats but writes neither.
 Everything comes from what `add_r2` reads: the description (`models/r2/r2c6.yaml`), the
 variant's links and welded or coupled joints (`variants`), the actuation figures and the shapes
 of `geometry.link_shapes`. The file describes the controllers' rigid model
-(`add_r2(series_elastic=False)`), standing on the stanchion like `add_r2`'s default base:
+(`add_r2(series_elastic=False)`), standing on the stanchion like `add_r2`'s default base, or
+floating (rooted at r2/robot_world, for a viewer that poses it from a log):
 
 - a series-elastic joint is ONE revolute joint under its source name; its motor rotor, gear and
   spring figures are in an XML comment before it (a spring between parent and child, which is
@@ -14,8 +15,8 @@ of `geometry.link_shapes`. The file describes the controllers' rigid model
   URDF `<mimic>`, SDFormat `<drake:mimic>`), unactuated;
 - `no_hands` finger joints are fixed joints at the relaxed angle;
 - capsules (not in URDF) are a cylinder and two end spheres there, native in SDFormat;
-- effort and velocity limits are the actuation group's torque and velocity limits (the plant
-  itself has none: the controllers' TorqueLimits hold them).
+- effort and velocity limits are the actuation group's torque and velocity limits (`add_r2`'s
+  plant has none: the controllers and the Multi-Loop apply them).
 """
 
 import xml.etree.ElementTree as ET
@@ -78,9 +79,8 @@ def _series_elastic_note(joint: JointDescription, actuation: ActuationConfig) ->
             f"{group.spring_damping} N m s/rad); exported as the controllers' one rigid joint ")
 
 
-def _parts(variant: str, description, actuation):
-    description = description or load_r2c6()
-    actuation = actuation or load_actuation()
+def _parts(variant: str):
+    description, actuation = load_r2c6(), load_actuation()
     links = variants.links_of(description, variant)
     link_set = set(links)
     joints = [j for j in description.joints if j.parent in link_set and j.child in link_set]
@@ -101,20 +101,21 @@ def _header(variant: str) -> ET.Element:
 
 # --- URDF ------------------------------------------------------------------------------------
 
-def urdf(variant: str, *, description: RobotDescription | None = None,
-         actuation: ActuationConfig | None = None) -> ET.ElementTree:
-    """The variant as a URDF document (Drake's extensions in the drake: namespace)."""
-    description, actuation, links, joints, shapes = _parts(variant, description, actuation)
+def urdf(variant: str, *, floating: bool = False) -> ET.ElementTree:
+    """The variant as a URDF document (Drake's extensions in the drake: namespace); rooted at
+    r2/robot_world when `floating`, else welded to a `world` link."""
+    description, actuation, links, joints, shapes = _parts(variant)
     robot = ET.Element("robot", {"name": MODEL_NAME, "xmlns:drake": DRAKE_NS})
     robot.append(_header(variant))
     for rgba, name in _MATERIALS.items():
         _sub(_sub(robot, "material", name=name), "color", rgba=_v(rgba))
-    _sub(robot, "link", name="world")
-    weld = _sub(robot, "joint", name=WORLD_JOINT, type="fixed")
-    _sub(weld, "parent", link="world")
-    _sub(weld, "child", link=variants.ROOT_LINK)
-    X = _root_pose(description)
-    _sub(weld, "origin", xyz=_v(X.translation()), rpy=_v(_rpy(X)))
+    if not floating:
+        _sub(robot, "link", name="world")
+        weld = _sub(robot, "joint", name=WORLD_JOINT, type="fixed")
+        _sub(weld, "parent", link="world")
+        _sub(weld, "child", link=variants.ROOT_LINK)
+        X = _root_pose(description)
+        _sub(weld, "origin", xyz=_v(X.translation()), rpy=_v(_rpy(X)))
     for name in links:
         _urdf_link(robot, description.link_by_name[name], [s for s in shapes if s.link == name])
     for joint in joints:
@@ -217,22 +218,24 @@ def _rigid_rotor_inertia(group) -> float:
 
 # --- SDFormat --------------------------------------------------------------------------------
 
-def sdf(variant: str, *, description: RobotDescription | None = None,
-        actuation: ActuationConfig | None = None) -> ET.ElementTree:
-    """The variant as an SDFormat 1.9 model (each link posed relative to its parent link)."""
-    description, actuation, links, joints, shapes = _parts(variant, description, actuation)
+def sdf(variant: str, *, floating: bool = False) -> ET.ElementTree:
+    """The variant as an SDFormat 1.9 model (each link posed relative to its parent link);
+    free when `floating`, else welded to the world."""
+    description, actuation, links, joints, shapes = _parts(variant)
     root = ET.Element("sdf", {"version": "1.9", "xmlns:drake": DRAKE_NS})
     root.append(_header(variant))
     model = _sub(root, "model", name=MODEL_NAME)
-    parent_pose = {variants.ROOT_LINK: ("__model__", _root_pose(description))}
+    X_root = RigidTransform() if floating else _root_pose(description)
+    parent_pose = {variants.ROOT_LINK: ("__model__", X_root)}
     for joint in joints:
         parent_pose[joint.child] = (joint.parent, joint_pose(joint, variant))
     for name in links:
         _sdf_link(model, description.link_by_name[name], parent_pose[name],
                   [s for s in shapes if s.link == name])
-    weld = _sub(model, "joint", name=WORLD_JOINT, type="fixed")
-    _sub(weld, "parent", "world")
-    _sub(weld, "child", variants.ROOT_LINK)
+    if not floating:
+        weld = _sub(model, "joint", name=WORLD_JOINT, type="fixed")
+        _sub(weld, "parent", "world")
+        _sub(weld, "child", variants.ROOT_LINK)
     for joint in joints:
         _sdf_joint(model, joint, variant, actuation)
     ET.indent(root)
@@ -306,12 +309,12 @@ def _sdf_joint(model, joint: JointDescription, variant, actuation) -> None:
     _sub(element, "drake:rotor_inertia", _f(_rigid_rotor_inertia(group)))
 
 
-def write(variant: str, fmt: str, out: Path) -> Path:
+def write(variant: str, fmt: str, out: Path, *, floating: bool = False) -> Path:
     """Write OUT/r2_VARIANT.urdf or .sdf and return its path."""
     variants.check_variant(variant)
     if fmt not in FORMATS:
         raise ValueError(f"format {fmt!r} is unknown; allowed: {list(FORMATS)}")
-    tree = urdf(variant) if fmt == "urdf" else sdf(variant)
+    tree = (urdf if fmt == "urdf" else sdf)(variant, floating=floating)
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"r2_{variant}.{fmt}"
     tree.write(path, encoding="utf-8", xml_declaration=True)

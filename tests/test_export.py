@@ -46,7 +46,7 @@ class ExportCase(unittest.TestCase):
         self.dir = Path(tmp.name)
 
 
-def _finalized(fill) -> tuple[MultibodyPlant, list]:
+def _finalized(fill) -> tuple[MultibodyPlant, object]:
     plant = MultibodyPlant(TIME_STEP)
     fill(plant)
     plant.Finalize()

@@ -8,6 +8,7 @@ import sys
 COMMANDS = {
     "model-info": "model_info",
     "render": "render",
+    "export": "export",
     "joint-bench": "joint_bench",
     "interact": "interact",
     "draw": "draw",

@@ -10,6 +10,7 @@ conversion error pydrake would raise; every other error names the file too.
 
 import contextlib
 import dataclasses
+import math
 import re
 import types
 import typing
@@ -110,6 +111,8 @@ def _mismatch(schema, value, path: str) -> str | None:
                 return found
         return None
     elif schema in (float, int, bool, str):
+        if schema is float and _scalar_ok(schema, value) and not math.isfinite(float(value)):
+            return f"{path} = {value!r}: expected a finite number"
         if _scalar_ok(schema, value):
             return None
     elif origin not in (list, dict):
@@ -123,6 +126,8 @@ def load_typed(schema, *, filename: str | Path | None = None, data: str | None =
     if (filename is None) == (data is None):
         raise ValueError("load_typed: give exactly one of filename= or data=")
     source = str(filename) if filename is not None else "<yaml string>"
+    if filename is not None and not Path(filename).is_file():
+        raise ValueError(f"{source}: no such file")
     try:
         if filename is not None:
             document = yaml_load(filename=str(filename))

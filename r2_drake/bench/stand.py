@@ -127,8 +127,8 @@ def stand_joint(joint_name: str, *, actuation: ActuationConfig,
     context = plant.CreateDefaultContext()
     angles = rest_angles(plant)
     angles.update(posture or {})
-    angles[joint_name] = 0.0
-    set_link_angles(plant, context, angles)
+    angles[joint_name] = 0.0  # the stand's zero (kinematics), which may lie outside the limits
+    set_link_angles(plant, context, angles, within_limits=False)
     bodies = plant.GetBodiesKinematicallyAffectedBy([outboard.index()])
     frame_L = outboard.frame_on_child()
     M = plant.CalcSpatialInertia(context, frame_L, bodies)

@@ -22,7 +22,7 @@ from r2_drake.bench.diagram_bench import (
     plant_size,
     profile_station,
 )
-from r2_drake.commands.common import add_out_argument
+from r2_drake.commands.common import add_out_argument, count, nonnegative_number, positive_number
 
 CROSSINGS_SECONDS = 0.02  # s of station run whose Python calls are counted
 # Issue 9's targets: the station at most this many times the plant with its electrics.
@@ -31,22 +31,18 @@ STATION_OVER_PLANT_SIDE_TARGETS = {"legs": 2.2, "no_hands": 1.8}
 
 def configure(parser) -> None:
     add_out_argument(parser, "bench")
-    parser.add_argument("--sim-seconds", type=float, default=0.3,
+    parser.add_argument("--sim-seconds", type=positive_number, default=0.3,
                         help="simulated seconds timed per diagram (default 0.3)")
-    parser.add_argument("--repeats", type=int, default=3,
+    parser.add_argument("--repeats", type=count, default=3,
                         help="rounds over all diagrams; each keeps its fastest (default 3)")
     parser.add_argument("--variants", nargs="+", default=list(BENCH_VARIANTS),
                         choices=list(BENCH_VARIANTS), help="R2 model variants to time")
-    parser.add_argument("--profile-seconds", type=float, default=0.1,
+    parser.add_argument("--profile-seconds", type=nonnegative_number, default=0.1,
                         help="simulated seconds of the profiled station run of the first "
                              "variant; 0: no profile (default 0.1)")
 
 
 def run(args) -> int:
-    if not args.sim_seconds > 0:
-        raise ValueError(f"--sim-seconds = {args.sim_seconds}; must be > 0 (s)")
-    if args.profile_seconds < 0:
-        raise ValueError(f"--profile-seconds = {args.profile_seconds}; must be >= 0 (s)")
     result = bench(args.variants, args.sim_seconds, args.repeats, args.profile_seconds)
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "bench.json"

@@ -11,7 +11,9 @@ from r2_drake.commands.common import (
     add_no_html_argument,
     add_out_argument,
     add_params_argument,
+    count,
     exit_status,
+    positive_number,
 )
 from r2_drake.experiments.climb import run as run_climb
 from r2_drake.experiments.climb_params import ClimbParams, load_climb_params
@@ -20,12 +22,12 @@ from r2_drake.station.config import load_station_config
 
 def configure(parser) -> None:
     add_out_argument(parser, "climb")
-    parser.add_argument("--steps", type=int, default=None,
+    parser.add_argument("--steps", type=count, default=None,
                         help="climbing steps (>= 1; default: the params' step count)")
     add_params_argument(parser, "r2_drake.experiments.climb.ClimbParams")
     parser.add_argument("--config", default=None,
                         help="station YAML (default: the params' station, diagrams/climb.yaml)")
-    parser.add_argument("--end-time", type=float, default=150.0,
+    parser.add_argument("--end-time", type=positive_number, default=150.0,
                         help="simulated seconds at most (s)")
     add_no_html_argument(parser)
 
@@ -33,8 +35,6 @@ def configure(parser) -> None:
 def run(args) -> int:
     params = load_climb_params(args.params) if args.params else ClimbParams()
     if args.steps is not None:
-        if args.steps < 1:
-            raise ValueError(f"--steps = {args.steps}; must be >= 1")
         params = dataclasses.replace(params, steps=args.steps)
     config = load_station_config(args.config or params.station)
     climb, metrics = run_climb(params=params, config=config, out=args.out,

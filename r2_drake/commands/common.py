@@ -2,15 +2,62 @@
 command writes into `--out`, default `out/<command>`), the experiments' `--params` and
 `--no-html` arguments, the `--variant` choice and the exit status from the metrics."""
 
+import argparse
+import math
 from pathlib import Path
 
 from r2_drake.io.summary import read_summary
 from r2_drake.model.variants import VARIANTS
 
 
+def folder(text: str) -> Path:
+    """An output folder: it may not exist yet, but it may not be a file."""
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a file; give a folder")
+    return path
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number")
+    return value
+
+
+def positive_number(text: str) -> float:
+    """A finite number > 0 (a duration in s)."""
+    value = _finite(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be > 0")
+    return value
+
+
+def nonnegative_number(text: str) -> float:
+    """A finite number >= 0 (a duration in s; 0: none)."""
+    value = _finite(text)
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be >= 0")
+    return value
+
+
+def count(text: str) -> int:
+    """A whole number >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be >= 1")
+    return value
+
+
 def add_out_argument(parser, command: str) -> None:
     """`--out DIR`: where the command writes its files (created); default out/<command>."""
-    parser.add_argument("--out", type=Path, default=Path("out") / command,
+    parser.add_argument("--out", type=folder, default=Path("out") / command,
                         help="output directory, created if missing")
 
 

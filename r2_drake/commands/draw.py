@@ -10,6 +10,7 @@ from r2_drake.commands.common import (
     add_no_html_argument,
     add_out_argument,
     add_params_argument,
+    count,
     exit_status,
 )
 from r2_drake.experiments.draw import DrawParams, load_draw_params
@@ -19,7 +20,7 @@ from r2_drake.station.config import load_station_config
 
 def configure(parser) -> None:
     add_out_argument(parser, "draw")
-    parser.add_argument("--laps", type=int, default=3, help="rectangles to draw (>= 1)")
+    parser.add_argument("--laps", type=count, default=3, help="rectangles to draw (>= 1)")
     parser.add_argument("--config", default="draw.yaml",
                         help="station YAML (schema StationConfig, with robot.pen_gripper and "
                              "world.whiteboard); a bare name is looked up in diagrams/")

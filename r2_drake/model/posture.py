@@ -52,8 +52,11 @@ def series_elastic_joint_names(plant, instance=None) -> list[str]:
     ]
 
 
-def set_link_angles(plant, context, angles: dict[str, float], instance=None) -> None:
-    """Set link-side angles (rad); a series-elastic joint gets motor = angle, spring = 0."""
+def set_link_angles(plant, context, angles: dict[str, float], instance=None, *,
+                    within_limits: bool = True) -> None:
+    """Set link-side angles (rad); a series-elastic joint gets motor = angle, spring = 0.
+    An angle outside its joint's limits is refused unless `within_limits` is False (for
+    kinematics at the parameter sheet's zero angles, some of which lie outside the limits)."""
     allowed = source_joint_names(plant, instance)
     allowed_set = set(allowed)
     for name, angle in angles.items():
@@ -63,6 +66,12 @@ def set_link_angles(plant, context, angles: dict[str, float], instance=None) -> 
             )
         if not math.isfinite(angle):
             raise ValueError(f"angle of joint {name!r} is {angle}; it must be finite")
+        limited = _joint(plant, name + _MOTOR, instance) if _has_joint(
+            plant, name + _MOTOR, instance) else _joint(plant, name, instance)
+        lower, upper = limited.position_lower_limits()[0], limited.position_upper_limits()[0]
+        if within_limits and not lower <= angle <= upper:
+            raise ValueError(f"angle of joint {name!r} is {angle} rad; allowed: its limits "
+                             f"[{lower:.4g}, {upper:.4g}] rad")
     for name, angle in angles.items():
         if _has_joint(plant, name + _MOTOR, instance):
             _joint(plant, name + _MOTOR, instance).set_angle(context, angle)

@@ -8,6 +8,7 @@ sensor's resolution, noise and seed. Both are frozen dataclasses loadable with
 """
 
 import dataclasses
+import math
 
 
 @dataclasses.dataclass(frozen=True)
@@ -21,11 +22,13 @@ class ElectricsConfig:
         """ValueError naming the field unless every value is in range (the YAML loader
         assigns fields one by one, so the systems call this rather than __post_init__)."""
         for name in ("period", "coulomb_velocity_scale"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"ElectricsConfig.{name} = {getattr(self, name)}; must be > 0")
+            if not (getattr(self, name) > 0 and math.isfinite(getattr(self, name))):
+                raise ValueError(f"ElectricsConfig.{name} = {getattr(self, name)}; must be "
+                                 "finite and > 0")
         for name in ("coulomb_friction_scale", "viscous_friction_scale"):
-            if not getattr(self, name) >= 0:
-                raise ValueError(f"ElectricsConfig.{name} = {getattr(self, name)}; must be >= 0")
+            if not (getattr(self, name) >= 0 and math.isfinite(getattr(self, name))):
+                raise ValueError(f"ElectricsConfig.{name} = {getattr(self, name)}; must be "
+                                 "finite and >= 0")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -46,12 +49,12 @@ class SensorConfig:
 
     def check(self) -> None:
         """ValueError naming the field unless every value is in range."""
-        if not self.period > 0:
-            raise ValueError(f"SensorConfig.period = {self.period}; must be > 0")
+        if not (self.period > 0 and math.isfinite(self.period)):
+            raise ValueError(f"SensorConfig.period = {self.period}; must be finite and > 0")
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
-            if field.type is float and not value >= 0:
-                raise ValueError(f"SensorConfig.{field.name} = {value}; must be >= 0")
+            if field.type is float and not (value >= 0 and math.isfinite(value)):
+                raise ValueError(f"SensorConfig.{field.name} = {value}; must be finite and >= 0")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -390,4 +390,8 @@ class TrajectoryMonitor(LeafSystem):
 
 
 def _node(frame: str, pose: RigidTransform, axes=AXES) -> IkNode:
+    if not pose.rotation().IsValid():
+        raise ValueError(f"Cartesian goal for frame {frame!r}: rotation\n"
+                         f"{pose.rotation().matrix()}\nis not a rotation matrix (orthonormal, "
+                         "determinant +1)")
     return IkNode(frame, pose, tuple(axes))

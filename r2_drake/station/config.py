@@ -6,6 +6,7 @@ rather than silently overridden.
 """
 
 import dataclasses
+import math
 from pathlib import Path
 
 from r2_drake.model.gravity import GRAVITY_MODES
@@ -67,20 +68,29 @@ class StationConfig:
         """ValueError naming the field for values the schema cannot rule out by type."""
         for field in ("plant_time_step", "robodyn_period"):
             value = getattr(self, field)
-            if not value > 0:
-                raise ValueError(f"{field} = {value}; must be > 0 (s)")
-        ratio = self.robodyn_period / self.plant_time_step
-        if abs(ratio - round(ratio)) > 1e-9:
-            raise ValueError(f"robodyn_period = {self.robodyn_period} s must be a whole "
-                             f"multiple of plant_time_step = {self.plant_time_step} s")
+            if not (value > 0 and math.isfinite(value)):
+                raise ValueError(f"{field} = {value}; must be finite and > 0 (s)")
+        self.plant.electrics.check()
+        self.plant.sensors.check()
+        for field, period in (("robodyn_period", self.robodyn_period),
+                              ("plant.sensors.period", self.plant.sensors.period)):
+            ratio = period / self.plant_time_step
+            if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+                raise ValueError(f"{field} = {period} s must be a whole multiple of "
+                                 f"plant_time_step = {self.plant_time_step} s")
+        if self.trajectory_monitor.monitored_joints:
+            raise ValueError(f"trajectory_monitor.monitored_joints = "
+                             f"{self.trajectory_monitor.monitored_joints}: the station sets "
+                             "them (its series-elastic joints); remove the field")
         if self.robot.variant not in VARIANTS:
             raise ValueError(f"robot.variant = {self.robot.variant!r}; allowed: {list(VARIANTS)}")
         if self.robot.gravity not in GRAVITY_MODES:
             raise ValueError(f"robot.gravity = {self.robot.gravity!r}; "
                              f"allowed: {list(GRAVITY_MODES)}")
-        if len(self.robot.stanchion_pose) != 6:
-            raise ValueError(f"robot.stanchion_pose = {self.robot.stanchion_pose}; "
-                             "expected [x, y, z, roll, pitch, yaw]")
+        pose = self.robot.stanchion_pose
+        if len(pose) != 6 or not all(math.isfinite(v) for v in pose):
+            raise ValueError(f"robot.stanchion_pose = {pose}; expected [x, y, z (m), roll, "
+                             "pitch, yaw (rad)], finite")
         if self.obstacle is not None:
             self.obstacle.check()
         for name in _ROBODYN_PARTS:

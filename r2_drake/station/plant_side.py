@@ -57,6 +57,11 @@ def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -
                 base_frame=None if robot.floating else robot.base_frame, X_WB=X_WB,
                 actuation=actuation)
     if robot.pen_gripper:
+        if not plant.HasFrameNamed(robot.pen_gripper, r2):
+            tips = [f"r2/{side}_leg/gripper/tip" for side in ("left", "right")
+                    if plant.HasFrameNamed(f"r2/{side}_leg/gripper/tip", r2)]
+            raise ValueError(f"robot.pen_gripper = {robot.pen_gripper!r} is not a frame of "
+                             f"the {robot.variant} robot; the gripper tips are {tips}")
         add_pen(plant, plant.GetFrameByName(robot.pen_gripper, r2))
     welds = add_grasp_welds(plant, r2, world.grasp_targets)
     exclude_self_collisions(plant, scene_graph, r2)

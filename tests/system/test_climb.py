@@ -92,7 +92,7 @@ class TestBadInput(unittest.TestCase):
 
     def test_negative_rate_names_the_field(self):
         path = self.write("robodyn_period: -0.02\n")
-        with self.assertRaisesRegex(ValueError, r"robodyn_period = -0\.02; must be > 0"):
+        with self.assertRaisesRegex(ValueError, r"robodyn_period = -0\.02; must be finite and > 0"):
             load_station_config(path)
 
     def test_bad_climb_params(self):

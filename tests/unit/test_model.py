@@ -87,7 +87,8 @@ class TestStructure(unittest.TestCase):
         for series_elastic in (True, False):
             plant, _ = _plant("full", series_elastic, X_WB=RigidTransform())
             context = plant.CreateDefaultContext()
-            set_link_angles(plant, context, dict.fromkeys(source_joint_names(plant), 0.0))
+            set_link_angles(plant, context, dict.fromkeys(source_joint_names(plant), 0.0),
+                            within_limits=False)
             base = plant.GetFrameByName("r2/robot_base")
             for frame, expected in ZERO_ANGLE_TIPS.items():
                 with self.subTest(frame=frame, series_elastic=series_elastic):
@@ -180,7 +181,7 @@ class TestSeriesElasticPhysics(unittest.TestCase):
         angles = {n: rng.uniform(-1.0, 1.0) for n in source_joint_names(rigid)}
         contexts = [elastic.CreateDefaultContext(), rigid.CreateDefaultContext()]
         for plant, context in zip((elastic, rigid), contexts, strict=True):
-            set_link_angles(plant, context, angles)
+            set_link_angles(plant, context, angles, within_limits=False)
             got = link_angles(plant, context)
             self.assertEqual(set(got), set(angles))
             for name, value in angles.items():
@@ -202,7 +203,7 @@ class TestBases(unittest.TestCase):
             poses = []
             for plant in (stanchion, rooted):
                 context = plant.CreateDefaultContext()
-                set_link_angles(plant, context, angles)
+                set_link_angles(plant, context, angles, within_limits=False)
                 reference = plant.GetFrameByName("r2/pelvis")
                 poses.append([
                     plant.GetFrameByName(f).CalcPose(context, reference).GetAsMatrix4()
@@ -274,7 +275,8 @@ class TestGraspAndOffload(unittest.TestCase):
         self.assertAlmostEqual(argos.offload_force_n, mass * 9.81, delta=1e-9)
         rng = np.random.default_rng(5)
         set_link_angles(plant, plant_context,
-                        {n: rng.uniform(-1, 1) for n in source_joint_names(plant)})
+                        {n: rng.uniform(-1, 1) for n in source_joint_names(plant)},
+                        within_limits=False)
         context = argos.CreateDefaultContext()
         argos.get_state_input_port().FixValue(
             context, plant.GetPositionsAndVelocities(plant_context))

@@ -1,0 +1,184 @@
+"""Bad input is refused with a clear error that names the field and the value, never a
+traceback deep inside Drake, a hang, or silent acceptance (issue 10, item 4).
+
+Table-driven: each case is what a user would type (a command line, one changed line of a
+station YAML, a Python call) and the text its error must contain.
+"""
+
+import contextlib
+import io
+import math
+import tempfile
+import unittest
+from pathlib import Path
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import MultibodyPlant
+
+from r2_drake import cli
+from r2_drake.model import add_r2
+from r2_drake.model.posture import set_link_angles
+from r2_drake.paths import DIAGRAMS_DIR
+from r2_drake.plant.config import ElectricsConfig, PlantConfig, SensorConfig
+from r2_drake.station import build_station, load_station_config
+from r2_drake.station.config import RobotConfig, StationConfig
+
+COMMAND_LINES = [  # (argv, text the error names)
+    ("climb --end-time nan", "--end-time: 'nan': must be a finite number"),
+    ("climb --end-time inf", "--end-time: 'inf': must be a finite number"),
+    ("climb --end-time -5", "--end-time: '-5': must be > 0"),
+    ("climb --end-time soon", "--end-time: 'soon' is not a number"),
+    ("climb --steps 0", "--steps: '0': must be >= 1"),
+    ("climb --steps two", "--steps: 'two' is not a whole number"),
+    ("draw --laps 0", "--laps: '0': must be >= 1"),
+    ("draw --laps 1.5", "--laps: '1.5' is not a whole number"),
+    ("bench --sim-seconds inf", "--sim-seconds: 'inf': must be a finite number"),
+    ("bench --sim-seconds 0", "--sim-seconds: '0': must be > 0"),
+    ("bench --repeats 0", "--repeats: '0': must be >= 1"),
+    ("bench --profile-seconds -1", "--profile-seconds: '-1': must be >= 0"),
+    ("bench --variants full", "--variants: invalid choice: 'full'"),
+    ("draw --params nope.yaml", "nope.yaml: no such file"),
+    ("climb --params nope.yaml", "nope.yaml: no such file"),
+    ("interact --params nope.yaml", "nope.yaml: no such file"),
+    ("climb --config nope.yaml", "station config 'nope.yaml' not found"),
+    ("draw --config nope.yaml", "station config 'nope.yaml' not found"),
+    ("climb --out {file}", "--out: '{file}' is a file; give a folder"),
+    ("render --out {file}", "--out: '{file}' is a file; give a folder"),
+    ("model-info --variant arms", "--variant: invalid choice: 'arms'"),
+    ("render --variant arms", "--variant: invalid choice: 'arms'"),
+    ("export --format mjcf", "--format: invalid choice: 'mjcf'"),
+    ("joint-bench --joint r2/bogus --tests current", "r2/bogus"),
+    ("joint-bench --joint r2/left_leg/joint3 --tests spin", "spin"),
+]
+
+STATION_LINES = [  # (line of draw.yaml, its replacement, text the error names)
+    ("robodyn_period: 0.02", "robodyn_period: .nan", "robodyn_period = nan: expected a finite"),
+    ("robodyn_period: 0.02", "robodyn_period: .inf", "robodyn_period = inf: expected a finite"),
+    ("robodyn_period: 0.02", "robodyn_period: 0.0203", "robodyn_period = 0.0203 s must be a "
+                                                       "whole multiple"),
+    ("robodyn_period: 0.02", "robodyn_period: fast", "robodyn_period = 'fast': expected float"),
+    ("robodyn_period: 0.02", "robodyn_period: -0.02", "robodyn_period = -0.02; must be finite"),
+    ("plant_time_step: 0.0002", "plant_time_step: 0", "plant_time_step = 0.0; must be finite"),
+    ("stanchion_pose: [0.0,", "stanchion_pose: [.nan,", "robot.stanchion_pose[0] = nan"),
+    ("stanchion_pose: [0.0, 0.0, 1.5, 0.0, 3.141592653589793, 3.141592653589793]",
+     "stanchion_pose: [0.0, 0.0, 1.5]", "robot.stanchion_pose = [0.0, 0.0, 1.5]"),
+    ("variant: legs", "variant: arms", "robot.variant = 'arms'"),
+    ("gravity: earth", "gravity: moon", "robot.gravity = 'moon'"),
+    ("gravity: earth", "gravity: earth\n  wings: 2", "robot.wings: unknown key 'wings'"),
+    ("plant_time_step: 0.0002", "plant_time_step: 0.0002\nplant:\n  sensors:\n"
+                                "    deflection_noise: .inf",
+     "plant.sensors.deflection_noise = inf: expected a finite"),
+    ("plant_time_step: 0.0002", "plant_time_step: 0.0002\nplant:\n  sensors:\n"
+                                "    period: 0.00025",
+     "plant.sensors.period = 0.00025 s must be a whole multiple"),
+    ("plant_time_step: 0.0002", "plant_time_step: 0.0002\nplant:\n  sensors:\n"
+                                "    link_position_noise: -1.0",
+     "SensorConfig.link_position_noise = -1.0; must be finite and >= 0"),
+    ("plant_time_step: 0.0002", "plant_time_step: 0.0002\ntrajectory_monitor:\n"
+                                "  monitored_joints: [r2/bogus]",
+     "trajectory_monitor.monitored_joints = ['r2/bogus']: the station sets them"),
+]
+
+STATION_BUILDS = [  # a draw.yaml line changed: refused when the station is built
+    ("pen_gripper: r2/left_leg/gripper/tip", "pen_gripper: r2/bogus",
+     "robot.pen_gripper = 'r2/bogus' is not a frame of the legs robot"),
+    ("multiloop_gains: multiloop_gains.yaml", "multiloop_gains: nope.yaml",
+     "nope.yaml: no such file"),
+]
+
+
+class BadInputTest(unittest.TestCase):
+    def setUp(self):
+        self._tmp = tempfile.TemporaryDirectory()
+        self.addCleanup(self._tmp.cleanup)
+        self.dir = Path(self._tmp.name)
+        self.file = self.dir / "a_file.txt"
+        self.file.write_text("not a folder")
+        self.draw_yaml = (DIAGRAMS_DIR / "draw.yaml").read_text()
+
+    def _cli_error(self, argv) -> str:
+        stderr = io.StringIO()
+        with contextlib.redirect_stderr(stderr), contextlib.redirect_stdout(io.StringIO()):
+            try:
+                status = cli.main(argv)
+            except SystemExit as exit_:  # argparse's refusal
+                status = exit_.code
+        self.assertEqual(status, 2, f"{argv}: accepted")
+        return stderr.getvalue()
+
+    def test_command_lines(self):
+        for line, expected in COMMAND_LINES:
+            line, expected = (s.replace("{file}", str(self.file)) for s in (line, expected))
+            with self.subTest(line):
+                error = self._cli_error(line.split() + (
+                    [] if "--out" in line else ["--out", str(self.dir / "out")]))
+                self.assertIn(expected, error)
+                self.assertNotIn("Traceback", error)
+
+    def _station_yaml(self, old, new) -> Path:
+        self.assertIn(old, self.draw_yaml)
+        path = self.dir / "station.yaml"
+        path.write_text(self.draw_yaml.replace(old, new, 1))
+        return path
+
+    def test_station_yaml(self):
+        for old, new, expected in STATION_LINES:
+            with self.subTest(new):
+                path = self._station_yaml(old, new)
+                with self.assertRaises(ValueError) as caught:
+                    load_station_config(path)
+                self.assertIn(expected, str(caught.exception))
+                self.assertIn(str(path), str(caught.exception))  # and the file
+
+    def test_station_builds(self):
+        for old, new, expected in STATION_BUILDS:
+            with self.subTest(new):
+                config = load_station_config(self._station_yaml(old, new))
+                with self.assertRaisesRegex(ValueError, expected):
+                    build_station(config)
+
+    def test_python_configs(self):
+        cases = [
+            (lambda: SensorConfig(deflection_noise=math.inf).check(),
+             "SensorConfig.deflection_noise = inf"),
+            (lambda: SensorConfig(period=math.nan).check(), "SensorConfig.period = nan"),
+            (lambda: ElectricsConfig(period=math.inf).check(), "ElectricsConfig.period = inf"),
+            (lambda: ElectricsConfig(viscous_friction_scale=math.nan).check(),
+             "ElectricsConfig.viscous_friction_scale = nan"),
+            (lambda: StationConfig(robot=RobotConfig(
+                stanchion_pose=[math.nan, 0, 1.5, 0, 0, 0])).check(),
+             r"robot.stanchion_pose = \[nan"),
+            (lambda: StationConfig(robodyn_period=math.inf).check(), "robodyn_period = inf"),
+            (lambda: StationConfig(plant=PlantConfig(sensors=SensorConfig(
+                period=math.nan))).check(), "SensorConfig.period = nan"),
+        ]
+        for call, expected in cases:
+            with self.subTest(expected), self.assertRaisesRegex(ValueError, expected):
+                call()
+
+    def test_joint_angles(self):
+        plant = MultibodyPlant(0.0)
+        add_r2(plant, variant="legs", series_elastic=True)
+        plant.Finalize()
+        context = plant.CreateDefaultContext()
+        for angles, expected in (
+                ({"r2/left_leg/joint3": 10.0}, r"'r2/left_leg/joint3' is 10.0 rad; allowed: "
+                                               r"its limits \["),
+                ({"r2/left_leg/joint3": math.nan}, "is nan; it must be finite"),
+                ({"r2/left_leg/joint9": 0.0}, "'r2/left_leg/joint9' is not a joint")):
+            with self.subTest(angles), self.assertRaisesRegex(ValueError, expected):
+                set_link_angles(plant, context, angles)
+
+    def test_cartesian_goal_needs_a_rotation(self):
+        _, station = build_station(load_station_config("interact.yaml"))
+        monitor = station.brainstem.monitor
+        context = monitor.CreateDefaultContext()
+        stretched = RigidTransform(RotationMatrix(np.diag([1.0, 2.0, 1.0])), [0.5, 0.0, 0.0])
+        with self.assertRaisesRegex(ValueError, "is not a rotation matrix"):
+            monitor.submit_cartesian_goal(context, [("r2/left_palm", stretched)],
+                                          ["r2/left_arm/joint0"])
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -13,6 +13,7 @@ COMMANDS = {
     "draw": "draw",
     "climb": "climb",
     "bench": "bench",
+    "sweep": "sweep",
 }
 
 

@@ -117,6 +117,14 @@ def _mismatch(schema, value, path: str) -> str | None:
     return f"{path} = {value!r}: expected {_type_name(schema)}"
 
 
+def check_fits(schema, value, path: str = "") -> None:
+    """ValueError naming the field path unless the parsed YAML `value` fits `schema` (a type
+    error or an unknown key), the same check `load_typed` makes before loading."""
+    found = _mismatch(schema, value, path)
+    if found:
+        raise ValueError(found)
+
+
 def load_typed(schema, *, filename: str | Path | None = None, data: str | None = None):
     """Load `schema` (a dataclass type) from a YAML file or string; errors name the source,
     and type errors and unknown keys the field path."""
@@ -128,9 +136,7 @@ def load_typed(schema, *, filename: str | Path | None = None, data: str | None =
             document = yaml_load(filename=str(filename))
         else:
             document = yaml_load(data=data)
-        found = _mismatch(schema, document, "")
-        if found:
-            raise ValueError(found)
+        check_fits(schema, document)
         with _thawed(schema):
             if filename is not None:
                 return yaml_load_typed(schema=schema, filename=str(filename))

@@ -1,10 +1,14 @@
 """Run the one-joint test bench: the Multi-Loop loops on one R2 joint's stand.
 
-Writes DIR/joint_bench.json and a PNG per test, and prints the metrics table.
+Writes DIR/joint_bench.json, a PNG per test and DIR/summary.json (the metrics the tests
+produced, as every experiment writes them), and prints the metrics table.
 """
+
+from pathlib import Path
 
 from r2_drake.bench.config import DEFAULT_BENCH_FILE, load_bench_config
 from r2_drake.bench.joint_bench import TESTS, run_joint_bench, table, write_outputs
+from r2_drake.io.summary import write_summary
 
 
 def configure(parser) -> None:
@@ -22,6 +26,10 @@ def run(args) -> int:
     tests = None if args.tests is None else [t for t in args.tests.split(",") if t]
     result = run_joint_bench(args.joint, config=load_bench_config(args.config), tests=tests)
     paths = write_outputs(result, args.out)
+    metrics = {k: v for k, v in result.metrics.items() if v is not None}
+    paths.append(write_summary(Path(args.out) / "summary.json",
+                               {**metrics, "real_time_factor": result.real_time_factor},
+                               info={"joint": args.joint, "tests": tests}))
     print(table(result))
     print("wrote " + ", ".join(str(p) for p in paths))
     return 0

@@ -1,0 +1,56 @@
+"""Dotted config paths (`plant.electrics.coulomb_friction_scale`): checked against a config
+schema so a bad path or value names the field, and set in a parsed YAML document.
+
+A part after a dataclass is one of its fields; a part after a `dict[str, X]` is any key (joint
+names contain '/', never '.'), so `robot.initial_posture.r2/left_leg/joint3` is a path.
+"""
+
+import dataclasses
+import types
+import typing
+
+from r2_drake.yaml_config import check_fits
+
+
+def _unwrap_optional(schema):
+    if typing.get_origin(schema) in (typing.Union, types.UnionType):
+        options = [a for a in typing.get_args(schema) if a is not type(None)]
+        if len(options) == 1:
+            return options[0]
+    return schema
+
+
+def field_schema(schema, path: str):
+    """The type of the field at `path` in `schema`; ValueError naming the first bad part."""
+    current, walked = schema, []
+    for part in path.split("."):
+        current = _unwrap_optional(current)
+        where = ".".join([*walked, part])
+        if dataclasses.is_dataclass(current):
+            hints = typing.get_type_hints(current)
+            if part not in hints:
+                raise ValueError(f"{where}: unknown key {part!r}; {current.__name__} has "
+                                 f"{list(hints)}")
+            current = hints[part]
+        elif typing.get_origin(current) is dict and part:
+            current = typing.get_args(current)[1]
+        else:
+            raise ValueError(f"{where}: {'.'.join(walked) or '<root>'} has no fields to set")
+        walked.append(part)
+    return current
+
+
+def check_value(schema, path: str, value) -> None:
+    """ValueError naming the path unless `value` fits the field's type."""
+    check_fits(field_schema(schema, path), value, path)
+
+
+def set_path(document: dict, path: str, value) -> None:
+    """Set `path` in a parsed YAML document, creating the mappings on the way."""
+    *parents, last = path.split(".")
+    node = document
+    for part in parents:
+        if not isinstance(node.get(part), dict):
+            node[part] = {}
+        node = node[part]
+    node[last] = value

@@ -1,4 +1,4 @@
-"""One PNG per swept value: every scalar metric of the finished runs against it (Agg).
+"""One PNG per varied swept value: every scalar metric of the finished runs against it (Agg).
 Text and boolean values are placed at 0, 1, 2, ... and labelled."""
 
 import math

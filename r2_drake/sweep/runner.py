@@ -137,7 +137,8 @@ def run_sweep(spec_file: str | Path, out: str | Path, *, scheduler: str | None =
     swept = [c for t in tasks[:1] for c in t.values]
     metrics = [c for c in (table[0] if table else {}) if c not in
                ("run_id", *swept, *TAIL_COLUMNS)]
-    plot_sweep(table, swept, metrics, out / "plots")
+    varied = [c for c in swept if len({json.dumps(t.values[c]) for t in tasks}) > 1]
+    plot_sweep(table, varied, metrics, out / "plots")
     failed = sum(r["error"] is not None for r in table)
     (out / "sweep.json").write_text(json.dumps({
         "spec_file": str(Path(spec_file).resolve()), "spec": dataclasses.asdict(spec),

@@ -1,0 +1,24 @@
+# Monte Carlo robustness of a one-step climb (reach, visual servo, grasp, base switch): 20
+# seeded runs with the plant's friction off the controllers' belief by up to +-30 % and a
+# sensor-noise seed each, at the joint bench's sensor noise levels (diagrams/joint_bench.yaml).
+# The grasp-error distribution is the grasp_position_error_m column. Not yet swept: a payload
+# (the station config has no payload field).
+# Schema: r2_drake.sweep.spec.SweepSpec. Run: r2-sim sweep robustness.yaml --out out_robust
+experiment: climb
+config: climb.yaml
+args: {steps: 1, end_time: 80.0}
+grid:                          # one value each: the noise every run has
+  plant.sensors.motor_velocity_noise: [0.02]        # rad/s
+  plant.sensors.link_position_resolution: [2.4e-5]  # rad
+  plant.sensors.link_velocity_noise: [1.0e-3]       # rad/s
+  plant.sensors.deflection_resolution: [1.2e-5]     # rad
+  plant.sensors.phase_current_resolution: [0.01]    # A
+  plant.sensors.phase_current_noise: [0.02]         # A
+random:
+  samples: 20
+  seed: 12
+  uniform:
+    plant.electrics.coulomb_friction_scale: [0.7, 1.3]
+    plant.electrics.viscous_friction_scale: [0.7, 1.3]
+  integers:
+    plant.sensors.seed: [0, 1000000]

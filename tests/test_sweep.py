@@ -18,6 +18,7 @@ import pyarrow.parquet as pq
 
 from r2_drake.cli import main
 from r2_drake.sweep.plan import plan_runs
+from r2_drake.sweep.report import ReportFigure, figure_value
 from r2_drake.sweep.runner import run_sweep
 from r2_drake.sweep.spec import load_sweep_spec
 
@@ -75,6 +76,12 @@ class SpecTest(unittest.TestCase):
         self.assert_refused("experiment: draw\nrandom: {samples: 2, uniform: "
                             "{robodyn_period: [0.02, 0.01]}}\n", "random.uniform.robodyn_period")
         self.assert_refused("experiment: draw\nconfig: nowhere.yaml\n", "nowhere.yaml")
+        self.assert_refused("experiment: draw\ngrid: {robodyn_period: [0.02]}\nreport: [{name: r, "
+                            "metric: m, stat: median}]\n", "report[0].stat", "median")
+        self.assert_refused("experiment: draw\ngrid: {robodyn_period: [0.02]}\nreport: [{name: r, "
+                            "metric: m, where: {laps: 1}}]\n", "report[0].where", "laps")
+        self.assert_refused("experiment: draw\nreport: [{name: r, metric: m, at_most: low}]\n",
+                            "report[0].at_most = 'low'")
         # A value of the right type that the config's own check() refuses, before any run.
         self.assert_refused("experiment: draw\ngrid: {robodyn_period: [0.02, 0.0003]}\n",
                             "robodyn_period", "whole multiple")
@@ -100,6 +107,31 @@ class SpecTest(unittest.TestCase):
         self.assertTrue(all(isinstance(s["plant.sensors.seed"], int) for s in strip[0]))
         self.assertIn("--laps 1 --no-html", " ".join(first[0].argv))
         self.assertIn("coulomb_friction_scale: " + repr(frictions[0]), first[0].config_text)
+
+
+class ReportTest(unittest.TestCase):
+    ROWS = [
+        {"rate": 50, "e": 0.012, "g": [0.004, 0.002], "error": None},
+        {"rate": 50, "e": 0.010, "g": [0.001, None], "error": None},
+        {"rate": 500, "e": 0.010, "g": [], "error": None},
+        {"rate": 500, "e": None, "g": None, "error": "exit status 2: boom"},
+    ]
+
+    def value(self, **fields) -> float:
+        return figure_value(ReportFigure(name="f", **fields), self.ROWS)
+
+    def test_statistics_over_the_selected_runs(self):
+        self.assertAlmostEqual(self.value(metric="e", stat="mean", where={"rate": 50},
+                                          divide_by={"rate": 500}), 1.1)
+        self.assertEqual(self.value(metric="e", stat="max"), 0.012)
+        self.assertEqual(self.value(metric="g", stat="max"), 0.004)  # every entry of a list
+        self.assertAlmostEqual(self.value(metric="g", stat="mean"), 0.007 / 3)
+        # Non-finite: a run with a null entry counts; an empty list (no entry) and the failed
+        # run do not.
+        self.assertEqual(self.value(metric="g", stat="nonfinite"), 1.0)
+        self.assertEqual(self.value(metric="missing", stat="nonfinite"), 3.0)
+        self.assertEqual(self.value(stat="failed"), 1.0)
+        self.assertEqual(self.value(stat="failed", where={"rate": 50}), 0.0)
 
 
 class SweepTest(unittest.TestCase):
@@ -159,7 +191,8 @@ class SweepTest(unittest.TestCase):
 
     def test_failed_run_is_a_row(self):
         spec = _write(self.dir, "experiment: joint-bench\nargs: {joint: r2/left_leg/joint3, "
-                      "tests: current}\ngrid:\n  posture: [{}, {r2/bogus: 0.1}]\n", "fail.yaml")
+                      "tests: current}\ngrid:\n  posture: [{}, {r2/bogus: 0.1}]\n"
+                      "report: [{name: failed_runs, stat: failed, at_most: 0}]\n", "fail.yaml")
         out = self.dir / "fail"
         with contextlib.redirect_stderr(io.StringIO()), contextlib.redirect_stdout(io.StringIO()):
             status = main(["sweep", str(spec), "--out", str(out), "--workers", "2"])
@@ -171,6 +204,9 @@ class SweepTest(unittest.TestCase):
         self.assertIn("r2/bogus", rows[1]["error"])
         self.assertIsNone(rows[1]["current_rise_time_s"])
         self.assertIn("r2/bogus", (out / "runs" / rows[1]["run_id"] / "stderr.txt").read_text())
+        report = json.loads((out / "report.json").read_text())
+        self.assertEqual(report["metrics"]["failed_runs"]["value"], 1.0)
+        self.assertFalse(report["passed"])
 
     def test_same_table_on_a_separately_started_dask_cluster(self):
         scheduler_file = self.dir / "scheduler.json"

@@ -1,8 +1,9 @@
 # Monte Carlo robustness of a one-step climb (reach, visual servo, grasp, base switch): 20
 # seeded runs with the plant's friction off the controllers' belief by up to +-30 % and a
 # sensor-noise seed each, at the joint bench's sensor noise levels (diagrams/joint_bench.yaml).
-# The grasp-error distribution is the grasp_position_error_m column. Not yet swept: a payload
-# (the station config has no payload field).
+# The grasp-error distribution is the grasp_position_error_m column (its max and mean in the
+# report). Not yet: a payload (the station config has no payload field), and counts of
+# feedback-limit excesses and hardstop crossings (the climb's summary has no such metric).
 # Schema: r2_drake.sweep.spec.SweepSpec. Run: r2-sim sweep robustness.yaml --out out_robust
 experiment: climb
 config: climb.yaml
@@ -22,3 +23,11 @@ random:
     plant.electrics.viscous_friction_scale: [0.7, 1.3]
   integers:
     plant.sensors.seed: [0, 1000000]
+report:                        # over the campaign
+  - {name: max_grasp_error_m, metric: grasp_position_error_m, stat: max, unit: m}
+  - {name: mean_grasp_error_m, metric: grasp_position_error_m, stat: mean, unit: m}
+  - {name: runs_without_a_grasp, metric: max_grasp_position_error_m, stat: nonfinite,
+     at_most: 0}
+  - {name: nonfinite_torque_steps, metric: max_torque_command_step_nm, stat: nonfinite,
+     at_most: 0}
+  - {name: failed_runs, stat: failed, at_most: 0}

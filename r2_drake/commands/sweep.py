@@ -2,8 +2,9 @@
 
 Each run is its own process on a worker of a LocalCluster (default: one a core) or of the
 cluster at --scheduler; outputs in DIR/runs/<run id>/, the table in DIR/results.parquet and
-DIR/results.csv, plots in DIR/plots/, DIR/sweep.json. Re-running resumes. Exit status 1 if
-a run failed (a run that missed its experiment's target is a finished run).
+DIR/results.csv, plots in DIR/plots/, DIR/sweep.json, the spec's report in DIR/report.json.
+Re-running resumes. Exit status 1 if a run failed or a report target was missed (a run that
+missed its experiment's own target is a finished run).
 """
 
 from pathlib import Path
@@ -35,4 +36,4 @@ def run(args) -> int:
     print(f"{len(outcome.rows)} runs ({outcome.ran} ran, {outcome.kept} kept), "
           f"{outcome.failed} failed; wrote {args.out / 'results.parquet'}, "
           f"{args.out / 'results.csv'}, {args.out / 'sweep.json'}, {args.out / 'plots'}/")
-    return 1 if outcome.failed else 0
+    return 1 if outcome.failed or outcome.report_passed is False else 0

@@ -21,6 +21,7 @@ from pathlib import Path
 
 from r2_drake.sweep.plan import RunTask, plan_runs
 from r2_drake.sweep.plots import plot_sweep
+from r2_drake.sweep.report import write_report
 from r2_drake.sweep.results import TAIL_COLUMNS, read_record, rows, store_run, write_tables
 from r2_drake.sweep.spec import load_sweep_spec
 from r2_drake.sweep.worker import execute_run
@@ -35,6 +36,7 @@ class SweepOutcome:
     kept: int  # runs kept from an earlier invocation
     failed: int  # rows with an error
     scheduler: str  # the Dask scheduler's address
+    report_passed: bool | None  # every target of the spec's report met; None: no target
 
 
 @contextlib.contextmanager
@@ -105,7 +107,7 @@ def _versions() -> dict:
 def run_sweep(spec_file: str | Path, out: str | Path, *, scheduler: str | None = None,
               workers: int | None = None, stream=None) -> SweepOutcome:
     """Run every missing run of the spec, then write DIR/results.parquet, results.csv,
-    plots/ and sweep.json."""
+    plots/, sweep.json and, when the spec has a report, report.json."""
     stream = stream or sys.stderr
     out = Path(out)
     spec = load_sweep_spec(spec_file)
@@ -140,6 +142,7 @@ def run_sweep(spec_file: str | Path, out: str | Path, *, scheduler: str | None =
     varied = [c for c in swept if len({json.dumps(t.values[c]) for t in tasks}) > 1]
     plot_sweep(table, varied, metrics, out / "plots")
     failed = sum(r["error"] is not None for r in table)
+    report_passed = write_report(spec.report, table, out) if spec.report else None
     (out / "sweep.json").write_text(json.dumps({
         "spec_file": str(Path(spec_file).resolve()), "spec": dataclasses.asdict(spec),
         "scheduler": address, "versions": _versions(),
@@ -149,4 +152,4 @@ def run_sweep(spec_file: str | Path, out: str | Path, *, scheduler: str | None =
                    "missed_a_target": sum(r["passed"] is False for r in table),
                    "wall_s": time.perf_counter() - start},
     }, indent=2) + "\n", encoding="utf-8")
-    return SweepOutcome(table, len(missing), len(kept), failed, address)
+    return SweepOutcome(table, len(missing), len(kept), failed, address, report_passed)

@@ -19,6 +19,7 @@ from r2_drake.bench.config import JointBenchConfig
 from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.station.config import StationConfig
 from r2_drake.sweep.paths import check_value
+from r2_drake.sweep.report import ReportFigure
 from r2_drake.yaml_config import check_fits
 
 
@@ -77,6 +78,7 @@ class SweepSpec:
     grid: dict[str, list[typing.Any]] = dataclasses.field(default_factory=dict)  # path: values
     random: RandomSamples = dataclasses.field(default_factory=RandomSamples)
     timeout: float = 0.0  # s of wall time per run before it is stopped as failed; 0: none
+    report: list[ReportFigure] = dataclasses.field(default_factory=list)  # campaign figures
 
     def check(self) -> None:
         """ValueError naming the field for what the types cannot rule out."""
@@ -93,6 +95,11 @@ class SweepSpec:
                 if value in values[:index]:
                     raise ValueError(f"grid.{path}: value {value!r} repeated")
         self.random.check(schema, set(self.grid))
+        swept = {*self.grid, *self.random.uniform, *self.random.integers}
+        if self.random.samples:
+            swept.add("sample")
+        for index, figure in enumerate(self.report):
+            figure.check(index, swept)
         self.argv()  # refuses arguments the experiment does not take
 
     def argv(self) -> list[str]:
@@ -131,6 +138,7 @@ def load_sweep_spec(filename: str | Path) -> SweepSpec:
         check_fits(SweepSpec, document)
         document = dict(document)
         document["random"] = RandomSamples(**document.get("random", {}))
+        document["report"] = [ReportFigure(**f) for f in document.get("report", [])]
         spec = SweepSpec(**document)
         spec.check()
     except (RuntimeError, ValueError, TypeError) as error:

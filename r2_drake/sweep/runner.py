@@ -49,14 +49,18 @@ def dask_client(scheduler: str | None, workers: int | None):
         if workers is not None:
             raise ValueError("--workers sizes the local cluster; the cluster at --scheduler "
                              "has its own workers")
-        with Client(scheduler, timeout=30) as client:
+        try:
+            client = Client(scheduler, timeout=30)
+        except OSError as error:  # refused, unreachable, timed out
+            raise ValueError(f"--scheduler {scheduler}: cannot connect: {error}") from error
+        with client:
             yield client
         return
     workers = workers or os.cpu_count() or 1
     if workers < 1:
         raise ValueError(f"--workers = {workers}; must be >= 1")
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+                      dashboard_address=None, silence_logs=logging.CRITICAL) as cluster, \
             Client(cluster) as client:
         yield client
 

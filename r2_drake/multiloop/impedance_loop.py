@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from r2_drake.multiloop import breadcrumbs, kernels, layout
+from r2_drake.multiloop import kernels, layout
 from r2_drake.multiloop.config import ImpedanceLoopConfig, common_period, nonnegative, stack
 
 
@@ -35,7 +35,7 @@ class ImpedanceLoop(LeafSystem):
     acceleration_desired [rad/s^2] the reference acceleration (TorqueLoop feedforward);
     feedback_torque [N m] the saturated feedback part; feedback_saturated and command_stale
     1.0 where the torque limit clipped the feedback / the breadcrumbs are too old to
-    extrapolate (see `breadcrumbs.py`), else 0.0.
+    extrapolate (see `kernels.breadcrumb_reference`), else 0.0.
 
     Equations (T = period; q_ref, v_ref, a_ref extrapolated from the breadcrumbs):
 
@@ -74,7 +74,7 @@ class ImpedanceLoop(LeafSystem):
         self._desired_state_port = self.DeclareVectorInputPort("desired_state", 2 * n)
         self._dynamics_port = self.DeclareVectorInputPort("dynamics", layout.dynamics(n).size)
         # [breadcrumbs (3n+2), integral of e (n) [rad s], tau at the last tick (n) [N m]]
-        self.DeclareDiscreteState(np.concatenate((breadcrumbs.initial_state(n), np.zeros(2 * n))))
+        self.DeclareDiscreteState(np.zeros(layout.crumbs_size(n) + 2 * n))
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         tickets = {self.time_ticket(), self.xd_ticket(), self._sensed_port.ticket(),
                    self._desired_state_port.ticket(), self._dynamics_port.ticket()}

@@ -81,7 +81,7 @@ def dynamics(n: int) -> Layout:
 
 
 def crumbs_size(n: int) -> int:
-    """The breadcrumb state of n joints (`breadcrumbs.py`)."""
+    """The breadcrumb state of n joints (`kernels.breadcrumb_reference`)."""
     return 3 * n + 2
 
 

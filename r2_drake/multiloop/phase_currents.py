@@ -10,19 +10,18 @@ theta_e = pole_pairs * motor angle [rad]:
 so a pure torque-producing current (i_d = 0) gives i_a = -i_q sin(theta_e). The bridge senses
 two phases (a and b); the controller recovers i_q with Clarke (i_alpha = i_a,
 i_beta = (i_a + 2 i_b)/sqrt(3)) then Park (i_q = -i_alpha sin(theta_e) + i_beta cos(theta_e)).
-Both sides import these functions so the convention cannot drift. Compiled (numba): they
-work on floats inside the sensors' and loops' kernels, and elementwise on numpy arrays (one
-entry per joint) from Python; sin and cos are the same here as numpy's.
+This is the convention's reference, elementwise on numpy arrays (one entry per joint) and on
+floats; the compiled kernels carry their own scalar copies (`multiloop/kernels.py`,
+`plant/kernels.py`: numba's cache cannot follow a call into another file), and
+`tests/unit/test_multiloop_kernels.py` holds them to these bit for bit.
 """
 
-import numba
 import numpy as np
 
 _TWO_PI_OVER_3 = 2.0 * np.pi / 3.0
 _INV_SQRT3 = 1.0 / np.sqrt(3.0)
 
 
-@numba.njit(cache=True, nogil=True)
 def phase_currents_from_q(i_q, theta_e, i_d=0.0):
     """Phase currents (i_a, i_b) [A] of a q-axis current i_q [A] (and d-axis i_d [A])."""
     i_a = i_d * np.cos(theta_e) - i_q * np.sin(theta_e)
@@ -30,7 +29,6 @@ def phase_currents_from_q(i_q, theta_e, i_d=0.0):
     return i_a, i_b
 
 
-@numba.njit(cache=True, nogil=True)
 def q_current_from_phases(i_a, i_b, theta_e):
     """The q-axis (torque-producing) current [A] from two sensed phase currents [A]."""
     i_alpha = i_a

@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from r2_drake.multiloop import breadcrumbs, kernels, layout
+from r2_drake.multiloop import kernels, layout
 from r2_drake.multiloop.config import (
     ActuatorModel,
     PositionLoopConfig,
@@ -39,7 +39,7 @@ class PositionLoop(LeafSystem):
     motor_velocity_desired [rad/s], motor_acceleration_desired [rad/s^2]; command_stale 1.0
     where the breadcrumbs are too old to extrapolate.
 
-        e       = q_ref - q                       (q_ref, v_ref, a_ref: `breadcrumbs.py`)
+        e       = q_ref - q                       (`kernels.breadcrumb_reference`)
         w_des   = N (v_ref + kp e + ki I)         v_ref only if velocity_feedforward
         alpha   = N a_ref                         (0 without velocity_feedforward)
         I      += T e                             at each tick
@@ -68,7 +68,7 @@ class PositionLoop(LeafSystem):
             "sensed", layout.sensed(n, series_elastic=False).size)
         self._desired_state_port = self.DeclareVectorInputPort("desired_state", 2 * n)
         # [breadcrumbs (3n+2), integral of e (n) [rad s]]
-        self.DeclareDiscreteState(np.concatenate((breadcrumbs.initial_state(n), np.zeros(n))))
+        self.DeclareDiscreteState(np.zeros(layout.crumbs_size(n) + n))
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         tickets = {self.time_ticket(), self.xd_ticket(), self._sensed_port.ticket(),
                    self._desired_state_port.ticket()}

@@ -5,9 +5,17 @@ operation order as the numpy it replaced (bit-identical results; see
 import numba
 import numpy as np
 
-from r2_drake.multiloop.phase_currents import phase_currents_from_q
-
 _JIT = numba.njit(cache=True, nogil=True)
+_TWO_PI_OVER_3 = 2.0 * np.pi / 3.0
+
+
+@_JIT
+def phase_currents_from_q(i_q, theta_e):
+    """`multiloop.phase_currents.phase_currents_from_q` on floats, i_d = 0 (compiled here:
+    numba's cache cannot follow a call into another file)."""
+    i_a = 0.0 * np.cos(theta_e) - i_q * np.sin(theta_e)
+    i_b = 0.0 * np.cos(theta_e - _TWO_PI_OVER_3) - i_q * np.sin(theta_e - _TWO_PI_OVER_3)
+    return i_a, i_b
 
 
 @_JIT

@@ -1,16 +1,20 @@
-"""The compiled kernels give numpy's results bit for bit where they use transcendentals.
+"""The compiled kernels' phase transforms equal the numpy convention bit for bit.
 
-The golden trace (`test_golden_trace.py`) pins the whole chain; this pins the one assumption
-under it that is about the machine, not the code: numba's (libm's) sin and cos equal numpy's
-(SIMD) ones, elementwise, so the compiled phase transforms match the numpy ones exactly.
-numpy's tanh does not match libm's here, which is why the VelocityLoop passes numpy's in.
+`multiloop/phase_currents.py` is the convention (numpy, elementwise); the CurrentLoop's
+kernel and the phase-current sensor's kernel carry their own compiled scalar copies (numba's
+cache cannot follow a call into another file). This pins them to it, and with it the one
+assumption that is about the machine, not the code: numba's (libm's) sin and cos equal
+numpy's (SIMD) ones here. numpy's tanh does not match libm's, which is why the VelocityLoop
+passes numpy's in.
 """
 
 import unittest
 
 import numpy as np
 
+from r2_drake.multiloop import kernels as loop_kernels
 from r2_drake.multiloop.phase_currents import phase_currents_from_q, q_current_from_phases
+from r2_drake.plant import kernels as sensor_kernels
 
 
 class PhaseTransformTest(unittest.TestCase):
@@ -19,14 +23,16 @@ class PhaseTransformTest(unittest.TestCase):
         self.theta = np.concatenate((rng.uniform(-10, 10, 5000), rng.uniform(-1e5, 1e5, 5000)))
         self.i_a, self.i_b = rng.normal(0, 20, (2, self.theta.size))
 
-    def test_scalar_kernels_equal_numpy_arrays(self):
-        numpy_q = q_current_from_phases.py_func(self.i_a, self.i_b, self.theta)
-        compiled_q = np.array([q_current_from_phases(a, b, t) for a, b, t in
-                               zip(self.i_a, self.i_b, self.theta, strict=True)])
-        np.testing.assert_array_equal(compiled_q, numpy_q)
-        numpy_a, numpy_b = phase_currents_from_q.py_func(self.i_a, self.theta)
-        compiled = np.array([phase_currents_from_q(i, t) for i, t in
+    def test_current_loop_park_equals_the_convention(self):
+        compiled = np.array([loop_kernels.q_current_from_phases(a, b, t) for a, b, t in
+                             zip(self.i_a, self.i_b, self.theta, strict=True)])
+        np.testing.assert_array_equal(compiled,
+                                      q_current_from_phases(self.i_a, self.i_b, self.theta))
+
+    def test_sensor_projection_equals_the_convention(self):
+        compiled = np.array([sensor_kernels.phase_currents_from_q(i, t) for i, t in
                              zip(self.i_a, self.theta, strict=True)])
+        numpy_a, numpy_b = phase_currents_from_q(self.i_a, self.theta)
         np.testing.assert_array_equal(compiled[:, 0], numpy_a)
         np.testing.assert_array_equal(compiled[:, 1], numpy_b)
 

@@ -35,14 +35,19 @@ def breadcrumb_reference(state, crumb, t, max_extrapolation, youngest_hold, out,
     the driver). From then on the reference is the second-order extrapolation
 
         dt    = min(t - t_crumb, max_extrapolation)
-        a     = (v_cmd - v_cmd_previous) / (t_crumb - t_crumb_previous)   (0 before two crumbs)
+        a     = (v_cmd - v_cmd_previous) / (t_crumb - t_crumb_previous)   (0 before two crumbs,
+                                                                           and 0 if v_cmd = 0)
         q_ref = q_cmd + v_cmd dt + a dt^2 / 2,   v_ref = v_cmd + a dt,   a_ref = a
 
     which is exact for a constant-acceleration segment, adds no delay (unlike interpolating
     between the last two crumbs, which lags one RoboDyn period), and is continuous at the next
-    crumb when RoboDyn's own trajectory is smooth. Past max_extrapolation the reference is
-    held with zero velocity and acceleration (a stalled RoboDyn must not drive a joint away),
-    which is reported as `stale` for the joints it changes.
+    crumb when RoboDyn's own trajectory is smooth. A crumb with v_cmd exactly 0 is RoboDyn
+    holding (a move's end): extrapolating the last segment's deceleration from it would pull
+    the reference past the target and, once past max_extrapolation, hold it there flagged
+    stale; so it is held where it is (a mid-move reversal lands on exactly 0.0 only by
+    chance). Past max_extrapolation the reference is held with zero velocity and acceleration
+    (a stalled RoboDyn must not drive a joint away), which is reported as `stale` for the
+    joints it changes.
 
     State layout (one discrete-state group of size 3 n + 2):
     [q_cmd (n), v_cmd (n), a (n), t_crumb, primed].
@@ -83,9 +88,10 @@ def breadcrumb_reference(state, crumb, t, max_extrapolation, youngest_hold, out,
         t_c = state[3 * n]
         for i in range(2 * n):
             out[nxt + i] = crumb[i]
-        for i in range(n):
-            out[nxt + 2 * n + i] = (crumb[n + i] - state[n + i]) / (t - t_c) if t > t_c \
-                else 0.0
+        for i in range(n):  # a crumb at rest (v_cmd exactly 0) is a hold: no acceleration
+            v_cmd = crumb[n + i]
+            out[nxt + 2 * n + i] = (v_cmd - state[n + i]) / (t - t_c) \
+                if t > t_c and v_cmd != 0.0 else 0.0
         t_c = t
         out[nxt + 3 * n] = t
         out[nxt + 3 * n + 1] = 1.0

@@ -394,6 +394,27 @@ class ImpedanceLoopTest(unittest.TestCase):
         self.assertAlmostEqual(at(0.1), 1.05 + 3.0 * 0.04 + 0.5 * a * 0.04**2)  # held
         self.assertEqual(loop.get_command_stale_output_port().Eval(context)[0], 1.0)
 
+    def test_a_finished_move_holds_its_target(self):
+        """The move's last crumb is at rest (v_cmd = 0): the reference stays on it, with no
+        extrapolated deceleration and no stale flag, however long RoboDyn holds."""
+        loop, context = self.make(n=1, max_extrapolation=0.04)
+        fix(loop, context,
+            dynamics=pack(layout.dynamics(1), stiffness=[1.0], damping=[0.0],
+                          torque_limit=[1e9], torque_feedforward=[0.0], gravity_torque=[0.0]),
+            desired_state=[0.98, 0.5])
+        tau = loop.get_feedback_torque_output_port()
+        stale = loop.get_command_stale_output_port()
+        for t in (0.0, 0.01):
+            context.SetTime(t)
+            step(loop, context)
+        fix(loop, context, desired_state=[1.0, 0.0])  # decelerated onto the target
+        for t in (0.02, 0.03, 0.1, 1.0):
+            context.SetTime(t)
+            self.assertEqual(tau.Eval(context)[0], 1.0, t)  # k (q_ref - 0) with q_ref = 1
+            self.assertEqual(stale.Eval(context)[0], 0.0, t)
+            self.assertEqual(loop.get_acceleration_desired_output_port().Eval(context)[0], 0.0)
+            step(loop, context)
+
 
 class PositionLoopTest(unittest.TestCase):
     def test_ports_and_one_update(self):

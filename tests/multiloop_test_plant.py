@@ -4,7 +4,7 @@ Discrete at the controller period, it holds the bridge voltage over each period 
 latch at the end of the Multi-Loop chain) and integrates with `substeps` semi-implicit Euler
 steps. State x = [i_q, motor angle, motor velocity, link angle, link velocity]; outputs are
 functions of the state only (no feedthrough from `voltage`): the separate signals below, and
-packed in the Multi-Loop's layouts (`r2_drake/multiloop/layout.py`) what the loops read:
+packed in the Multi-Loop's layouts (`r2_drake/layout.py`) what the loops read:
 `sensed` (`layout.sensed`, series-elastic or not as the params), `encoder` (`layout.encoder`;
 counts are not modelled and stay 0) and `phase_currents` (`layout.phase_currents`).
 """
@@ -14,7 +14,7 @@ import dataclasses
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from r2_drake.multiloop import layout
+from r2_drake import layout
 from r2_drake.multiloop.phase_currents import phase_currents_from_q
 
 

@@ -3,7 +3,8 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from r2_drake.multiloop import kernels, layout
+from r2_drake import layout
+from r2_drake.multiloop import kernels
 from r2_drake.multiloop.config import (
     ActuatorModel,
     VelocityLoopConfig,

@@ -25,8 +25,8 @@ import numpy as np
 from pydrake.systems.framework import OutputPort
 from pydrake.systems.primitives import MatrixGain
 
+from r2_drake import layout
 from r2_drake.model.actuation import ActuationConfig
-from r2_drake.multiloop import layout
 from r2_drake.plant.config import SensorConfig
 from r2_drake.plant.drive_index import drive_index
 from r2_drake.plant.sensed_noise import SensedNoise

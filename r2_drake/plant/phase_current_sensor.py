@@ -3,8 +3,8 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from r2_drake import layout
 from r2_drake.model.actuation import ActuationConfig
-from r2_drake.multiloop import layout
 from r2_drake.plant import kernels
 from r2_drake.plant.config import SensorConfig
 from r2_drake.plant.drive_index import actuator_names, drive_index

@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from r2_drake.multiloop import layout
+from r2_drake import layout
 from r2_drake.plant.config import SensorConfig
 from r2_drake.plant.sensor_noise import NoiseStream, quantise
 

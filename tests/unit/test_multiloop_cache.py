@@ -8,6 +8,7 @@ from unittest import mock
 
 import numpy as np
 
+from r2_drake import layout
 from r2_drake.multiloop import (
     CurrentLoop,
     ImpedanceLoop,
@@ -15,7 +16,6 @@ from r2_drake.multiloop import (
     TorqueLoop,
     VelocityLoop,
     kernels,
-    layout,
 )
 from r2_drake.multiloop.config import (
     CurrentLoopConfig,

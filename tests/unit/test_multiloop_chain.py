@@ -8,11 +8,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Multiplexer, Sine
 
+from r2_drake import layout
 from r2_drake.multiloop import (
     ActuatorModel,
     CurrentLoop,
     VelocityLoop,
-    layout,
     load_multiloop_gains,
 )
 from r2_drake.multiloop.wiring import (

@@ -1,6 +1,6 @@
 """Each Multi-Loop loop on its own: ports, one update with FixValue, limits, interpolation.
 
-Inputs are built with the layouts' `pack` (`r2_drake/multiloop/layout.py`); the fields a
+Inputs are built with the layouts' `pack` (`r2_drake/layout.py`); the fields a
 test does not set are NaN, so a loop reading a field it should not turns its outputs NaN."""
 
 import dataclasses
@@ -8,6 +8,7 @@ import unittest
 
 import numpy as np
 
+from r2_drake import layout
 from r2_drake.model.actuation import load_actuation
 from r2_drake.multiloop import (
     ActuatorModel,
@@ -16,7 +17,6 @@ from r2_drake.multiloop import (
     PositionLoop,
     TorqueLoop,
     VelocityLoop,
-    layout,
     load_multiloop_gains,
 )
 from r2_drake.multiloop.config import (

@@ -1,4 +1,5 @@
-"""The packed vectors ("bundles") that carry a loop's whole result to the next loop.
+"""The packed vectors ("bundles") of the drives at 5 kHz: the sensors' signals to the loops
+and each loop's whole result to the next (shared by the plant side and the Multi-Loop).
 
 At 5 kHz each Python crossing (a callback, an input `Eval`) costs about 2 us, so every loop
 computes its law once, in one output port, and writes one vector: its commands first (what

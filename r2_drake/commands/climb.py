@@ -11,6 +11,7 @@ from r2_drake.commands.common import (
     add_no_html_argument,
     add_out_argument,
     add_params_argument,
+    add_set_argument,
     count,
     exit_status,
     positive_number,
@@ -29,6 +30,7 @@ def configure(parser) -> None:
                         help="station YAML (default: the params' station, diagrams/climb.yaml)")
     parser.add_argument("--end-time", type=positive_number, default=150.0,
                         help="simulated seconds at most (s)")
+    add_set_argument(parser)
     add_no_html_argument(parser)
 
 
@@ -36,7 +38,7 @@ def run(args) -> int:
     params = load_climb_params(args.params) if args.params else ClimbParams()
     if args.steps is not None:
         params = dataclasses.replace(params, steps=args.steps)
-    config = load_station_config(args.config or params.station)
+    config = load_station_config(args.config or params.station, args.set)
     climb, metrics = run_climb(params=params, config=config, out=args.out,
                                end_time=args.end_time, record_html=not args.no_html)
     html = args.out / "climb.html"

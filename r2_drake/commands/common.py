@@ -61,6 +61,14 @@ def add_out_argument(parser, command: str) -> None:
                         help="output directory, created if missing")
 
 
+def add_set_argument(parser) -> None:
+    """`--set PATH=VALUE` (repeatable): one station-config value on top of --config."""
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                        help="override one station-config field on top of --config, e.g. "
+                             "--set robodyn_period=0.01 --set plant.sensors.seed=3 "
+                             "(repeatable; VALUE is YAML; checked like the file)")
+
+
 def add_variant_argument(parser, default: str = "full") -> None:
     parser.add_argument("--variant", default=default, choices=VARIANTS,
                         help="R2 model: full, no_hands (fingers welded relaxed) or legs "

@@ -10,6 +10,7 @@ from r2_drake.commands.common import (
     add_no_html_argument,
     add_out_argument,
     add_params_argument,
+    add_set_argument,
     count,
     exit_status,
 )
@@ -25,11 +26,12 @@ def configure(parser) -> None:
                         help="station YAML (schema StationConfig, with robot.pen_gripper and "
                              "world.whiteboard); a bare name is looked up in diagrams/")
     add_params_argument(parser, "r2_drake.experiments.draw.DrawParams")
+    add_set_argument(parser)
     add_no_html_argument(parser)
 
 
 def run(args) -> int:
-    config = load_station_config(args.config)
+    config = load_station_config(args.config, args.set)
     params = load_draw_params(args.params) if args.params else DrawParams()
     result = run_draw(config=config, out=args.out, laps=args.laps, params=params,
                       record_html=not args.no_html)

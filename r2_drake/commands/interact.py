@@ -10,6 +10,7 @@ from r2_drake.commands.common import (
     add_no_html_argument,
     add_out_argument,
     add_params_argument,
+    add_set_argument,
     exit_status,
 )
 from r2_drake.experiments.interact import InteractParams, load_interact_params
@@ -23,11 +24,12 @@ def configure(parser) -> None:
                         help="station YAML (schema StationConfig, with an `obstacle`); "
                              "a bare name is looked up in diagrams/")
     add_params_argument(parser, "r2_drake.experiments.interact.InteractParams")
+    add_set_argument(parser)
     add_no_html_argument(parser)
 
 
 def run(args) -> int:
-    config = load_station_config(args.config)
+    config = load_station_config(args.config, args.set)
     params = load_interact_params(args.params) if args.params else InteractParams()
     result = run_interact(config=config, out=args.out, params=params,
                           record_html=not args.no_html)

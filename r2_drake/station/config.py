@@ -9,6 +9,7 @@ import dataclasses
 import math
 from pathlib import Path
 
+from r2_drake.config_paths import load_with_overrides
 from r2_drake.model.gravity import GRAVITY_MODES
 from r2_drake.model.obstacle import ObstacleConfig
 from r2_drake.model.variants import VARIANTS
@@ -109,12 +110,15 @@ _ROBODYN_PARTS = ("desired_dynamics", "torque_limits", "gravity_scale", "inverse
 _DEFAULT_PERIOD = 0.02
 
 
-def load_station_config(filename: str | Path) -> StationConfig:
-    """Load a station YAML (a bare name is looked up in diagrams/); unknown keys are refused
-    with the file named, bad values with the field named."""
+def load_station_config(filename: str | Path, overrides=()) -> StationConfig:
+    """Load a station YAML (a bare name is looked up in diagrams/), with `--set PATH=VALUE`
+    overrides on top; unknown keys are refused with the file named, bad values with the
+    field named."""
     path = Path(filename)
     if not path.exists() and (DIAGRAMS_DIR / path).exists():
         path = DIAGRAMS_DIR / path
     if not path.exists():
         raise ValueError(f"station config {str(filename)!r} not found (nor in {DIAGRAMS_DIR})")
+    if overrides:
+        return load_with_overrides(StationConfig, path, overrides)
     return load_checked(StationConfig, path)

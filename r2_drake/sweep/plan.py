@@ -18,7 +18,7 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_load
 
-from r2_drake.sweep.paths import set_path
+from r2_drake.config_paths import set_path
 from r2_drake.sweep.spec import EXPERIMENTS, SweepSpec, base_config_path
 from r2_drake.yaml_config import load_checked
 

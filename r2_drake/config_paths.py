@@ -1,5 +1,6 @@
 """Dotted config paths (`plant.electrics.coulomb_friction_scale`): checked against a config
-schema so a bad path or value names the field, and set in a parsed YAML document.
+schema so a bad path or value names the field, and set in a parsed YAML document; a sweep's
+grid and the commands' `--set PATH=VALUE` overrides both go through here.
 
 A part after a dataclass is one of its fields; a part after a `dict[str, X]` is any key (joint
 names contain '/', never '.'), so `robot.initial_posture.r2/left_leg/joint3` is a path.
@@ -8,8 +9,12 @@ names contain '/', never '.'), so `robot.initial_posture.r2/left_leg/joint3` is 
 import dataclasses
 import types
 import typing
+from pathlib import Path
 
-from r2_drake.yaml_config import check_fits
+import yaml
+from pydrake.common.yaml import yaml_load
+
+from r2_drake.yaml_config import check_fits, load_typed
 
 
 def _unwrap_optional(schema):
@@ -54,3 +59,27 @@ def set_path(document: dict, path: str, value) -> None:
             node[part] = {}
         node = node[part]
     node[last] = value
+
+
+def load_with_overrides(schema, filename: str | Path, overrides=()):
+    """The config of `filename` with each "PATH=VALUE" of `overrides` set on top (VALUE is
+    YAML: 0.01, true, [1, 2], name), typed and checked like the file itself; errors name the
+    override or the file."""
+    document = yaml_load(filename=str(filename)) or {}
+    for item in overrides:
+        path, sep, text = item.partition("=")
+        if not sep or not path:
+            raise ValueError(f"--set {item!r}: expected PATH=VALUE, e.g. robodyn_period=0.01")
+        try:
+            value = yaml.safe_load(text)
+            check_value(schema, path, value)
+        except (ValueError, yaml.YAMLError) as error:
+            raise ValueError(f"--set {item!r}: {error}") from error
+        set_path(document, path, value)
+    source = f"{filename} with --set {' '.join(overrides)}"
+    try:
+        config = load_typed(schema, data=yaml.safe_dump(document, sort_keys=False))
+        config.check()
+    except ValueError as error:
+        raise ValueError(f"{source}: {str(error).removeprefix('<yaml string>: ')}") from error
+    return config

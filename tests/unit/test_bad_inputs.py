@@ -50,6 +50,13 @@ COMMAND_LINES = [  # (argv, text the error names)
     ("export --format mjcf", "--format: invalid choice: 'mjcf'"),
     ("joint-bench --joint r2/bogus --tests current", "r2/bogus"),
     ("joint-bench --joint r2/left_leg/joint3 --tests spin", "spin"),
+    ("climb --set robodyn_period", "--set 'robodyn_period': expected PATH=VALUE"),
+    ("draw --set robot.wings=2", "robot.wings: unknown key 'wings'"),
+    ("draw --set robodyn_period=fast", "robodyn_period = 'fast': expected float"),
+    ("draw --set robodyn_period=.inf", "robodyn_period = inf: expected a finite number"),
+    ("interact --set robot.gravity=moon", "robot.gravity = 'moon'"),
+    ("climb --set plant.sensors.period=0.00025", "plant.sensors.period = 0.00025 s must be"),
+    ("climb --set robot.initial_posture=3", "robot.initial_posture = 3"),
 ]
 
 STATION_LINES = [  # (line of draw.yaml, its replacement, text the error names)

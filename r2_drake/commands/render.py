@@ -7,7 +7,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
 from r2_drake.commands.common import add_out_argument, add_variant_argument
-from r2_drake.io.meshcat_recording import headless_meshcat, write_html
+from r2_drake.io.meshcat_recording import frame_camera, headless_meshcat, write_html
 from r2_drake.model import add_r2
 from r2_drake.model.builder import X_WORLD_ROBOT_BASE
 from r2_drake.model.world import add_world
@@ -29,7 +29,11 @@ def run(args) -> int:
     meshcat = headless_meshcat()
     MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     diagram = builder.Build()
-    diagram.ForcedPublish(diagram.CreateDefaultContext())
-    path = write_html(meshcat, args.out / f"r2_{args.variant}.html")
+    context = diagram.CreateDefaultContext()
+    diagram.ForcedPublish(context)
+    pelvis = plant.GetBodyByName("r2/pelvis").EvalPoseInWorld(plant.GetMyContextFromRoot(context))
+    frame_camera(meshcat, pelvis.translation() + [0.0, 0.0, 0.3])
+    path = write_html(meshcat, args.out / f"r2_{args.variant}.html",
+                      title=f"R2 {args.variant}")
     print(f"wrote {path} (open it in a browser; it needs no network)")
     return 0

@@ -34,7 +34,7 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
 from r2_drake.io.mcap_log import McapRunLog
 from r2_drake.io.mcap_logger_system import McapLogger, McapLoggerParams
-from r2_drake.io.meshcat_recording import headless_meshcat, write_html
+from r2_drake.io.meshcat_recording import frame_camera, headless_meshcat, write_html
 from r2_drake.io.monitor_json import MonitorStatusJson
 from r2_drake.io.progress import ProgressBar
 from r2_drake.plant.drive_index import actuator_names
@@ -202,6 +202,7 @@ class ExperimentHarness:
                 sink.ForcedPublish(sink.GetMyContextFromRoot(self.context))
             self._initialized = True
             if self._visualizer is not None:
+                self._frame_camera()
                 self._visualizer.StartRecording()
         bar = ProgressBar(self.time, end_time, label=self.name)
         start = time.perf_counter()
@@ -220,6 +221,14 @@ class ExperimentHarness:
             print(f"{self.name}: interrupted at t = {self.time:.3f} s; partial outputs in "
                   f"{self.out}", file=sys.stderr)
         return self.time
+
+    def _frame_camera(self) -> None:
+        """The playback opens on the robot and its task: aimed a little above the pelvis,
+        far enough back to show the handrails, the board or the forearm beside it."""
+        plant = self.station.plant
+        pelvis = plant.GetBodyByName("r2/pelvis").EvalPoseInWorld(
+            plant.GetMyContextFromRoot(self.context)).translation()
+        frame_camera(self.meshcat, pelvis + [0.0, 0.0, 0.2], distance=3.0)
 
     def _catch_stop_signals(self):
         """SIGINT and SIGTERM set `interrupted` (the loop stops at its next step); a second
@@ -259,5 +268,6 @@ class ExperimentHarness:
         if self._visualizer is not None:
             self._visualizer.StopRecording()
             self._visualizer.PublishRecording()
-            files["html"] = write_html(self.meshcat, self.out / f"{self.name}.html")
+            files["html"] = write_html(self.meshcat, self.out / f"{self.name}.html",
+                                       title=f"{self.name}: {self.station.config.name}")
         return files

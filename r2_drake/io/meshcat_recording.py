@@ -6,8 +6,10 @@ record; `StaticHtml()` inlines the viewer's JavaScript, so the file plays back o
 
 import base64
 import re
+from html import escape
 from pathlib import Path
 
+import numpy as np
 from pydrake.geometry import Meshcat, MeshcatParams
 
 
@@ -18,10 +20,21 @@ def headless_meshcat() -> Meshcat:
     return Meshcat(params)
 
 
-def write_html(meshcat: Meshcat, path: Path) -> Path:
+def frame_camera(meshcat: Meshcat, target, *, distance: float = 2.4) -> None:
+    """Open the view on `target` [m, world] from the front-left, a little above it."""
+    target = np.asarray(target, dtype=float)
+    meshcat.SetCameraPose(target + distance * np.array([0.55, -0.75, 0.35]), target)
+
+
+def write_html(meshcat: Meshcat, path: Path, title: str = "") -> Path:
+    """The recording as one self-contained page; `title` names it in the browser's tab."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(meshcat.StaticHtml(), encoding="utf-8")
+    html = meshcat.StaticHtml()
+    if title:
+        html = html.replace("<title>Drake MeshCat</title>",
+                            f"<title>{escape(title)} (r2_drake, Drake MeshCat)</title>", 1)
+    path.write_text(html, encoding="utf-8")
     return path
 
 

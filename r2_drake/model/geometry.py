@@ -1,9 +1,11 @@
 """R2's own simple visual and collision shapes, sized from the link frames.
 
-Visuals: a capsule from each link's origin to each child joint's origin, plus a sphere of
-water-like density at the centre of mass of every link heavier than 1 kg; the legs and upper
+Visuals: a capsule from each link's origin to each child joint's origin (the limbs), boxes
+for the bodies whose mass is not along a chain (pelvis, torso, backpack, head), each around
+its link's centre of mass and sized from the neighbouring joint frames; the legs and upper
 arms gold, the rest white, as R2 is painted. Collisions only where contact matters: gripper
-jaws, palms and fingertips (handrails, the whiteboard and the pen are the world's).
+jaws, palms and fingertips (handrails, the whiteboard and the pen are the world's). Links
+under `objects/` (the ARGOS support point) carry no shape.
 """
 
 import dataclasses
@@ -26,7 +28,14 @@ from r2_drake.model.description import RobotDescription
 WHITE = np.array([0.93, 0.93, 0.90, 1.0])
 GOLD = np.array([0.80, 0.64, 0.25, 1.0])
 DARK = np.array([0.25, 0.25, 0.28, 1.0])
-_DENSITY = 1000.0  # kg/m^3, for sizing the centre-of-mass spheres only
+# Body boxes: (size x, y, z) in m, in the link frame, centred at the link's centre of mass
+# (shoulders 0.2 m apart and 0.41 m above the waist joint, the legs' bases 0.1 m apart).
+_BODY_BOXES = {
+    "r2/waist_center": ((0.24, 0.30, 0.40), WHITE),
+    "r2/backpack": ((0.16, 0.34, 0.40), WHITE),
+    "r2/pelvis": ((0.18, 0.24, 0.10), WHITE),
+    "r2/head": ((0.16, 0.20, 0.17), GOLD),
+}
 CONTACT_FRICTION = CoulombFriction(0.8, 0.6)  # static, dynamic
 CONTACT_DISSIPATION = 2.0  # s/m, Hunt-Crossley
 CONTACT_STIFFNESS = 2e5  # N/m, point contact
@@ -73,6 +82,8 @@ def link_shapes(description: RobotDescription, links: list[str]) -> list[LinkSha
     link_set = set(links)
     shapes = []
     for name in links:
+        if name.startswith("r2/objects/"):
+            continue
         color, radius = _color(name), _radius(name)
         for joint in description.children_of[name]:
             p = np.asarray(joint.xyz)
@@ -81,12 +92,11 @@ def link_shapes(description: RobotDescription, links: list[str]) -> list[LinkSha
                     name, f"{name}/segment/{joint.name}", _segment_pose(p),
                     Capsule(radius, np.linalg.norm(p)), color, False,
                 ))
-        link = description.link_by_name[name]
-        if link.mass > 1.0:
-            r = (3.0 * link.mass / (4.0 * np.pi * _DENSITY)) ** (1.0 / 3.0)
-            shapes.append(LinkShape(
-                name, f"{name}/mass", RigidTransform(link.com), Sphere(r), color, False
-            ))
+        if name in _BODY_BOXES:
+            size, body_color = _BODY_BOXES[name]
+            shapes.append(LinkShape(name, f"{name}/body",
+                                    RigidTransform(description.link_by_name[name].com),
+                                    Box(*size), body_color, False))
         for shape_name, X_BG, shape in _contact_shapes(name):
             shapes.append(LinkShape(name, f"{name}/{shape_name}", X_BG, shape, DARK, True))
     return shapes

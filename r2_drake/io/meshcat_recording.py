@@ -52,3 +52,9 @@ def animation_keyframes(html: str) -> int:
         if b"set_animation" in data:
             frames += data.count(b"\xa4time")
     return frames
+
+
+def sets_camera(html: str) -> bool:
+    """Whether a static Meshcat page places its camera (`frame_camera`), not the default."""
+    return any(b"/Cameras/default/rotated/<object>" in data and b"position" in data
+               for data in map(base64.b64decode, _PAYLOAD.findall(html)))

@@ -10,7 +10,7 @@ from pathlib import Path
 from r2_drake.experiments.climb import run as run_climb
 from r2_drake.experiments.climb_params import ClimbParams, load_climb_params
 from r2_drake.io.mcap_log import read_messages
-from r2_drake.io.meshcat_recording import animation_keyframes
+from r2_drake.io.meshcat_recording import animation_keyframes, sets_camera
 from r2_drake.io.summary import read_summary
 from r2_drake.station import load_station_config
 
@@ -68,6 +68,8 @@ class TestShortClimb(unittest.TestCase):
         self.assertEqual(len(states["name"]), 14)
         html = (self.out / "climb.html").read_text(encoding="utf-8")
         self.assertGreater(animation_keyframes(html), 100)
+        self.assertIn("<title>climb: r2_climb", html)  # names the experiment
+        self.assertTrue(sets_camera(html))  # opens framed on the robot, not the default
         for plot in ("tracking_error", "feedback_torque", "gains", "contact_force"):
             self.assertGreater((self.out / f"{plot}.png").stat().st_size, 1000, plot)
 

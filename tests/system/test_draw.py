@@ -19,7 +19,7 @@ from r2_drake.experiments.draw_analysis import (
     rectangle_corners,
 )
 from r2_drake.io.mcap_log import read_messages
-from r2_drake.io.meshcat_recording import animation_keyframes
+from r2_drake.io.meshcat_recording import animation_keyframes, sets_camera
 from r2_drake.model import add_r2
 from r2_drake.model.pen import PEN_TIP_FRAME, PenConfig, add_pen
 from r2_drake.paths import DIAGRAMS_DIR
@@ -186,6 +186,8 @@ class DrawRunTest(unittest.TestCase):
             self.assertGreater(len(contents.topic(topic)), 10, topic)
         html = (self.out / "draw.html").read_text()
         self.assertGreater(animation_keyframes(html), 100)  # the recorded run, not a still
+        self.assertIn("<title>draw: ", html)  # names the experiment
+        self.assertTrue(sets_camera(html))  # opens framed on the robot, not the default
         for name in ("pen_path", "path_error", "tracking_error", "feedback_torque", "gains",
                      "pen_contact_force"):
             self.assertGreater((self.out / f"{name}.png").stat().st_size, 1000, name)

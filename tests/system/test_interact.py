@@ -25,7 +25,7 @@ from r2_drake.experiments import interact
 from r2_drake.experiments.interact import InteractParams, run
 from r2_drake.experiments.tap_rule import TapRule, TapRuleParams
 from r2_drake.io.mcap_log import read_messages
-from r2_drake.io.meshcat_recording import animation_keyframes
+from r2_drake.io.meshcat_recording import animation_keyframes, sets_camera
 from r2_drake.model.obstacle import ObstacleConfig, add_obstacle, schedule_trajectory
 from r2_drake.plant.contact_force_sensor import ContactForceSensor
 from r2_drake.plant.obstacle_servo import ObstacleServo
@@ -267,6 +267,8 @@ class InteractRunTest(unittest.TestCase):
             self.assertTrue(Path(files[kind]).stat().st_size > 0, kind)
         html = Path(files["html"]).read_text(encoding="utf-8", errors="replace")
         self.assertGreater(animation_keyframes(html), 100)  # the recorded run, not a still
+        self.assertIn("<title>interact: ", html)  # names the experiment
+        self.assertTrue(sets_camera(html))  # opens framed on the robot, not the default
         contents = read_messages(files["mcap"])
         self.assertTrue(contents.complete)
         topics = {m.topic for m in contents.messages}

@@ -113,7 +113,9 @@ def velocity(n: int) -> Layout:
 
 
 def current(n: int) -> Layout:
-    return _layout(n, "voltage", "voltage_saturated", "error", "predicted")
+    """joint_fault: 0 none, 1 over-current trip, 2 implausible (non-finite) input; latched."""
+    return _layout(n, "voltage", "voltage_saturated", "error", "predicted", "over_ticks",
+                   "joint_fault")
 
 
 def declare_field_outputs(system, bundle_port, layout: Layout, names, prerequisites):

@@ -31,6 +31,10 @@ class CurrentLoopConfig:
     ki: float = 1000.0  # V/(A s)
     current_feedback: bool = True  # False: sensorless, feedforward only (phases not read)
     electrical_feedforward: bool = True  # R i + L di/dt + k_e omega
+    # Over-current trip: measured |i_q| above trip_current_ratio x the current limit for
+    # trip_time opens the bridge and latches a joint fault (sensed joints only).
+    trip_current_ratio: float = 1.2
+    trip_time: float = 0.001  # s
 
 
 @dataclasses.dataclass(frozen=True)
@@ -215,4 +219,12 @@ def nonnegative(configs: Sequence, field: str, owner: str) -> np.ndarray:
     value = stack(configs, field)
     if not np.all(value >= 0):
         raise ValueError(f"{owner}: {field} = {value}; must be >= 0 for every joint")
+    return value
+
+
+def positive(configs: Sequence, field: str, owner: str) -> np.ndarray:
+    """`stack` that raises ValueError unless every joint's value is finite and > 0."""
+    value = stack(configs, field)
+    if not np.all((value > 0) & np.isfinite(value)):
+        raise ValueError(f"{owner}: {field} = {value}; must be finite and > 0 for every joint")
     return value

@@ -11,6 +11,7 @@ from r2_drake.multiloop.config import (
     check_size,
     common_period,
     nonnegative,
+    positive,
     stack,
 )
 
@@ -31,6 +32,7 @@ class CurrentLoop(LeafSystem):
         - voltage
         - voltage_saturated
         - current_limited
+        - joint_fault
 
     Ports (n joints): current_command, the VelocityLoop's bundle (`layout.velocity`), of
     which current_desired [A] q-axis; phase_currents (`layout.phase_currents`) [A] the two
@@ -40,7 +42,8 @@ class CurrentLoop(LeafSystem):
     field is the voltage [V], the q-axis bridge voltage command (d-axis commanded 0), read by
     the plant side and this loop's update. Named fields (not on the 5 kHz path): voltage;
     voltage_saturated and current_limited: 1.0 where the bus voltage or the current limit
-    clipped this tick's value, else 0.0.
+    clipped this tick's value, else 0.0; joint_fault: 0 none, 1 over-current trip, 2
+    implausible input (see "Drive safety").
 
     Equations (T = period; R, L, k_e the controller's belief (`ActuatorModel`); a = exp(-R T
     / L): the bridge holds the voltage over one period, so the believed winding is exactly
@@ -69,6 +72,14 @@ class CurrentLoop(LeafSystem):
     evaluated when every joint is sensorless (nor declared as prerequisites: no feedthrough
     from them); current_limited depends on current_desired only.
 
+    Drive safety (as the motor drivers' firmware): a joint whose inputs are not finite (a NaN
+    or infinite command, motor speed, phase current or angle: a sensor fault upstream), or
+    whose measured |i_q| stays above trip_current_ratio x current_limit for trip_time, opens
+    its bridge: voltage 0 from that tick on, its integrator and model held, the fault latched
+    in the state until the context is reset. So a sensor NaN never reaches the plant, and a
+    runaway current is cut within trip_time (+ one tick). The bridge is modelled as applying
+    0 V (the winding then decays through R and the back-EMF).
+
     Firmware order: the bundle is a direct-feedthrough function of this tick's inputs and the
     state (I, p) left by the previous tick, so the whole Multi-Loop chain is one
     algebraic evaluation per tick. The voltage must be latched ONCE downstream: a discrete
@@ -92,7 +103,10 @@ class CurrentLoop(LeafSystem):
             actuators.current_limit, nonnegative(configs, "kp", "CurrentLoop"),
             nonnegative(configs, "ki", "CurrentLoop"), sensed.astype(float), decay, gain,
             feedforward / gain, actuators.back_emf_constant,
-            feedforward * actuators.back_emf_constant, actuators.bus_voltage])
+            feedforward * actuators.back_emf_constant, actuators.bus_voltage,
+            positive(configs, "trip_current_ratio", "CurrentLoop") * actuators.current_limit,
+            np.maximum(np.round(positive(configs, "trip_time", "CurrentLoop") / self._period),
+                       1.0)])
         self._current_limit = actuators.current_limit
         self._layout = layout.current(n)
         self._no_phases = np.zeros(n)  # read in place of the phases when all are sensorless
@@ -105,8 +119,8 @@ class CurrentLoop(LeafSystem):
         self._sensed_port = self.DeclareVectorInputPort(
             "sensed", layout.sensed(n, series_elastic).size)
         # [integral of e (n) [A s] where any joint is sensed, p the model's i_q (n) [A] where
-        # any is sensorless]
-        self.DeclareDiscreteState(n * (self._any_sensed + (not self._all_sensed)))
+        # any is sensorless, ticks over the trip current (n), joint fault (n)]
+        self.DeclareDiscreteState(n * (self._any_sensed + (not self._all_sensed) + 2))
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         inputs = [self._current_command_port, self._sensed_port]
         if self._any_sensed:  # no feedthrough from the phases of sensorless drives
@@ -115,9 +129,11 @@ class CurrentLoop(LeafSystem):
         self._bundle_port = self.DeclareVectorOutputPort(
             "bundle", self._layout.size, self._calc_bundle, tickets)
         ports = layout.declare_field_outputs(self, self._bundle_port, self._layout,
-                                             ("voltage", "voltage_saturated"), tickets)
+                                             ("voltage", "voltage_saturated", "joint_fault"),
+                                             tickets)
         self._voltage_port = ports["voltage"]
         self._voltage_saturated_port = ports["voltage_saturated"]
+        self._joint_fault_port = ports["joint_fault"]
         self._current_limited_port = self.DeclareVectorOutputPort(
             "current_limited", n, self._calc_current_limited,
             {self._current_command_port.ticket()})
@@ -175,3 +191,6 @@ class CurrentLoop(LeafSystem):
 
     def get_current_limited_output_port(self):
         return self._current_limited_port
+
+    def get_joint_fault_output_port(self):
+        return self._joint_fault_port

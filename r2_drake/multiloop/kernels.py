@@ -280,20 +280,25 @@ def velocity_update(bundle, current_limit, period, state):
 def current_law(p, command, sensed, phase_a, phase_b, electrical_angle, state, any_sensed,
                 all_sensed, out):
     """CurrentLoop. p rows: 0 current limit, 1 kp, 2 ki, 3 sensed (1/0), 4 a, 5 (1-a)/R,
-    6 R/(1-a) (0 without feedforward), 7 k_e, 8 k_e feedforward, 9 bus voltage.
-    state = [I (n), p (n)] (I only, or p only, where every joint is sensed / sensorless);
-    out: `layout.current`. The phase inputs are read only when any_sensed."""
+    6 R/(1-a) (0 without feedforward), 7 k_e, 8 k_e feedforward, 9 bus voltage, 10 trip
+    current, 11 trip ticks. state = [I (n), p (n), over_ticks (n), fault (n)] (I only where
+    some joint is sensed, p only where some is sensorless); out: `layout.current`. The phase
+    inputs are read only when any_sensed. A faulted joint's bridge is open (0 V, latched)."""
     n = p.shape[1]
+    safety = n * ((1 if any_sensed else 0) + (0 if all_sensed else 1))
     for i in range(n):
         i_cmd = _clip(command[i], -p[0, i], p[0, i])
         omega = sensed[i]
         i_hat = 0.0 if all_sensed else state[(n if any_sensed else 0) + i]
-        error, feedback = 0.0, 0.0
+        finite = math.isfinite(command[i]) and math.isfinite(omega)
+        error, feedback, measured = 0.0, 0.0, 0.0
         if any_sensed:
             measured = q_current_from_phases(phase_a[i], phase_b[i], electrical_angle[i])
             error = i_cmd - measured
             if p[3, i] == 0.0:
                 error, measured = 0.0, i_hat
+            else:
+                finite = finite and math.isfinite(measured)
             i_hat = measured
             feedback = p[1, i] * error + p[2, i] * state[i]
         v = p[6, i] * (i_cmd - p[4, i] * i_hat) + p[8, i] * omega + feedback
@@ -302,11 +307,25 @@ def current_law(p, command, sensed, phase_a, phase_b, electrical_angle, state, a
         out[i] = v
         out[2 * n + i] = error
         out[3 * n + i] = 0.0 if all_sensed else p[4, i] * i_hat + p[5, i] * (v - p[7, i] * omega)
+        over = state[safety + i] + 1.0 if p[3, i] != 0.0 and abs(measured) > p[10, i] else 0.0
+        fault = state[safety + n + i]
+        if fault == 0.0:
+            if not finite:
+                fault = 2.0
+            elif over >= p[11, i]:
+                fault = 1.0
+        if fault != 0.0:  # open bridge: no voltage, integrator and model held
+            out[i], out[n + i], out[2 * n + i] = 0.0, 0.0, 0.0
+            if not all_sensed:
+                out[3 * n + i] = state[(n if any_sensed else 0) + i]
+        out[4 * n + i] = over
+        out[5 * n + i] = fault
 
 
 @_JIT
 def current_update(bundle, any_sensed, all_sensed, period, state):
-    n = bundle.size // 4
+    n = bundle.size // 6
+    safety = n * ((1 if any_sensed else 0) + (0 if all_sensed else 1))
     for i in range(n):
         if any_sensed:
             v, error = bundle[i], bundle[2 * n + i]
@@ -314,3 +333,5 @@ def current_update(bundle, any_sensed, all_sensed, period, state):
             state[i] = state[i] + (0.0 if winding else period * error)
         if not all_sensed:
             state[(n if any_sensed else 0) + i] = bundle[3 * n + i]
+        state[safety + i] = bundle[4 * n + i]
+        state[safety + n + i] = bundle[5 * n + i]

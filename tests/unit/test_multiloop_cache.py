@@ -150,7 +150,8 @@ class CacheTest(unittest.TestCase):
     def test_one_discrete_state_group(self):
         n = N
         crumbs = layout.crumbs_size(n)
-        sizes = {"CurrentLoop": 2 * n, "VelocityLoop": n, "VelocityLoop rigid": n,
+        # CurrentLoop: I and p (one joint each kind here), the over-current ticks, the fault.
+        sizes = {"CurrentLoop": 4 * n, "VelocityLoop": n, "VelocityLoop rigid": n,
                  "TorqueLoop": 2 * n, "ImpedanceLoop": crumbs + 2 * n,
                  "PositionLoop": crumbs + n}
         for name, (loop, _, _) in loops().items():
@@ -158,10 +159,10 @@ class CacheTest(unittest.TestCase):
                 context = loop.CreateDefaultContext()
                 self.assertEqual(context.num_discrete_state_groups(), 1)
                 self.assertEqual(context.get_discrete_state(0).size(), sizes[name])
-        for feedback in (True, False):  # only I, or only p
+        for feedback in (True, False):  # only I, or only p; then ticks and fault
             loop = CurrentLoop([CurrentLoopConfig(period=T, current_feedback=feedback)] * 2,
                                actuators(), series_elastic=True)
-            self.assertEqual(loop.CreateDefaultContext().get_discrete_state(0).size(), n)
+            self.assertEqual(loop.CreateDefaultContext().get_discrete_state(0).size(), 3 * n)
 
     def test_feedthrough(self):
         systems = {name: loop for name, (loop, _, _) in loops().items()}

@@ -101,10 +101,69 @@ class CurrentLoopTest(unittest.TestCase):
         inputs, outputs = ports(loop)
         self.assertEqual(inputs, {"current_command": 8, "phase_currents": 4, "encoder": 6,
                                   "sensed": 8})
-        self.assertEqual(outputs, {"bundle": 8, "voltage": 2, "voltage_saturated": 2,
-                                   "current_limited": 2})
+        self.assertEqual(outputs, {"bundle": 12, "voltage": 2, "voltage_saturated": 2,
+                                   "current_limited": 2, "joint_fault": 2})
         self.assertEqual(loop.layout, layout.current(N))
         self.assertEqual(ports(self.make(series_elastic=False))[0]["sensed"], 6)
+
+    def _driven(self, i_q, theta=(0.3, 1.0), command=(1.0, 1.0)):
+        loop = self.make()
+        context = loop.CreateDefaultContext()
+        self._measure(loop, context, i_q, theta)
+        fix(loop, context, current_command=pack(self.COMMAND, current_desired=list(command)),
+            encoder=pack(ENCODER, electrical_angle=list(theta)),
+            sensed=pack(SENSED, motor_velocity=[10.0, -20.0]))
+        return loop, context
+
+    def _measure(self, loop, context, i_q, theta=(0.3, 1.0)):
+        i_a, i_b = phase_currents_from_q(np.array(i_q, dtype=float), np.array(theta))
+        fix(loop, context, phase_currents=pack(self.PHASES, phase_current_a=i_a,
+                                               phase_current_b=i_b))
+
+    def test_implausible_input_opens_the_bridge_and_latches(self):
+        loop, context = self._driven([0.5, 0.5])
+        fault, voltage = loop.get_joint_fault_output_port(), loop.get_voltage_output_port()
+        np.testing.assert_array_equal(fault.Eval(context), [0.0, 0.0])
+        healthy = voltage.Eval(context)[1]
+        step(loop, context)
+        i_a, i_b = phase_currents_from_q(np.array([0.5, 0.5]), np.array([0.3, 1.0]))
+        fix(loop, context, phase_currents=pack(self.PHASES, phase_current_a=[np.nan, i_a[1]],
+                                               phase_current_b=i_b))  # joint 0's sensor fails
+        np.testing.assert_array_equal(fault.Eval(context), [2.0, 0.0])
+        self.assertEqual(voltage.Eval(context)[0], 0.0)
+        self.assertTrue(np.isfinite(voltage.Eval(context)).all())  # the NaN stops here
+        step(loop, context)
+        self.assertTrue(np.isfinite(context.get_discrete_state(0).value()).all())
+        self._measure(loop, context, [0.5, 0.5])  # the sensor is back: the fault stays
+        np.testing.assert_array_equal(fault.Eval(context), [2.0, 0.0])
+        self.assertEqual(voltage.Eval(context)[0], 0.0)
+        self.assertNotEqual(healthy, 0.0)
+        self.assertNotEqual(voltage.Eval(context)[1], 0.0)  # joint 1 drives on
+
+    def test_over_current_trips_after_trip_time(self):
+        # actuators(): limits 5 and 10 A; trip at 1.2 x for 1 ms = 5 ticks of 0.2 ms.
+        loop, context = self._driven([6.5, 11.0])  # joint 0 over 6 A, joint 1 under 12 A
+        fault, voltage = loop.get_joint_fault_output_port(), loop.get_voltage_output_port()
+        for tick in range(1, 5):
+            np.testing.assert_array_equal(fault.Eval(context), [0.0, 0.0], f"tick {tick}")
+            step(loop, context)
+        np.testing.assert_array_equal(fault.Eval(context), [1.0, 0.0])  # the 5th tick over
+        self.assertEqual(voltage.Eval(context)[0], 0.0)
+        step(loop, context)
+        self._measure(loop, context, [1.0, 1.0])
+        np.testing.assert_array_equal(fault.Eval(context), [1.0, 0.0])  # latched
+
+    def test_a_short_over_current_does_not_trip(self):
+        loop, context = self._driven([6.5, 1.0])
+        fault = loop.get_joint_fault_output_port()
+        for _ in range(4):  # 4 ticks over, then back under: the count restarts
+            step(loop, context)
+        self._measure(loop, context, [1.0, 1.0])
+        step(loop, context)
+        self._measure(loop, context, [6.5, 1.0])
+        for _ in range(4):
+            np.testing.assert_array_equal(fault.Eval(context), [0.0, 0.0])
+            step(loop, context)
 
     def test_one_update(self):
         a, gain = self.A, self.GAIN_FF

@@ -16,6 +16,7 @@ from r2_drake.model.variants import VARIANTS
 from r2_drake.model.world import WorldConfig
 from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.plant.config import PlantConfig
+from r2_drake.plant.fault_injector import FaultConfig
 from r2_drake.robodyn.desired_dynamics import DesiredDynamicsParams
 from r2_drake.robodyn.dynamics_commands import DynamicsTargets
 from r2_drake.robodyn.gravity_scale import GravityScaleParams
@@ -64,6 +65,8 @@ class StationConfig:
     trajectory_monitor: TrajectoryMonitorParams = dataclasses.field(
         default_factory=TrajectoryMonitorParams)
     obstacle: ObstacleConfig | None = None  # a person's forearm and tap (interact); None: none
+    # Sensor faults injected between the plant's sensors and the drives (plant/fault_injector)
+    faults: list[FaultConfig] = dataclasses.field(default_factory=list)
 
     def check(self) -> None:
         """ValueError naming the field for values the schema cannot rule out by type."""
@@ -94,6 +97,8 @@ class StationConfig:
                              "pitch, yaw (rad)], finite")
         if self.obstacle is not None:
             self.obstacle.check()
+        for i, fault in enumerate(self.faults):
+            fault.check(f"faults[{i}]")
         for name in _ROBODYN_PARTS:
             period = getattr(self, name).period
             if period not in (self.robodyn_period, _DEFAULT_PERIOD):

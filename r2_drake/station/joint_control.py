@@ -13,6 +13,7 @@ import numpy as np
 from pydrake.systems.framework import OutputPort
 from pydrake.systems.primitives import MatrixGain, Multiplexer
 
+from r2_drake import layout
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.multiloop.config import ActuatorModel, MultiLoopGains
 from r2_drake.multiloop.wiring import (
@@ -23,6 +24,7 @@ from r2_drake.multiloop.wiring import (
     connect_driver_signals,
 )
 from r2_drake.plant.drive_index import actuator_names
+from r2_drake.plant.fault_injector import SIGNALS, FaultInjector
 from r2_drake.station.config import StationConfig
 from r2_drake.station.plant_side import (
     DriverSensors,
@@ -79,6 +81,10 @@ def add_joint_control(builder, side: PlantSide, config: StationConfig,
         chains.append(_chain(builder, side, config, actuation, gains,
                              f"multiloop_{round(1.0 / period)}hz", names, series_elastic=False))
     order = [name for chain in chains for name in chain.joint_names]
+    for i, fault in enumerate(config.faults):
+        if fault.joint not in order:
+            raise ValueError(f"faults[{i}].joint = {fault.joint!r} is not a driven joint of "
+                             f"the {config.robot.variant} robot; allowed: {order}")
     gather = builder.AddNamedSystem(
         "voltage_gather", Multiplexer([len(chain.joint_names) for chain in chains]))
     for i, chain in enumerate(chains):
@@ -103,7 +109,35 @@ def _chain(builder, side, config, actuation, gains, prefix, names, *, series_ela
         latch = not np.isclose(period, config.plant_time_step)
         loops = add_rigid_loops(builder, gains.for_groups(groups), model, prefix=prefix,
                                 latch=latch)
-    connect_driver_signals(builder, loops, sensed=sensors.linear.sensed,
-                           encoder=sensors.encoder.get_encoder_output_port(),
-                           phase_currents=sensors.phases.get_phase_currents_output_port())
+    vectors = {"sensed": (sensors.linear.sensed, layout.sensed(len(names), series_elastic)),
+               "encoder": (sensors.encoder.get_encoder_output_port(),
+                           layout.encoder(len(names))),
+               "phase_currents": (sensors.phases.get_phase_currents_output_port(),
+                                  layout.phase_currents(len(names)))}
+    seen = {key: _with_faults(builder, prefix, key, port, fields, names, config)
+            for key, (port, fields) in vectors.items()}
+    connect_driver_signals(builder, loops, sensed=seen["sensed"], encoder=seen["encoder"],
+                           phase_currents=seen["phase_currents"])
     return Chain(prefix, tuple(names), loops, sensors)
+
+
+def _with_faults(builder, prefix, key, port, fields, names, config: StationConfig):
+    """`port` as the drives see it: through a FaultInjector where config.faults name one of
+    its channels (a faulted encoder: all three of its fields), else as it is."""
+    channels = []
+    for fault in config.faults:
+        vector, field = SIGNALS[fault.signal]
+        if vector != key or fault.joint not in names:
+            continue
+        joint = names.index(fault.joint)
+        if field is not None and field not in dict(fields.fields):
+            raise ValueError(f"fault {fault.signal} on {fault.joint}: a rigid joint has no "
+                             "spring")
+        for name in [field] if field else [f for f, _ in fields.fields]:
+            channels.append((fields.slice(name).start + joint, fault))
+    if not channels:
+        return port
+    injector = builder.AddNamedSystem(f"{prefix}/{key}_faults", FaultInjector(
+        fields, channels, period=config.plant_time_step, seed=config.plant.sensors.seed))
+    builder.Connect(port, injector.get_healthy_input_port())
+    return injector.get_faulted_output_port()

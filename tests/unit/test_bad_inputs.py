@@ -87,11 +87,26 @@ STATION_LINES = [  # (line of draw.yaml, its replacement, text the error names)
      "trajectory_monitor.monitored_joints = ['r2/bogus']: the station sets them"),
 ]
 
+STATION_LINES += [  # the faults list
+    ("plant_time_step: 0.0002", "plant_time_step: 0.0002\nfaults:\n  - {signal: torque, "
+                                "joint: r2/left_leg/joint3, kind: nan}",
+     "faults[0].signal = 'torque'; allowed: ['motor_velocity'"),
+    ("plant_time_step: 0.0002", "plant_time_step: 0.0002\nfaults:\n  - {signal: encoder, "
+                                "joint: r2/left_leg/joint3, kind: offset}",
+     "faults[0].kind = 'offset'; allowed for encoder: ['nan', 'zero', 'stuck', 'dropout']"),
+    ("plant_time_step: 0.0002", "plant_time_step: 0.0002\nfaults:\n  - {signal: encoder, "
+                                "joint: r2/left_leg/joint3, kind: nan, start: -1}",
+     "faults[0].start = -1.0; must be finite and >= 0"),
+]
+
 STATION_BUILDS = [  # a draw.yaml line changed: refused when the station is built
     ("pen_gripper: r2/left_leg/gripper/tip", "pen_gripper: r2/bogus",
      "robot.pen_gripper = 'r2/bogus' is not a frame of the legs robot"),
     ("multiloop_gains: multiloop_gains.yaml", "multiloop_gains: nope.yaml",
      "nope.yaml: no such file"),
+    ("plant_time_step: 0.0002", "plant_time_step: 0.0002\nfaults:\n  - {signal: encoder, "
+                                "joint: r2/bogus, kind: nan}",
+     "faults.0..joint = 'r2/bogus' is not a driven joint"),
 ]
 
 

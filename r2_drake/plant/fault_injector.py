@@ -1,0 +1,122 @@
+"""FaultInjector: sensor faults on one of the drivers' sensor vectors, between the plant's
+sensors and the controllers (so the loops see only what a real drive would)."""
+
+import dataclasses
+import math
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from r2_drake.layout import Layout
+
+KINDS = ("nan", "zero", "stuck", "dropout", "offset", "gain", "spike", "noise")
+# signal -> (vector, field): the vector is "sensed", "encoder" or "phase_currents"
+SIGNALS = {
+    "motor_velocity": ("sensed", "motor_velocity"),
+    "link_position": ("sensed", "position"),
+    "link_velocity": ("sensed", "velocity"),
+    "spring_deflection": ("sensed", "spring_deflection"),
+    "encoder": ("encoder", None),  # motor_position, electrical_angle and counts together
+    "phase_current_a": ("phase_currents", "phase_current_a"),
+    "phase_current_b": ("phase_currents", "phase_current_b"),
+}
+_ENCODER_KINDS = ("nan", "zero", "stuck", "dropout")  # the counts fail as a whole
+
+
+@dataclasses.dataclass(frozen=True)
+class FaultConfig:
+    """One injected fault (an entry of the station YAML's `faults:` list)."""
+
+    signal: str = ""  # a key of SIGNALS
+    joint: str = ""  # source joint name, e.g. r2/left_leg/joint3
+    kind: str = ""  # one of KINDS: stuck and dropout hold the last sample before `start`
+    start: float = 0.0  # s
+    duration: float = 0.0  # s; 0: until the end of the run
+    value: float = 0.0  # offset [signal unit], gain [-], spike [signal unit], noise std
+
+    def check(self, where: str = "fault") -> None:
+        if self.signal not in SIGNALS:
+            raise ValueError(f"{where}.signal = {self.signal!r}; allowed: {list(SIGNALS)}")
+        kinds = _ENCODER_KINDS if self.signal == "encoder" else KINDS
+        if self.kind not in kinds:
+            raise ValueError(f"{where}.kind = {self.kind!r}; allowed for {self.signal}: "
+                             f"{list(kinds)}")
+        for field in ("start", "duration"):
+            value = getattr(self, field)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{where}.{field} = {value}; must be finite and >= 0 (s)")
+        if not math.isfinite(self.value):
+            raise ValueError(f"{where}.value = {self.value}; must be finite")
+
+    def active(self, t: float) -> bool:
+        return t >= self.start and (self.duration == 0.0 or t < self.start + self.duration)
+
+
+class FaultInjector(LeafSystem):
+    """Passes a sensor vector through, faulting the channels its faults name.
+
+    .. pydrake_system::
+
+        name: FaultInjector
+        input_ports:
+        - healthy
+        output_ports:
+        - faulted
+
+    Both ports have the vector's `layout`. Per fault, while active (start <= t < start +
+    duration): nan, zero: the channel reads NaN / 0; stuck, dropout: the last sample before
+    start; offset: + value; gain: x value; spike: + value at the first tick only; noise: +
+    value x a seeded standard normal draw per tick. Only built where a config names faults
+    (it is one more Python call per vector and evaluation).
+    """
+
+    def __init__(self, fields: Layout, channels: list[tuple[int, FaultConfig]], *,
+                 period: float, seed: int = 0):
+        super().__init__()
+        self._channels = channels  # (index in the vector, fault)
+        self._period, self._seed = period, seed
+        self._healthy_port = self.DeclareVectorInputPort("healthy", fields.size)
+        self._held_index = self.DeclareDiscreteState(fields.size)  # the last healthy sample
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._hold)
+        self._faulted_port = self.DeclareVectorOutputPort(
+            "faulted", fields.size, self._calc_faulted,
+            {self.time_ticket(), self.xd_ticket(), self._healthy_port.ticket()})
+
+    def _hold(self, context, discrete_state):
+        healthy = self._healthy_port.Eval(context)
+        held = discrete_state.get_mutable_vector(self._held_index).get_mutable_value()
+        for index, fault in self._channels:
+            if context.get_time() < fault.start:
+                held[index] = healthy[index]
+
+    def _calc_faulted(self, context, out):
+        t = context.get_time()
+        y = np.array(self._healthy_port.Eval(context))
+        held = context.get_discrete_state(self._held_index).value()
+        tick = round(t / self._period)
+        for index, fault in self._channels:
+            if not fault.active(t):
+                continue
+            kind = fault.kind
+            if kind == "nan":
+                y[index] = np.nan
+            elif kind == "zero":
+                y[index] = 0.0
+            elif kind in ("stuck", "dropout"):
+                y[index] = held[index]
+            elif kind == "offset":
+                y[index] += fault.value
+            elif kind == "gain":
+                y[index] *= fault.value
+            elif kind == "spike":
+                y[index] += fault.value if t < fault.start + self._period else 0.0
+            else:  # noise
+                y[index] += fault.value * np.random.default_rng(
+                    (self._seed, index, tick)).standard_normal()
+        out.SetFromVector(y)
+
+    def get_healthy_input_port(self):
+        return self._healthy_port
+
+    def get_faulted_output_port(self):
+        return self._faulted_port

@@ -1,0 +1,75 @@
+"""Injected sensor faults (the station YAML's `faults:`) never crash a run or reach the plant
+as NaN; the drive that sees an implausible reading opens its bridge and says so."""
+
+import dataclasses
+import unittest
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from r2_drake.bench.diagram_bench import bench_config
+from r2_drake.plant.fault_injector import FaultConfig
+from r2_drake.station import build_station
+
+JOINT = "r2/left_leg/joint3"
+
+
+def run_with(*faults: FaultConfig, seconds: float = 0.15):
+    """The bench's legs station holding its posture, with `faults`; returns (station,
+    root context) at the end."""
+    config = dataclasses.replace(bench_config("legs"), faults=list(faults))
+    diagram, station = build_station(config)
+    context = diagram.CreateDefaultContext()
+    station.initialize(context)
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    station.start_torques(context)
+    simulator.AdvanceTo(seconds)
+    return station, context
+
+
+def joint_faults(station, context) -> dict[str, float]:
+    chain = station.chain("multiloop")
+    current = chain.loops.current
+    values = current.get_joint_fault_output_port().Eval(current.GetMyContextFromRoot(context))
+    return dict(zip(chain.joint_names, values, strict=True))
+
+
+class FaultTest(unittest.TestCase):
+    def test_nan_deflection_opens_that_bridge_only(self):
+        station, context = run_with(FaultConfig("spring_deflection", JOINT, "nan", start=0.05))
+        state = station.plant.GetPositionsAndVelocities(station.plant.GetMyContextFromRoot(
+            context))
+        self.assertTrue(np.isfinite(state).all())  # the NaN never reached the plant
+        faults = joint_faults(station, context)
+        self.assertEqual(faults[JOINT], 2.0)  # implausible input, latched
+        self.assertEqual(sum(v != 0.0 for v in faults.values()), 1, faults)
+        port = station.bridge_voltage
+        voltage = port.Eval(port.get_system().GetMyContextFromRoot(context))
+        actuators = [station.plant.get_joint_actuator(i).name()
+                     for i in station.plant.GetJointActuatorIndices()]
+        self.assertEqual(voltage[actuators.index(JOINT)], 0.0)
+
+    def test_every_kind_runs_without_nan_in_the_plant(self):
+        for fault in (FaultConfig("link_position", JOINT, "stuck", start=0.05),
+                      FaultConfig("encoder", JOINT, "zero", start=0.05, duration=0.05),
+                      FaultConfig("phase_current_a", JOINT, "zero", start=0.05),
+                      FaultConfig("motor_velocity", JOINT, "spike", start=0.05, value=2000.0),
+                      FaultConfig("link_velocity", JOINT, "noise", start=0.05, value=0.5),
+                      FaultConfig("spring_deflection", JOINT, "offset", start=0.05,
+                                  value=0.002),
+                      FaultConfig("phase_current_b", JOINT, "gain", start=0.05, value=0.5)):
+            with self.subTest(signal=fault.signal, kind=fault.kind):
+                station, context = run_with(fault, seconds=0.1)
+                state = station.plant.GetPositionsAndVelocities(
+                    station.plant.GetMyContextFromRoot(context))
+                self.assertTrue(np.isfinite(state).all())
+
+    def test_a_fault_on_another_joint_is_refused(self):
+        with self.assertRaisesRegex(ValueError, r"faults\[0\].joint = 'r2/left_arm/joint0' is "
+                                                 "not a driven joint of the legs robot"):
+            run_with(FaultConfig("link_position", "r2/left_arm/joint0", "nan"))
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -30,7 +30,7 @@ import numpy as np
 from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Multiplexer
 
 from r2_drake.io.mcap_log import McapRunLog
 from r2_drake.io.mcap_logger_system import McapLogger, McapLoggerParams
@@ -169,6 +169,15 @@ class ExperimentHarness:
         builder.Connect(electrics.get_motor_current_output_port(), ports["current"])
         builder.Connect(station.bridge_voltage,
                         ports["voltage"])
+        chains = station.chains
+        faults = builder.AddNamedSystem(
+            "joint_faults", Multiplexer([len(chain.joint_names) for chain in chains]))
+        for i, chain in enumerate(chains):
+            builder.Connect(chain.loops.current.get_joint_fault_output_port(),
+                            faults.get_input_port(i))
+        names = [name for chain in chains for name in chain.joint_names]
+        port = logger.add_vector_topic("/faults", names, fields=("fault",))["fault"]
+        builder.Connect(faults.get_output_port(0), port)
         status = builder.AddNamedSystem("monitor_json", MonitorStatusJson())
         builder.Connect(station.brainstem.monitor.get_monitor_status_output_port(),
                         status.get_monitor_status_input_port())
@@ -246,8 +255,17 @@ class ExperimentHarness:
         return lambda: [signal.signal(s, h) for s, h in previous.items()]
 
     def run_record(self) -> dict:
-        """What summary.json says of the run itself (see the module docstring)."""
-        return dict(self._run_record, interrupted=self.interrupted, stopped_at_s=self.time)
+        """What summary.json says of the run itself (see the module docstring), with the
+        drives' latched joint faults (1 over-current, 2 implausible input) at its end."""
+        faults = {}
+        for chain in self.station.chains:
+            current = chain.loops.current
+            codes = current.get_joint_fault_output_port().Eval(
+                current.GetMyContextFromRoot(self.context))
+            faults.update({n: int(c) for n, c in zip(chain.joint_names, codes, strict=True)
+                           if c != 0.0})
+        return dict(self._run_record, interrupted=self.interrupted, stopped_at_s=self.time,
+                    joint_faults=faults)
 
     def series(self, key: str) -> Series:
         sink, names = self._sinks[key]

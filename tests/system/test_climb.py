@@ -18,7 +18,7 @@ SHORT = ClimbParams(steps=1, startup_wait=0.5, lift_duration=0.8, reach_duration
                     servo_max_corrections=3, lower_duration=1.0, grasp_wait=0.4,
                     settle_duration=0.6, blend_wait=0.4)
 CHANNELS = ("/joint_states", "/commands", "/torques", "/gains", "/motor_currents", "/monitor",
-            "/transforms", "/load_cells")
+            "/transforms", "/load_cells", "/faults")
 
 
 class TestShortClimb(unittest.TestCase):
@@ -60,6 +60,7 @@ class TestShortClimb(unittest.TestCase):
         summary = read_summary(self.out / "summary.json")
         self.assertTrue(summary["passed"])
         self.assertEqual(summary["metrics"]["steps_completed"]["value"], 1)
+        self.assertEqual(summary["run"]["joint_faults"], {})  # no drive tripped
         contents = read_messages(self.out / "climb.mcap")
         self.assertTrue(contents.complete)
         for channel in CHANNELS:

@@ -26,7 +26,7 @@ from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.station import load_station_config
 
 TOPICS = ("/joint_states", "/commands", "/torques", "/gains", "/motor_currents", "/monitor",
-          "/transforms", "/pen")
+          "/transforms", "/pen", "/faults")
 
 
 class PenTest(unittest.TestCase):
@@ -176,6 +176,7 @@ class DrawRunTest(unittest.TestCase):
 
     def test_outputs(self):
         summary = json.loads((self.out / "summary.json").read_text())
+        self.assertEqual(summary["run"]["joint_faults"], {})  # no drive tripped
         for key in ("laps", "rms_path_error_m", "max_path_error_m", "max_feedback_torque_ratio",
                     "stop_force_n", "robodyn_rate_hz", "real_time_factor", "sim_time_s"):
             self.assertIn(key, summary["metrics"])

@@ -2,6 +2,7 @@
 contact-force sensor, the tap rule, the config checks, and one short full run (built once)
 whose metrics meet the targets of InteractParams and whose outputs are complete."""
 
+import json
 import math
 import tempfile
 import unittest
@@ -274,8 +275,10 @@ class InteractRunTest(unittest.TestCase):
         topics = {m.topic for m in contents.messages}
         for topic in ("/joint_states", "/commands", "/torques", "/gains", "/motor_currents",
                       "/monitor", "/transforms", "/load_cells", "/contact_force", "/tap",
-                      "/tap_rule"):
+                      "/tap_rule", "/faults"):
             self.assertIn(topic, topics)
+        summary = json.loads(files["summary"].read_text())
+        self.assertEqual(summary["run"]["joint_faults"], {})  # the push tripped no drive
         # The 50 Hz log saw the contact, never above the 1 ms record's peak.
         forces = [m.data["force"][3] for m in contents.topic("/contact_force")]
         self.assertGreater(max(forces), self.params.contact_threshold)

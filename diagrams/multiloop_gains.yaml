@@ -6,6 +6,9 @@
 #   velocity: kp = J_m w_v, ki = kp w_v / 4 with w_v = 400 rad/s (150 rad/s at 500 Hz)
 #   torque:   kp = 80 1/s (below the SEA's motor-side resonance x velocity bandwidth), ki = 10 kp
 # Wrists and fingers run at 500 Hz on the brainstem without current sensing (sensorless).
+# Drive safety (current: trip_current_ratio, trip_time; the defaults everywhere): a joint whose
+# measured current stays above 1.2 x its limit for 1 ms, or that reads a non-finite input,
+# opens its bridge and latches a joint fault (models/README.md, "Multi-Loop gains").
 leg:
   impedance: {period: 0.0002, ki: 20.0, integrator_enabled: true, filter_time_constant: 0.002, max_extrapolation: 0.04}
   torque: {period: 0.0002, kp: 80.0, ki: 800.0, rate_feedforward: true, acceleration_feedforward: true}

@@ -1,10 +1,10 @@
 """CurrentLoop: the innermost Multi-Loop loop, q-axis current to bridge voltage (paper II-A)."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
 from r2_drake import layout
 from r2_drake.multiloop import kernels
+from r2_drake.multiloop.bundle_loop import BundleLoop
 from r2_drake.multiloop.config import (
     ActuatorModel,
     CurrentLoopConfig,
@@ -16,7 +16,7 @@ from r2_drake.multiloop.config import (
 )
 
 
-class CurrentLoop(LeafSystem):
+class CurrentLoop(BundleLoop):
     """Tracks the desired torque-producing current of N brushless motors.
 
     .. pydrake_system::
@@ -89,9 +89,8 @@ class CurrentLoop(LeafSystem):
 
     def __init__(self, configs: list[CurrentLoopConfig], actuators: ActuatorModel, *,
                  series_elastic: bool):
-        super().__init__()
+        super().__init__(common_period(configs, "CurrentLoop"))
         n = check_size(actuators, configs, "CurrentLoop")
-        self._period = common_period(configs, "CurrentLoop")
         sensed = stack(configs, "current_feedback").astype(bool)
         self._any_sensed = bool(sensed.any())
         self._all_sensed = bool(sensed.all())
@@ -108,7 +107,6 @@ class CurrentLoop(LeafSystem):
             np.maximum(np.round(positive(configs, "trip_time", "CurrentLoop") / self._period),
                        1.0)])
         self._current_limit = actuators.current_limit
-        self._layout = layout.current(n)
         self._no_phases = np.zeros(n)  # read in place of the phases when all are sensorless
 
         self._current_command_port = self.DeclareVectorInputPort(
@@ -126,25 +124,14 @@ class CurrentLoop(LeafSystem):
         if self._any_sensed:  # no feedthrough from the phases of sensorless drives
             inputs += [self._phase_currents_port, self._encoder_port]
         tickets = {self.xd_ticket()} | {port.ticket() for port in inputs}
-        self._bundle_port = self.DeclareVectorOutputPort(
-            "bundle", self._layout.size, self._calc_bundle, tickets)
-        ports = layout.declare_field_outputs(self, self._bundle_port, self._layout,
-                                             ("voltage", "voltage_saturated", "joint_fault"),
-                                             tickets)
+        ports = self._declare_bundle(layout.current(n), tickets, (
+            "voltage", "voltage_saturated", "joint_fault"))
         self._voltage_port = ports["voltage"]
         self._voltage_saturated_port = ports["voltage_saturated"]
         self._joint_fault_port = ports["joint_fault"]
         self._current_limited_port = self.DeclareVectorOutputPort(
             "current_limited", n, self._calc_current_limited,
             {self._current_command_port.ticket()})
-
-    @property
-    def period(self) -> float:
-        return self._period
-
-    @property
-    def layout(self) -> layout.Layout:
-        return self._layout
 
     def _calc_bundle(self, context, out):
         if self._any_sensed:
@@ -179,9 +166,6 @@ class CurrentLoop(LeafSystem):
 
     def get_sensed_input_port(self):
         return self._sensed_port
-
-    def get_bundle_output_port(self):
-        return self._bundle_port
 
     def get_voltage_output_port(self):
         return self._voltage_port

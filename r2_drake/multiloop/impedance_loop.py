@@ -1,14 +1,14 @@
 """ImpedanceLoop: the outermost loop of the series-elastic joints (paper II-A)."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
 from r2_drake import layout
 from r2_drake.multiloop import kernels
+from r2_drake.multiloop.bundle_loop import BundleLoop
 from r2_drake.multiloop.config import ImpedanceLoopConfig, common_period, nonnegative, stack
 
 
-class ImpedanceLoop(LeafSystem):
+class ImpedanceLoop(BundleLoop):
     """Joint impedance of N series-elastic joints, parameters updated in real time by RoboDyn.
 
     .. pydrake_system::
@@ -53,8 +53,7 @@ class ImpedanceLoop(LeafSystem):
     """
 
     def __init__(self, configs: list[ImpedanceLoopConfig]):
-        super().__init__()
-        self._period = common_period(configs, "ImpedanceLoop")
+        super().__init__(common_period(configs, "ImpedanceLoop"))
         n = len(configs)
         self._n = n
         enabled = stack(configs, "integrator_enabled")
@@ -68,7 +67,6 @@ class ImpedanceLoop(LeafSystem):
         self._youngest_hold = float(max_extrapolation.min())
         self._scratch = np.zeros(7 * n + 3)  # the reference, consumed within one law call
         self._crumbs = layout.crumbs_size(n)
-        self._layout = layout.impedance(n)
 
         self._sensed_port = self.DeclareVectorInputPort(
             "sensed", layout.sensed(n, series_elastic=True).size)
@@ -79,26 +77,14 @@ class ImpedanceLoop(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         tickets = {self.time_ticket(), self.xd_ticket(), self._sensed_port.ticket(),
                    self._desired_state_port.ticket(), self._dynamics_port.ticket()}
-        self._bundle_port = self.DeclareVectorOutputPort(
-            "bundle", self._layout.size, self._calc_bundle, tickets)
-        ports = layout.declare_field_outputs(
-            self, self._bundle_port, self._layout,
-            ("torque_desired", "acceleration_desired", "feedback_torque", "feedback_saturated",
-             "command_stale"), tickets)
+        ports = self._declare_bundle(layout.impedance(n), tickets, (
+            "torque_desired", "acceleration_desired", "feedback_torque",
+            "feedback_saturated", "command_stale"))
         self._torque_desired_port = ports["torque_desired"]
         self._acceleration_desired_port = ports["acceleration_desired"]
         self._feedback_torque_port = ports["feedback_torque"]
         self._feedback_saturated_port = ports["feedback_saturated"]
         self._command_stale_port = ports["command_stale"]
-
-    @property
-    def period(self) -> float:
-        return self._period
-
-    @property
-    def layout(self) -> layout.Layout:
-        """The fields of the bundle output."""
-        return self._layout
 
     def set_initial_torque(self, context, torque) -> None:
         """Start the smoothing filter at `torque` (N m) instead of 0: a robot switched on
@@ -134,9 +120,6 @@ class ImpedanceLoop(LeafSystem):
 
     def get_dynamics_input_port(self):
         return self._dynamics_port
-
-    def get_bundle_output_port(self):
-        return self._bundle_port
 
     def get_torque_desired_output_port(self):
         return self._torque_desired_port

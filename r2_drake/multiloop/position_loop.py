@@ -1,10 +1,10 @@
 """PositionLoop: the outer loop of the non-series-elastic joints (paper II-C)."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
 from r2_drake import layout
 from r2_drake.multiloop import kernels
+from r2_drake.multiloop.bundle_loop import BundleLoop
 from r2_drake.multiloop.config import (
     ActuatorModel,
     PositionLoopConfig,
@@ -15,7 +15,7 @@ from r2_drake.multiloop.config import (
 )
 
 
-class PositionLoop(LeafSystem):
+class PositionLoop(BundleLoop):
     """Pure position loop producing the velocity command of N rigid (geared) joints.
 
     .. pydrake_system::
@@ -50,9 +50,8 @@ class PositionLoop(LeafSystem):
     """
 
     def __init__(self, configs: list[PositionLoopConfig], actuators: ActuatorModel):
-        super().__init__()
+        super().__init__(common_period(configs, "PositionLoop"))
         n = check_size(actuators, configs, "PositionLoop")
-        self._period = common_period(configs, "PositionLoop")
         ki = nonnegative(configs, "ki", "PositionLoop")
         self._any_ki = bool(ki.any())
         feedforward = stack(configs, "velocity_feedforward")
@@ -63,7 +62,6 @@ class PositionLoop(LeafSystem):
             max_extrapolation, nonnegative(configs, "kp", "PositionLoop"), ki, feedforward,
             gear, gear * feedforward])
         self._scratch = np.zeros(7 * n + 3)
-        self._layout = layout.position(n)
 
         self._sensed_port = self.DeclareVectorInputPort(
             "sensed", layout.sensed(n, series_elastic=False).size)
@@ -73,22 +71,11 @@ class PositionLoop(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         tickets = {self.time_ticket(), self.xd_ticket(), self._sensed_port.ticket(),
                    self._desired_state_port.ticket()}
-        self._bundle_port = self.DeclareVectorOutputPort(
-            "bundle", self._layout.size, self._calc_bundle, tickets)
-        ports = layout.declare_field_outputs(
-            self, self._bundle_port, self._layout,
-            ("motor_velocity_desired", "motor_acceleration_desired", "command_stale"), tickets)
+        ports = self._declare_bundle(layout.position(n), tickets, (
+            "motor_velocity_desired", "motor_acceleration_desired", "command_stale"))
         self._motor_velocity_desired_port = ports["motor_velocity_desired"]
         self._motor_acceleration_desired_port = ports["motor_acceleration_desired"]
         self._command_stale_port = ports["command_stale"]
-
-    @property
-    def period(self) -> float:
-        return self._period
-
-    @property
-    def layout(self) -> layout.Layout:
-        return self._layout
 
     def _calc_bundle(self, context, out):
         kernels.position_law(self._params, self._sensed_port.Eval(context),
@@ -106,9 +93,6 @@ class PositionLoop(LeafSystem):
 
     def get_desired_state_input_port(self):
         return self._desired_state_port
-
-    def get_bundle_output_port(self):
-        return self._bundle_port
 
     def get_motor_velocity_desired_output_port(self):
         return self._motor_velocity_desired_port

@@ -1,10 +1,10 @@
 """TorqueLoop: joint torque from spring deflection to a motor velocity command (paper II-A)."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
 from r2_drake import layout
 from r2_drake.multiloop import kernels
+from r2_drake.multiloop.bundle_loop import BundleLoop
 from r2_drake.multiloop.config import (
     ActuatorModel,
     TorqueLoopConfig,
@@ -15,7 +15,7 @@ from r2_drake.multiloop.config import (
 )
 
 
-class TorqueLoop(LeafSystem):
+class TorqueLoop(BundleLoop):
     """Tracks the desired joint torque of N series-elastic joints.
 
     .. pydrake_system::
@@ -57,9 +57,8 @@ class TorqueLoop(LeafSystem):
     """
 
     def __init__(self, configs: list[TorqueLoopConfig], actuators: ActuatorModel):
-        super().__init__()
+        super().__init__(common_period(configs, "TorqueLoop"))
         n = check_size(actuators, configs, "TorqueLoop")
-        self._period = common_period(configs, "TorqueLoop")
         if not np.all(actuators.spring_stiffness > 0):
             raise ValueError(f"TorqueLoop: spring_stiffness = {actuators.spring_stiffness}; "
                              "every joint of a TorqueLoop must be series-elastic (> 0)")
@@ -73,7 +72,6 @@ class TorqueLoop(LeafSystem):
             nonnegative(configs, "ki", "TorqueLoop") * inv_k, gear,
             stack(configs, "acceleration_feedforward") * gear])
         self._stiffness = stiffness
-        self._layout = layout.torque(n)
         self._sensed = layout.sensed(n, series_elastic=True)
 
         self._torque_command_port = self.DeclareVectorInputPort(
@@ -84,11 +82,8 @@ class TorqueLoop(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         tickets = {self.xd_ticket(), self._torque_command_port.ticket(),
                    self._sensed_port.ticket()}
-        self._bundle_port = self.DeclareVectorOutputPort(
-            "bundle", self._layout.size, self._calc_bundle, tickets)
-        ports = layout.declare_field_outputs(
-            self, self._bundle_port, self._layout,
-            ("motor_velocity_desired", "motor_acceleration_desired"), tickets)
+        ports = self._declare_bundle(layout.torque(n), tickets, (
+            "motor_velocity_desired", "motor_acceleration_desired"))
         self._motor_velocity_desired_port = ports["motor_velocity_desired"]
         self._motor_acceleration_desired_port = ports["motor_acceleration_desired"]
         self._torque_measured_port = self.DeclareVectorOutputPort(
@@ -96,14 +91,6 @@ class TorqueLoop(LeafSystem):
                 self._stiffness * self._sensed.get(self._sensed_port.Eval(c),
                                                    "spring_deflection")),
             {self._sensed_port.ticket()})
-
-    @property
-    def period(self) -> float:
-        return self._period
-
-    @property
-    def layout(self) -> layout.Layout:
-        return self._layout
 
     def _calc_bundle(self, context, out):
         kernels.torque_law(self._params, self._torque_command_port.Eval(context),
@@ -119,9 +106,6 @@ class TorqueLoop(LeafSystem):
 
     def get_sensed_input_port(self):
         return self._sensed_port
-
-    def get_bundle_output_port(self):
-        return self._bundle_port
 
     def get_motor_velocity_desired_output_port(self):
         return self._motor_velocity_desired_port

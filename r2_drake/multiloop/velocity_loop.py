@@ -1,10 +1,10 @@
 """VelocityLoop: motor velocity to desired q-axis current, with the virtual hardstop."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
 
 from r2_drake import layout
 from r2_drake.multiloop import kernels
+from r2_drake.multiloop.bundle_loop import BundleLoop
 from r2_drake.multiloop.config import (
     ActuatorModel,
     VelocityLoopConfig,
@@ -15,7 +15,7 @@ from r2_drake.multiloop.config import (
 )
 
 
-class VelocityLoop(LeafSystem):
+class VelocityLoop(BundleLoop):
     """Tracks the desired motor velocity of N joints from the motor encoders (paper II-A).
 
     .. pydrake_system::
@@ -60,9 +60,8 @@ class VelocityLoop(LeafSystem):
 
     def __init__(self, configs: list[VelocityLoopConfig], actuators: ActuatorModel, *,
                  series_elastic: bool):
-        super().__init__()
+        super().__init__(common_period(configs, "VelocityLoop"))
         n = check_size(actuators, configs, "VelocityLoop")
-        self._period = common_period(configs, "VelocityLoop")
         smoothing = stack(configs, "coulomb_smoothing_velocity")
         deceleration = stack(configs, "hardstop_deceleration")
         margin = nonnegative(configs, "hardstop_margin", "VelocityLoop")
@@ -84,8 +83,7 @@ class VelocityLoop(LeafSystem):
             stack(configs, "inertia_feedforward") * actuators.rotor_inertia,
             1.0 / actuators.torque_constant])
         self._current_limit = actuators.current_limit
-        self._layout = layout.velocity(n)
-        self._w_ref = self._layout.slice("error")  # holds w_ref until the law ends
+        self._w_ref = layout.velocity(n).slice("error")  # holds w_ref until the law ends
 
         self._velocity_command_port = self.DeclareVectorInputPort(
             "velocity_command", layout.velocity_command(n, series_elastic).size)
@@ -96,22 +94,11 @@ class VelocityLoop(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         tickets = {self.xd_ticket(), self._velocity_command_port.ticket(),
                    self._encoder_port.ticket(), self._sensed_port.ticket()}
-        self._bundle_port = self.DeclareVectorOutputPort(
-            "bundle", self._layout.size, self._calc_bundle, tickets)
-        ports = layout.declare_field_outputs(
-            self, self._bundle_port, self._layout,
-            ("current_desired", "velocity_limited", "hardstop_active"), tickets)
+        ports = self._declare_bundle(layout.velocity(n), tickets, (
+            "current_desired", "velocity_limited", "hardstop_active"))
         self._current_desired_port = ports["current_desired"]
         self._velocity_limited_port = ports["velocity_limited"]
         self._hardstop_active_port = ports["hardstop_active"]
-
-    @property
-    def period(self) -> float:
-        return self._period
-
-    @property
-    def layout(self) -> layout.Layout:
-        return self._layout
 
     def _calc_bundle(self, context, out):
         command = self._velocity_command_port.Eval(context)
@@ -135,9 +122,6 @@ class VelocityLoop(LeafSystem):
 
     def get_sensed_input_port(self):
         return self._sensed_port
-
-    def get_bundle_output_port(self):
-        return self._bundle_port
 
     def get_current_desired_output_port(self):
         return self._current_desired_port

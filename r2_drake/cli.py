@@ -14,6 +14,7 @@ COMMANDS = {
     "draw": "draw",
     "climb": "climb",
     "bench": "bench",
+    "faults": "faults",
     "sweep": "sweep",
 }
 

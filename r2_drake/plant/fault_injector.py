@@ -23,6 +23,11 @@ SIGNALS = {
 _ENCODER_KINDS = ("nan", "zero", "stuck", "dropout")  # the counts fail as a whole
 
 
+def kinds_for(signal: str) -> tuple[str, ...]:
+    """The fault kinds a signal can take."""
+    return _ENCODER_KINDS if signal == "encoder" else KINDS
+
+
 @dataclasses.dataclass(frozen=True)
 class FaultConfig:
     """One injected fault (an entry of the station YAML's `faults:` list)."""
@@ -37,7 +42,7 @@ class FaultConfig:
     def check(self, where: str = "fault") -> None:
         if self.signal not in SIGNALS:
             raise ValueError(f"{where}.signal = {self.signal!r}; allowed: {list(SIGNALS)}")
-        kinds = _ENCODER_KINDS if self.signal == "encoder" else KINDS
+        kinds = kinds_for(self.signal)
         if self.kind not in kinds:
             raise ValueError(f"{where}.kind = {self.kind!r}; allowed for {self.signal}: "
                              f"{list(kinds)}")

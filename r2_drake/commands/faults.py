@@ -1,0 +1,44 @@
+"""Run the fault campaign: every sensor fault kind on a moving leg and arm joint (issue 10).
+
+Writes DIR/faults.json (`cases`, one per fault, and `totals`, with the targets: 0 crashes,
+0 NaN in the plant, the true current above 1.2 x its limit for at most 1 ms) and
+DIR/faults.png, prints the table; exit status 1 if a target was missed. `--quick`: four
+faults on the leg joint (a NaN deflection, a stuck encoder, a lost phase, a speed spike).
+"""
+
+import dataclasses
+import json
+
+from r2_drake.commands.common import add_out_argument
+from r2_drake.experiments.fault_campaign import TRIP_BOUND_SECONDS, run_campaign
+from r2_drake.io.mcap_log import jsonable
+from r2_drake.io.plots import plot_fault_campaign
+
+
+def configure(parser) -> None:
+    add_out_argument(parser, "faults")
+    parser.add_argument("--quick", action="store_true",
+                        help="four faults on the leg joint instead of the whole campaign")
+
+
+def run(args) -> int:
+    def progress(r):
+        print(f"{r.joint:22s} {r.signal:18s} {r.kind:8s} detected {str(r.detected):5s} "
+              f"after {r.detection_time_s:7.4f} s  current {r.max_current_over_limit:5.2f} x "
+              f"limit  above 1.2 x {1e3 * r.time_above_bound_s:5.1f} ms  excursion "
+              f"{r.max_position_excursion_rad:7.4f} rad  nan {r.nan_in_plant}"
+              + (f"  CRASH {r.crashed}" if r.crashed else ""), flush=True)
+
+    results, totals = run_campaign(quick=args.quick, progress=progress)
+    targets = {"crashes": 0, "nan_in_plant": 0, "current_above_bound_too_long": 0}
+    met = all(totals[k] <= v for k, v in targets.items())
+    args.out.mkdir(parents=True, exist_ok=True)
+    path = args.out / "faults.json"
+    path.write_text(json.dumps(jsonable({
+        "cases": [dataclasses.asdict(r) for r in results], "totals": totals,
+        "targets": targets, "current_bound_seconds": TRIP_BOUND_SECONDS, "passed": met}),
+        indent=2, allow_nan=False) + "\n")
+    plot_fault_campaign(args.out / "faults.png", results)
+    print(f"totals {totals}; targets {targets}: " + ("met" if met else "MISSED"))
+    print(f"wrote {path}, {args.out / 'faults.png'}")
+    return 0 if met else 1

@@ -1,0 +1,37 @@
+"""`r2-sim faults --quick`: the short campaign runs end to end and writes its table."""
+
+import json
+import subprocess
+import sys
+import tempfile
+import unittest
+from pathlib import Path
+
+FIELDS = {"signal", "kind", "joint", "detected", "detection_time_s", "max_current_over_limit",
+          "time_above_bound_s", "max_position_excursion_rad", "nan_in_plant", "crashed"}
+
+
+class QuickCampaignTest(unittest.TestCase):
+    def test_quick_campaign(self):
+        with tempfile.TemporaryDirectory() as out:
+            result = subprocess.run([sys.executable, "-m", "r2_drake", "faults", "--quick",
+                                     "--out", out], capture_output=True, text=True,
+                                    timeout=600)
+            self.assertIn(result.returncode, (0, 1), result.stderr)  # 1: a target missed
+            report = json.loads((Path(out) / "faults.json").read_text())
+            self.assertGreater((Path(out) / "faults.png").stat().st_size, 1000)
+        cases = {(c["signal"], c["kind"]): c for c in report["cases"]}
+        self.assertEqual(len(cases), 4)
+        for case in cases.values():
+            self.assertEqual(set(case), FIELDS)
+        totals = report["totals"]
+        self.assertEqual(totals["cases"], 4)
+        self.assertEqual((totals["crashes"], totals["nan_in_plant"]), (0, 0))
+        self.assertEqual(report["passed"], result.returncode == 0)
+        nan = cases["spring_deflection", "nan"]  # the drive sees it at the fault's first tick
+        self.assertTrue(nan["detected"])
+        self.assertLess(nan["detection_time_s"], 0.001)
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -32,6 +32,10 @@ world:
   # Face 0.40 m in front of the stanchion, centre at 0.70 m height in line with the left hip;
   # face normal toward the robot (-x world); face x is world up, face y is world y.
   whiteboard: [0.40, 0.25, 0.70, 0.0, -1.5707963267948966, 0.0]
+# The pen's press is a force Inverse Dynamics feeds forward at the gripper (the draw
+# supervisor sets it), not a position error the board blocks.
+inverse_dynamics:
+  contact_frame: r2/left_leg/gripper/tip
 dynamics_targets:
   natural_frequency: 20.0   # rad/s: the paper's stiff setting
   damping_ratio: 1.2

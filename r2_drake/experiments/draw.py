@@ -2,15 +2,21 @@
 after lap, stiff (wn 20 rad/s, zeta 1.2) yet with feedback torque limits low enough that a
 person could stop it.
 
-The supervisor (paper Fig. 3) talks to RoboDyn only through the TrajectoryMonitor: a
-two-step plan brings the pen in front of the first corner and presses it `press_depth`
-behind the board face (the commanded tip is inside the board, so the impedance pushes with a
-small normal force); once the pen has pressed for `settle_time` without a break (the landing
-bounce settled, as a person lets the pen land before drawing), one four-step Plan per lap
-sends Cartesian goals corner to corner (each a straight line under the Cartesian trapezoid
-limits, orientation held with the pen normal to the board), then the pen is lifted. Poses go
-in RoboDyn's base frame; RoboDyn's rigid model has no pen, so each goal is for the gripper tip
-frame, offset back along the pen.
+The supervisor (paper Fig. 3) talks to RoboDyn only through the TrajectoryMonitor and the
+dynamics commands: a two-step plan brings the pen in front of the first corner and onto the
+board face, commanded `press_force / pen stiffness` behind it (the felt's compression at that
+force). The press itself is a force: once the approach is done the supervisor ramps the
+contact wrench Inverse Dynamics feeds forward at the gripper (`press_force` along the pen,
+into the board) up over `press_ramp_time`, so the joints hold it without a tracking error.
+(A press commanded as a position the board blocks, 8 mm behind the face, left a joint error
+that the leg's joint impedance turned into a 5-6 mm in-plane push of the tip as well: the
+off-diagonal terms of the Cartesian compliance J K^-1 J^T; models/README.md.) Once the pen
+has pressed for `settle_time` without a break (the landing settled, as a person lets the pen
+land before drawing), one four-step Plan per lap sends Cartesian goals corner to corner (each
+a straight line under the Cartesian trapezoid limits, orientation held with the pen normal
+to the board); after the last lap the press is ramped down and the pen lifted. Poses go in
+RoboDyn's base frame; RoboDyn's rigid model has no pen, so each goal is for the gripper tip
+frame, offset back along the pen, and the press wrench is applied there.
 
 Every RoboDyn period the supervisor also samples the plant: positions (for Jacobians after
 the run), the pen tip in the board face frame, and the board's contact force on the pen;
@@ -46,9 +52,10 @@ class DrawParams:
     # Rectangle in the board's face frame: centre (x, y) and size along x, y (m).
     center: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
     size: list[float] = dataclasses.field(default_factory=lambda: [0.20, 0.14])
-    # m, commanded pen tip behind the board face: with the damping-capped gains the leg's
-    # normal stiffness at the pen is about 450 N/m, so 8 mm press with about 3.5 N.
-    press_depth: float = 0.008
+    # N, the pen's press on the board: a contact wrench fed forward by Inverse Dynamics (the
+    # commanded tip sits the felt's compression at this force behind the board face).
+    press_force: float = 4.0
+    press_ramp_time: float = 0.2  # s, the press force ramps up (and at the end down) this long
     approach_distance: float = 0.03  # m, pen off the board before pressing and after lifting
     # s: the first lap starts once the pen has pressed (normal force above contact_threshold)
     # this long without a break, as a person lets the pen land before drawing; the landing
@@ -57,9 +64,10 @@ class DrawParams:
     settle_timeout: float = 2.0  # s, longest wait for that; then the laps start anyway
     side_duration: float = 0.0  # s, per side; 0: as fast as the Cartesian limits allow
     contact_threshold: float = 0.5  # N, normal force above which the pen counts as touching
-    # Targets (checked in summary.json):
-    rms_path_error_target: float = 0.005  # m
-    max_path_error_target: float = 0.010  # m
+    # Targets (checked in summary.json), issue 11: "comparable to stiffer industrial
+    # manipulators" (paper IV-B), at wn 20, zeta 1.2 with the weak torque limits.
+    rms_path_error_target: float = 0.001  # m
+    max_path_error_target: float = 0.002  # m
     contact_fraction_target: float = 0.95  # of the drawing samples
     # N: quasi-static contact limit for a hand (ISO/TS 15066, 140 N): a person can resist it.
     stop_force_target: float = 140.0
@@ -69,7 +77,8 @@ class DrawParams:
             raise ValueError(f"center = {self.center}; expected [x, y] (m), finite")
         if len(self.size) != 2 or not all(s > 0 for s in self.size):
             raise ValueError(f"size = {self.size}; expected [a, b] (m), both > 0")
-        for field in ("press_depth", "side_duration", "contact_threshold", "settle_time"):
+        for field in ("press_force", "press_ramp_time", "side_duration", "contact_threshold",
+                      "settle_time"):
             if not getattr(self, field) >= 0:
                 raise ValueError(f"{field} = {getattr(self, field)}; must be >= 0")
         for field in ("approach_distance", "settle_timeout", "rms_path_error_target",
@@ -101,6 +110,8 @@ class _Supervisor:
         self._plant, self._plant_context = plant, harness.context_of(plant)
         self._monitor = station.brainstem.monitor
         self._monitor_context = harness.context_of(self._monitor)
+        self._commands = station.brainstem.commands
+        self._commands_context = harness.context_of(self._commands)
         robot = station.config.robot
         self.gripper = robot.pen_gripper
         self.leg = self.gripper.split("/gripper/")[0]
@@ -114,7 +125,12 @@ class _Supervisor:
         X_WB = plant.GetFrameByName(robot.base_frame, station.side.r2).CalcPoseInWorld(ctx)
         X_WG = plant.GetFrameByName(self.gripper, station.side.r2).CalcPoseInWorld(ctx)
         self._X_BW = X_WB.inverse()
-        self._X_GT = RigidTransform([0.0, 0.0, PenConfig().protrusion])
+        pen = PenConfig()
+        self._X_GT = RigidTransform([0.0, 0.0, pen.protrusion])
+        # m: the commanded tip sits the felt's compression at the press force behind the face
+        # (the board, 50 times stiffer than the felt, is left out; the integrator takes it).
+        self.press_depth = params.press_force / pen.point_stiffness
+        self.press = 0.0  # N, the press force currently commanded
         # Pen normal to the board (tip z = -face z), roll about the pen kept from the start.
         z = -self.X_WF.rotation().matrix()[:, 2]
         x = X_WG.rotation().matrix()[:, 0]
@@ -126,7 +142,7 @@ class _Supervisor:
         self._free = self.leg_joints
         self._stage, self._plan, self.laps_done = "start", None, 0
         self.settle_wait = float("nan")  # s, approach done to first lap (nan: not reached)
-        self._pressed_since = self._approach_done = None
+        self._pressed_since = self._approach_done = self._unpress_start = None
         self.message = ""
         self._rows = {k: [] for k in ("t", "q", "tip", "force", "phase")}
 
@@ -149,9 +165,11 @@ class _Supervisor:
         params, c = self._params, self.corners
         if self._stage == "settle":
             return self._settle(t, normal)
+        if self._stage == "unpress":
+            return self._unpress(t)
         if self._stage == "start":
             self._submit([self._goal(c[0], params.approach_distance),
-                          self._goal(c[0], -params.press_depth)], "approach")
+                          self._goal(c[0], -self.press_depth)], "approach")
             self._stage = "approach"
             return False
         state = self._plan_state()
@@ -169,27 +187,54 @@ class _Supervisor:
         if self._stage == "lap" and self.laps_done < self._laps:
             self._submit_lap()
         elif self._stage == "lap":
-            self._submit([self._goal(c[0], params.approach_distance)], "lift")
-            self._stage = "lift"
+            self._stage, self._unpress_start = "unpress", t
+            return self._unpress(t)
         else:
             return True
         return False
 
     def _submit_lap(self):
-        self._submit([self._goal(self.corners[i % 4], -self._params.press_depth)
+        self._submit([self._goal(self.corners[i % 4], -self.press_depth)
                       for i in (1, 2, 3, 4)], f"lap {self.laps_done + 1}")
         self._stage = "lap"
 
+    def _set_press(self, force: float) -> None:
+        """The press as the contact wrench at the gripper: `force` N along the pen (into the
+        board) at the pen tip, expressed in the gripper frame."""
+        f_G = np.array([0.0, 0.0, force])
+        p_GT = self._X_GT.translation()
+        self._commands.set_contact_wrench(self._commands_context,
+                                          np.concatenate([np.cross(p_GT, f_G), f_G]))
+        self.press = force
+
+    def _ramp(self, since: float, t: float) -> float:
+        """0 to 1 over press_ramp_time from `since`."""
+        ramp = self._params.press_ramp_time
+        return 1.0 if ramp <= 0 else float(np.clip((t - since) / ramp, 0.0, 1.0))
+
+    def _unpress(self, t) -> bool:
+        """Ramps the press down, then lifts the pen."""
+        ramp = self._ramp(self._unpress_start, t)
+        self._set_press(self._params.press_force * (1.0 - ramp))
+        if ramp >= 1.0:
+            self._submit([self._goal(self.corners[0], self._params.approach_distance)],
+                         "lift")
+            self._stage = "lift"
+        return False
+
     def _settle(self, t, normal) -> bool:
-        """Holds the press until it has lasted settle_time (or settle_timeout passed)."""
+        """Ramps the press up and holds it until it has lasted settle_time (or settle_timeout
+        passed)."""
         params = self._params
+        ramp = self._ramp(self._approach_done, t)
+        self._set_press(params.press_force * ramp)
         if normal <= params.contact_threshold:
             self._pressed_since = None
         elif self._pressed_since is None:
             self._pressed_since = t
         pressed = self._pressed_since is not None and t - self._pressed_since >= \
             params.settle_time - 1e-9
-        if pressed or t - self._approach_done >= params.settle_timeout - 1e-9:
+        if (pressed and ramp >= 1.0) or t - self._approach_done >= params.settle_timeout - 1e-9:
             self.settle_wait = t - self._approach_done
             self._submit_lap()
         return False
@@ -232,7 +277,7 @@ def time_budget(config: StationConfig, params: DrawParams, laps: int) -> float:
     if params.side_duration:
         side = [max(s, params.side_duration) for s in side]
     reach = (2 * _side_time(0.3, v, a) + _side_time(params.approach_distance, v, a)
-             + params.settle_timeout)
+             + params.settle_timeout + params.press_ramp_time)
     return 1.5 * (laps * (sum(side) + 0.2) + reach) + 2.0
 
 
@@ -243,6 +288,11 @@ def check_setup(config: StationConfig, laps: int) -> None:
         raise ValueError("robot.pen_gripper is empty; the draw experiment needs a pen")
     if not config.world.whiteboard:
         raise ValueError("world.whiteboard is empty; the draw experiment needs a board")
+    if config.inverse_dynamics.contact_frame != config.robot.pen_gripper:
+        raise ValueError(f"inverse_dynamics.contact_frame = "
+                         f"{config.inverse_dynamics.contact_frame!r}; the draw experiment "
+                         f"presses the pen through it: set it to robot.pen_gripper = "
+                         f"{config.robot.pen_gripper!r}")
 
 
 def run(*, config: StationConfig, out, laps: int = 3, params: DrawParams = DrawParams(),

@@ -9,13 +9,15 @@
     - desired_torque_limit
     - desired_gravity_scale
     - base
+    - desired_contact_wrench
 
 Paper III-B: natural frequency and damping ratio per joint (Desired Dynamics), feedback torque
 limits per joint (Torque Limits), a gravity factor per limb (Gravity Scale) and the base frame
-(Inverse Dynamics). The values are discrete state, set between simulation steps through the
-Python API below; the systems downstream blend toward them at their own rates. Each setter
-checks everything before it writes anything, so a refused command leaves the current targets
-(the robot's last safe command) in place.
+(Inverse Dynamics); and the contact wrench Inverse Dynamics feeds forward at its contact frame
+(a tool pressing on a surface; zero unless set). The values are discrete state, set between
+simulation steps through the Python API below; the systems downstream blend toward them at
+their own rates. Each setter checks everything before it writes anything, so a refused
+command leaves the current targets (the robot's last safe command) in place.
 """
 
 import dataclasses
@@ -57,11 +59,12 @@ class DynamicsCommands(LeafSystem):
         self._limit = self._declare(np.full(n, initial.torque_limit))
         self._gravity = self._declare(np.full(n_limbs, initial.gravity_scale))
         self._base = self._declare([float(self._bases.index(initial_base))])
+        self._contact_wrench = self._declare(np.zeros(6))
         self._ports = {
             name: self.DeclareStateOutputPort(name, index) for name, index in (
                 ("desired_natural_frequency", self._wn), ("desired_damping_ratio", self._zeta),
                 ("desired_torque_limit", self._limit), ("desired_gravity_scale", self._gravity),
-                ("base", self._base),
+                ("base", self._base), ("desired_contact_wrench", self._contact_wrench),
             )
         }
 
@@ -110,6 +113,18 @@ class DynamicsCommands(LeafSystem):
     def set_base(self, context, base: str) -> None:
         self._check_base(base)
         context.SetDiscreteState(self._base, [float(self._bases.index(base))])
+
+    def set_contact_wrench(self, context, wrench) -> None:
+        """[torque (N m); force (N)] the robot is to exert at Inverse Dynamics' contact frame,
+        expressed in that frame (InverseDynamicsParams.contact_frame); zeros: none."""
+        value = np.asarray(wrench, dtype=float).reshape(-1)
+        if value.shape != (6,) or not np.all(np.isfinite(value)):
+            raise ValueError(f"contact_wrench = {np.asarray(wrench).tolist()}; expected 6 "
+                             "finite numbers [torque (N m); force (N)]")
+        context.SetDiscreteState(self._contact_wrench, value)
+
+    def contact_wrench(self, context) -> np.ndarray:
+        return context.get_discrete_state(self._contact_wrench).get_value().copy()
 
     def base(self, context) -> str:
         return self._bases[int(context.get_discrete_state(self._base).get_value()[0])]

@@ -8,6 +8,7 @@
     - desired_acceleration
     - gravity_scale
     - base (optional)
+    - contact_wrench (optional)
     output_ports:
     - feedforward_torque
     - gravity_torque
@@ -17,7 +18,7 @@
 Paper III-B. On the rigid model rooted at the current base (`RigidModels`), from the commanded
 q, v, a of the kinematic components:
 
-    feedforward_torque = [M(q) a + C(q, v) v]_j        inertia and Coriolis, gravity off
+    feedforward_torque = [M(q) a + C(q, v) v + J_c(q)^T W_c]_j   gravity off
     gravity_torque     = s_j [-tau_g(q; g_B)]_j        gravity only, g expressed in the base
     effective_inertia  = M(q)_jj
 
@@ -27,6 +28,16 @@ Drake's position and velocity kinematics of the plant's context (computed once, 
 dynamics pass Drake's CalcInverseDynamics (zero applied forces), CalcGravityGeneralizedForces
 and CalcMassMatrix on it. Joints without springs take part only through their mass: their
 commanded q places their bodies, their v and a are taken as zero, they have no output.
+
+Contact wrench (a model-based force feedforward, for a tool pressing on a surface):
+W_c = [torque; force] is the spatial force the robot is to exert on its environment at the
+origin of `contact_frame` (a frame of the rigid model, e.g. the gripper holding a pen),
+expressed in that frame; J_c is that frame's spatial-velocity Jacobian, both carried to the
+base frame through the kinematics at the commanded q. The press is then a force, not a
+position error the surface blocks: under joint impedance the blocked error would also push
+the tool along the surface, by the off-diagonal terms of the Cartesian compliance
+J K^-1 J^T. Unconnected or zero, the term is skipped (the feedforward is unchanged, bit for
+bit); non-zero with no `contact_frame` it is refused.
 
 Inputs: `desired_state` = [q; v] and `desired_acceleration` over `joint_names()` (every joint
 of the rigid model, source names); `gravity_scale` per series-elastic joint; `base` (size 1,
@@ -58,6 +69,7 @@ import dataclasses
 
 import numpy as np
 from pydrake.common.value import AbstractValue
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from r2_drake.robodyn.rigid_models import RigidModels
@@ -82,6 +94,8 @@ class InverseDynamicsParams:
     # robot's weight). A base frame name: on the model rooted there, for a robot whose weight
     # is carried through its centre of mass (ARGOS): see the module docstring.
     gravity_root: str = ""
+    # "": no contact wrench. A frame of the rigid model: where `contact_wrench` is applied.
+    contact_frame: str = ""
 
 
 class InverseDynamics(LeafSystem):
@@ -107,6 +121,13 @@ class InverseDynamics(LeafSystem):
                 raise ValueError(f"gravity_root = {params.gravity_root!r}; allowed: \"\" or "
                                  f"one of {list(models.bases())}")
             self._gravity_root = models.bases().index(params.gravity_root)
+        self._contact_frame = params.contact_frame
+        if params.contact_frame:
+            for base in range(len(models.bases())):
+                plant = models.rooted(base).plant
+                if not plant.HasFrameNamed(params.contact_frame):
+                    raise ValueError(f"contact_frame = {params.contact_frame!r}: not a frame "
+                                     "of RoboDyn's rigid model")
         self._weight_step = params.base_blend_rate * params.period
         n = len(models.joint_names())
         self._n_se = n_se = len(models.series_elastic_joint_names())
@@ -117,6 +138,7 @@ class InverseDynamics(LeafSystem):
         self._desired_acceleration_port = self.DeclareVectorInputPort("desired_acceleration", n)
         self._gravity_scale_port = self.DeclareVectorInputPort("gravity_scale", n_se)
         self._base_port = self.DeclareVectorInputPort("base", 1)
+        self._contact_wrench_port = self.DeclareVectorInputPort("contact_wrench", 6)
         self._state = self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update_base)
         self._dynamics = self.DeclareCacheEntry(
@@ -128,6 +150,7 @@ class InverseDynamics(LeafSystem):
                 self._desired_state_port.ticket(),
                 self._desired_acceleration_port.ticket(),
                 self._gravity_scale_port.ticket(),
+                self._contact_wrench_port.ticket(),
                 self.discrete_state_ticket(self._state),
             },
         )
@@ -174,7 +197,29 @@ class InverseDynamics(LeafSystem):
         n = a.size
         return x[:n], x[n:], a
 
-    def _evaluate(self, base: int, q, v, a, gravity) -> np.ndarray:
+    def _contact_wrench(self, context):
+        """The commanded contact wrench (6,), or None when unconnected or zero."""
+        if not self._contact_wrench_port.HasValue(context):
+            return None
+        wrench = require_finite("contact_wrench", self._contact_wrench_port.Eval(context))
+        if not wrench.any():
+            return None
+        if not self._contact_frame:
+            raise ValueError(f"contact_wrench = {wrench.tolist()} with no contact_frame set "
+                             "(InverseDynamicsParams.contact_frame)")
+        return wrench
+
+    def _contact_torque(self, rooted, wrench) -> np.ndarray:
+        """J_c^T W_c over the plant's velocities; `rooted` holds the kinematics at q."""
+        plant, context = rooted.plant, rooted.context
+        frame = plant.GetFrameByName(self._contact_frame)
+        R_BC = frame.CalcRotationMatrixInWorld(context).matrix()
+        J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frame,
+                                              np.zeros(3), plant.world_frame(),
+                                              plant.world_frame())
+        return J.T @ np.concatenate([R_BC @ wrench[:3], R_BC @ wrench[3:]])
+
+    def _evaluate(self, base: int, q, v, a, gravity, wrench=None) -> np.ndarray:
         rooted = self._models.rooted(base)
         plant, context, se = rooted.plant, rooted.context, rooted.v_series_elastic
         velocities = np.zeros(plant.num_velocities())
@@ -186,6 +231,8 @@ class InverseDynamics(LeafSystem):
         vdot = np.zeros(plant.num_velocities())
         vdot[se] = a[self._models.series_elastic_input_index]
         feedforward = plant.CalcInverseDynamics(context, vdot, rooted.forces)
+        if wrench is not None:
+            feedforward = feedforward + self._contact_torque(rooted, wrench)
         inertia = np.diag(plant.CalcMassMatrix(context))
         return np.vstack([feedforward[se], self._gravity(rooted, q, gravity), inertia[se]])
 
@@ -207,9 +254,11 @@ class InverseDynamics(LeafSystem):
         q, v, a = self._commands(context)
         state = context.get_discrete_state(self._state).get_value()
         weight = state[_WEIGHT]
-        out = self._evaluate(int(state[_ACTIVE]), q, v, a, state[_G_ACTIVE])
+        wrench = self._contact_wrench(context)
+        out = self._evaluate(int(state[_ACTIVE]), q, v, a, state[_G_ACTIVE], wrench)
         if weight < 1.0:
-            previous = self._evaluate(int(state[_PREVIOUS]), q, v, a, state[_G_PREVIOUS])
+            previous = self._evaluate(int(state[_PREVIOUS]), q, v, a, state[_G_PREVIOUS],
+                                      wrench)
             out = weight * out + (1.0 - weight) * previous
         out[1] *= require_finite("gravity_scale", self._gravity_scale_port.Eval(context))
         value.set_value(out)
@@ -269,6 +318,9 @@ class InverseDynamics(LeafSystem):
 
     def get_base_input_port(self):
         return self._base_port
+
+    def get_contact_wrench_input_port(self):
+        return self._contact_wrench_port
 
     def get_feedforward_torque_output_port(self):
         return self._feedforward_port

@@ -81,6 +81,8 @@ def add_brainstem(builder, config: StationConfig, models: RigidModels,
     connect(gravity_scale.get_gravity_scale_output_port(),
             inverse_dynamics.get_gravity_scale_input_port())
     connect(commands.get_output_port_named("base"), inverse_dynamics.get_base_input_port())
+    connect(commands.get_output_port_named("desired_contact_wrench"),
+            inverse_dynamics.get_contact_wrench_input_port())
     connect(inverse_dynamics.get_effective_inertia_output_port(),
             desired_dynamics.get_effective_inertia_input_port())
     connect(commands.get_output_port_named("desired_natural_frequency"),

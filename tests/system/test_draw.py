@@ -124,8 +124,8 @@ class DrawConfigTest(unittest.TestCase):
     def test_bad_params_name_the_field(self):
         with self.assertRaisesRegex(ValueError, "size"):
             DrawParams(size=[0.1, -0.1]).check()
-        with self.assertRaisesRegex(ValueError, "press_depth"):
-            DrawParams(press_depth=-0.001).check()
+        with self.assertRaisesRegex(ValueError, "press_force"):
+            DrawParams(press_force=-1.0).check()
         with self.assertRaisesRegex(ValueError, "sides"):
             load_draw_params(self._write("sides: 4\n"))
 
@@ -134,8 +134,8 @@ class DrawConfigTest(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "robodyn_period"):
             load_station_config(self._write(base.replace("robodyn_period: 0.02",
                                                          "robodyn_period: fast")))
-        with self.assertRaisesRegex(ValueError, "press_depth"):
-            load_draw_params(self._write("press_depth: deep\n"))
+        with self.assertRaisesRegex(ValueError, "press_force"):
+            load_draw_params(self._write("press_force: hard\n"))
 
 
 class DrawRunTest(unittest.TestCase):

@@ -47,9 +47,12 @@ desired_dynamics:
   # leg's joint0) is more than the 5 kHz loops render on the legs' internal modes: both legs
   # oscillate at 60-80 Hz holding still, feedback at the 30 N m limit (measured at the drawing
   # posture, 1 s holds: d_max 100 and 75 oscillate, 60 and 50 hold at 0.1-0.6 mrad rms with no
-  # saturation). 50 keeps a margin; equation (3) then lowers the stiffness to keep zeta
-  # (left joint0 k = 70 N m/rad instead of 2500).
-  max_damping: [50.0]
+  # saturation). Over the whole rectangle 50 is not enough: near the corner (+100, +70) mm
+  # joint0 and joint2 oscillate in opposition at 100 Hz, feedback at the 30 N m limit, pen on
+  # the board or 5 mm off it; 40 holds everywhere (largest drawing feedback 2 % of the
+  # limit). Equation (3) then lowers the stiffness to keep zeta (left joint0 k = 45 N m/rad
+  # instead of 2500).
+  max_damping: [40.0]
   # N m/rad: half the leg spring's 6000. An SEA rendering a stiffness above its spring's is
   # not passive; binds on no leg joint once the damping cap does.
   max_stiffness: [3000.0]

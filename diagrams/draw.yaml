@@ -50,7 +50,7 @@ desired_dynamics:
   # saturation). Over the whole rectangle 50 is not enough: near the corner (+100, +70) mm
   # joint0 and joint2 oscillate in opposition at 100 Hz, feedback at the 30 N m limit, pen on
   # the board or 5 mm off it; 40 holds everywhere (largest drawing feedback 2 % of the
-  # limit). Equation (3) then lowers the stiffness to keep zeta (left joint0 k = 45 N m/rad
+  # limit). Equation (3) then lowers the stiffness to keep zeta (left joint0 k about 45 N m/rad
   # instead of 2500).
   max_damping: [40.0]
   # N m/rad: half the leg spring's 6000. An SEA rendering a stiffness above its spring's is

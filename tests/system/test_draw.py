@@ -120,6 +120,10 @@ class DrawConfigTest(unittest.TestCase):
                                                                        pen_gripper=""))
         with self.assertRaisesRegex(ValueError, "pen_gripper"):
             check_setup(no_pen, 1)
+        no_press = dataclasses.replace(config, inverse_dynamics=dataclasses.replace(
+            config.inverse_dynamics, contact_frame=""))
+        with self.assertRaisesRegex(ValueError, "contact_frame"):
+            check_setup(no_press, 1)
 
     def test_bad_params_name_the_field(self):
         with self.assertRaisesRegex(ValueError, "size"):
@@ -168,6 +172,15 @@ class DrawRunTest(unittest.TestCase):
         self.assertLess(self.metrics["settle_wait_s"], self.params.settle_timeout)
         self.assertGreaterEqual(self.metrics["contact_fraction"],
                                 self.params.contact_fraction_target)
+
+    def test_the_press_is_the_commanded_force_without_an_offset(self):
+        """The pen presses with about press_force (fed forward, the board's compliance and
+        the integrator take the rest) and sits where it is commanded in the board plane: the
+        press as a position 8 mm behind the face drew 4.2 mm rms off this rectangle."""
+        self.assertAlmostEqual(self.metrics["mean_contact_force_n"], self.params.press_force,
+                               delta=0.1 * self.params.press_force)
+        self.assertLessEqual(self.metrics["rms_path_error_m"], 0.5e-3)
+        self.assertLess(self.metrics["max_feedback_torque_ratio_drawing"], 0.2)
 
     def test_stop_force_is_resistible(self):
         stop, weakest = self.metrics["stop_force_n"], self.metrics["stop_force_weakest_n"]

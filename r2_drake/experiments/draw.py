@@ -7,7 +7,9 @@ dynamics commands: a two-step plan brings the pen in front of the first corner a
 board face, commanded `press_force / pen stiffness` behind it (the felt's compression at that
 force). The press itself is a force: once the approach is done the supervisor ramps the
 contact wrench Inverse Dynamics feeds forward at the gripper (`press_force` along the pen,
-into the board) up over `press_ramp_time`, so the joints hold it without a tracking error.
+into the board) up over `press_ramp_time`, so the joints hold it without a tracking error;
+while a side is drawn the wrench also pushes the board's friction, mu * press_force, along it
+(`friction_feedforward`), so the tip does not trail the command into the next corner.
 (A press commanded as a position the board blocks, 8 mm behind the face, left a joint error
 that the leg's joint impedance turned into a 5-6 mm in-plane push of the tip as well: the
 off-diagonal terms of the Cartesian compliance J K^-1 J^T; models/README.md.) Once the pen
@@ -56,6 +58,10 @@ class DrawParams:
     # commanded tip sits the felt's compression at this force behind the board face).
     press_force: float = 4.0
     press_ramp_time: float = 0.2  # s, the press force ramps up (and at the end down) this long
+    # The board's friction on the pen, mu * press_force against the motion, is fed forward in
+    # the contact wrench along the side being drawn (mu: the pen's and the board's contact
+    # materials as Drake combines them); False: the feedback alone carries it.
+    friction_feedforward: bool = True
     approach_distance: float = 0.03  # m, pen off the board before pressing and after lifting
     # s: the first lap starts once the pen has pressed (normal force above contact_threshold)
     # this long without a break, as a person lets the pen land before drawing; the landing
@@ -131,6 +137,8 @@ class _Supervisor:
         # (the board, 50 times stiffer than the felt, is left out; the integrator takes it).
         self.press_depth = params.press_force / pen.point_stiffness
         self.press = 0.0  # N, the press force currently commanded
+        self.friction = _friction(station.side, self._pen_body, board) \
+            if params.friction_feedforward else 0.0
         # Pen normal to the board (tip z = -face z), roll about the pen kept from the start.
         z = -self.X_WF.rotation().matrix()[:, 2]
         x = X_WG.rotation().matrix()[:, 0]
@@ -178,6 +186,8 @@ class _Supervisor:
                 self._monitor.status(self._monitor_context).events[-3:])
             return True
         if state != "done":
+            if self._stage == "lap":
+                self._set_press(params.press_force, self._side_direction())
             return False
         if self._stage == "lap":
             self.laps_done += 1
@@ -193,15 +203,29 @@ class _Supervisor:
             return True
         return False
 
+    def _side_direction(self):
+        """Unit vector (face x, y) of the side the active goal of the lap draws."""
+        status = self._monitor.status(self._monitor_context)
+        if status.active is None or status.goal(status.active).plan_id != self._plan:
+            return None
+        i = status.goal(status.active).step
+        d = self.corners[(i + 1) % 4] - self.corners[i]
+        return d / np.linalg.norm(d)
+
     def _submit_lap(self):
         self._submit([self._goal(self.corners[i % 4], -self.press_depth)
                       for i in (1, 2, 3, 4)], f"lap {self.laps_done + 1}")
         self._stage = "lap"
 
-    def _set_press(self, force: float) -> None:
+    def _set_press(self, force: float, along=None) -> None:
         """The press as the contact wrench at the gripper: `force` N along the pen (into the
-        board) at the pen tip, expressed in the gripper frame."""
-        f_G = np.array([0.0, 0.0, force])
+        board) at the pen tip, plus friction * force along `along` (a unit vector in the board
+        plane, face x, y: the side being drawn), expressed in the gripper frame."""
+        f_T = np.array([0.0, 0.0, force])
+        if along is not None:
+            f_F = self.friction * force * np.array([along[0], along[1], 0.0])
+            f_T = f_T + self._R_WT.inverse() @ (self.X_WF.rotation() @ f_F)
+        f_G = f_T  # the tip frame is the gripper frame moved along its z
         p_GT = self._X_GT.translation()
         self._commands.set_contact_wrench(self._commands_context,
                                           np.concatenate([np.cross(p_GT, f_G), f_G]))
@@ -267,6 +291,22 @@ class _Supervisor:
 def _side_time(d: float, v: float, a: float) -> float:
     """Rest-to-rest trapezoid duration over d (m) at limits v (m/s), a (m/s^2)."""
     return d / v + v / a if d > v * v / a else 2.0 * np.sqrt(d / a)
+
+
+def _friction(side, pen_body, board) -> float:
+    """The pen-board friction coefficient as Drake combines the two contact materials
+    (dynamic coefficients, 2 a b / (a + b))."""
+    plant, inspector = side.plant, side.scene_graph.model_inspector()
+
+    def mu(body):
+        (geometry, *_) = plant.GetCollisionGeometriesForBody(body)
+        props = inspector.GetProximityProperties(geometry)
+        return props.GetProperty("material", "coulomb_friction").dynamic_friction()
+
+    (board_body,) = [plant.get_body(i) for i in plant.GetBodyIndices(board)
+                     if plant.GetCollisionGeometriesForBody(plant.get_body(i))]
+    a, b = mu(pen_body), mu(board_body)
+    return 2 * a * b / (a + b) if a + b > 0 else 0.0
 
 
 def time_budget(config: StationConfig, params: DrawParams, laps: int) -> float:

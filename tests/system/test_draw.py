@@ -5,14 +5,24 @@ station (one 20 x 15 mm rectangle, about 4.5 s of simulated time; the diagram ru
 import dataclasses
 import json
 import tempfile
+import types
 import unittest
 from pathlib import Path
 
 import numpy as np
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.geometry import AddContactMaterial, Box, ProximityProperties
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, CoulombFriction
+from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.framework import DiagramBuilder
 
-from r2_drake.experiments.draw import DrawParams, check_setup, load_draw_params, run
+from r2_drake.experiments.draw import (
+    DrawParams,
+    _friction,
+    check_setup,
+    load_draw_params,
+    run,
+)
 from r2_drake.experiments.draw_analysis import (
     distance_to_outline,
     holdable_force,
@@ -21,7 +31,7 @@ from r2_drake.experiments.draw_analysis import (
 from r2_drake.io.mcap_log import read_messages
 from r2_drake.io.meshcat_recording import animation_keyframes, sets_camera
 from r2_drake.model import add_r2
-from r2_drake.model.pen import PEN_TIP_FRAME, PenConfig, add_pen
+from r2_drake.model.pen import PEN_BODY, PEN_TIP_FRAME, PenConfig, add_pen
 from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.station import load_station_config
 
@@ -85,6 +95,26 @@ class AnalysisTest(unittest.TestCase):
         self.assertAlmostEqual(smallest, F.min(), delta=1e-6 * smallest)
         self.assertEqual(holdable_force(np.array([[1.0, 0.0], [2.0, 0.0]]),
                                         np.array([1.0, 1.0]))[0], float("inf"))
+
+
+class FrictionTest(unittest.TestCase):
+    def test_pen_board_friction_as_drake_combines_it(self):
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=2e-4)
+        r2 = add_r2(plant, variant="legs")
+        add_pen(plant, plant.GetFrameByName("r2/left_leg/gripper/tip", r2),
+                PenConfig(friction=0.1))
+        board = plant.AddModelInstance("board")
+        body = plant.AddRigidBody("board", board, SpatialInertia.SolidBoxWithMass(
+            1.0, 0.1, 0.1, 0.01))
+        props = ProximityProperties()
+        AddContactMaterial(friction=CoulombFriction(0.3, 0.2), properties=props)
+        plant.RegisterCollisionGeometry(body, RigidTransform(), Box(0.1, 0.1, 0.01), "face",
+                                        props)
+        plant.Finalize()
+        side = types.SimpleNamespace(plant=plant, scene_graph=scene_graph)
+        pen = plant.GetBodyByName(PEN_BODY)
+        self.assertAlmostEqual(_friction(side, pen, board), 2 * 0.1 * 0.2 / 0.3, places=12)
 
 
 class DrawConfigTest(unittest.TestCase):
@@ -176,11 +206,15 @@ class DrawRunTest(unittest.TestCase):
     def test_the_press_is_the_commanded_force_without_an_offset(self):
         """The pen presses with about press_force (fed forward, the board's compliance and
         the integrator take the rest) and sits where it is commanded in the board plane: the
-        press as a position 8 mm behind the face drew 4.2 mm rms off this rectangle."""
+        press as a position 8 mm behind the face drew 4.2 mm rms (6.0 max) off this
+        rectangle."""
         self.assertAlmostEqual(self.metrics["mean_contact_force_n"], self.params.press_force,
                                delta=0.1 * self.params.press_force)
         self.assertLessEqual(self.metrics["rms_path_error_m"], 0.5e-3)
         self.assertLess(self.metrics["max_feedback_torque_ratio_drawing"], 0.2)
+        # The board's friction fed forward along each side: the tip does not trail the
+        # command into the corners (1.0 mm max, 0.36 mm rms on this lap without it).
+        self.assertLessEqual(self.metrics["max_path_error_m"], 0.5e-3)
 
     def test_stop_force_is_resistible(self):
         stop, weakest = self.metrics["stop_force_n"], self.metrics["stop_force_weakest_n"]

@@ -113,9 +113,11 @@ def velocity(n: int) -> Layout:
 
 
 def current(n: int) -> Layout:
-    """joint_fault: 0 none, 1 over-current trip, 2 implausible (non-finite) input; latched."""
+    """joint_fault: 0 none, 1 over-current trip, 2 non-finite input (both: the bridge open),
+    3 implausible phase currents (running sensorless); latched. measured: the current
+    estimate the law used; motor_velocity: the speed it used."""
     return _layout(n, "voltage", "voltage_saturated", "error", "predicted", "over_ticks",
-                   "joint_fault")
+                   "joint_fault", "measured", "motor_velocity")
 
 
 def declare_field_outputs(system, bundle_port, layout: Layout, names, prerequisites):

@@ -35,6 +35,11 @@ class CurrentLoopConfig:
     # trip_time opens the bridge and latches a joint fault (sensed joints only).
     trip_current_ratio: float = 1.2
     trip_time: float = 0.001  # s
+    # Phase-current plausibility: a measured i_q this far (x the current limit) from the
+    # winding model's one-tick prediction (last estimate, applied voltage) for
+    # plausibility_time makes the joint run sensorless (sensed joints only).
+    plausibility_ratio: float = 0.3
+    plausibility_time: float = 0.0006  # s
 
 
 @dataclasses.dataclass(frozen=True)

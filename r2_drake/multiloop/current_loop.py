@@ -27,6 +27,7 @@ class CurrentLoop(BundleLoop):
         - phase_currents
         - encoder
         - sensed
+        - applied_voltage
         output_ports:
         - bundle
         - voltage
@@ -105,7 +106,10 @@ class CurrentLoop(BundleLoop):
             feedforward * actuators.back_emf_constant, actuators.bus_voltage,
             positive(configs, "trip_current_ratio", "CurrentLoop") * actuators.current_limit,
             np.maximum(np.round(positive(configs, "trip_time", "CurrentLoop") / self._period),
-                       1.0)])
+                       1.0),
+            positive(configs, "plausibility_ratio", "CurrentLoop") * actuators.current_limit,
+            np.maximum(np.round(
+                positive(configs, "plausibility_time", "CurrentLoop") / self._period), 1.0)])
         self._current_limit = actuators.current_limit
         self._no_phases = np.zeros(n)  # read in place of the phases when all are sensorless
 
@@ -117,8 +121,12 @@ class CurrentLoop(BundleLoop):
         self._sensed_port = self.DeclareVectorInputPort(
             "sensed", layout.sensed(n, series_elastic).size)
         # [integral of e (n) [A s] where any joint is sensed, p the model's i_q (n) [A] where
-        # any is sensorless, ticks over the trip current (n), joint fault (n)]
-        self.DeclareDiscreteState(n * (self._any_sensed + (not self._all_sensed) + 2))
+        # any is sensorless, ticks over the trip current, joint fault, the current estimate
+        # [A] and motor speed [rad/s] the update saw, ticks of implausible phases (n each)]
+        self.DeclareDiscreteState(n * (self._any_sensed + (not self._all_sensed) + 5))
+        # The bridges' applied voltage (MotorElectrics.applied_voltage): read by the update's
+        # plausibility check only; unconnected, the phases are not checked.
+        self._applied_voltage_port = self.DeclareVectorInputPort("applied_voltage", n)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         inputs = [self._current_command_port, self._sensed_port]
         if self._any_sensed:  # no feedthrough from the phases of sensorless drives
@@ -151,9 +159,15 @@ class CurrentLoop(BundleLoop):
         out.SetFromVector((np.abs(desired) > self._current_limit).astype(float))
 
     def _update(self, context, discrete_state):
-        kernels.current_update(self._bundle_port.Eval(context), self._any_sensed,
+        check = self._any_sensed and self._applied_voltage_port.HasValue(context)
+        kernels.current_update(self._params, self._bundle_port.Eval(context),
+                               self._applied_voltage_port.Eval(context) if check
+                               else self._no_phases, check, self._any_sensed,
                                self._all_sensed, self._period,
                                discrete_state.get_mutable_value(0))
+
+    def get_applied_voltage_input_port(self):
+        return self._applied_voltage_port
 
     def get_current_command_input_port(self):
         return self._current_command_port

@@ -281,15 +281,19 @@ def current_law(p, command, sensed, phase_a, phase_b, electrical_angle, state, a
                 all_sensed, out):
     """CurrentLoop. p rows: 0 current limit, 1 kp, 2 ki, 3 sensed (1/0), 4 a, 5 (1-a)/R,
     6 R/(1-a) (0 without feedforward), 7 k_e, 8 k_e feedforward, 9 bus voltage, 10 trip
-    current, 11 trip ticks. state = [I (n), p (n), over_ticks (n), fault (n)] (I only where
-    some joint is sensed, p only where some is sensorless); out: `layout.current`. The phase
-    inputs are read only when any_sensed. A faulted joint's bridge is open (0 V, latched)."""
+    current, 11 trip ticks, 12 plausibility tolerance [A], 13 plausibility ticks.
+    state = [I (n), p (n), over_ticks (n), fault (n), m (n), w (n), implausible (n)] (I only
+    where some joint is sensed, p only where some is sensorless); m, w: the current estimate
+    and motor speed the update last saw. out: `layout.current`. The phase inputs are read
+    only when any_sensed. Fault 1, 2: the bridge is open (0 V, latched); fault 3: the phase
+    sensing is implausible and the joint runs sensorless on m."""
     n = p.shape[1]
     safety = n * ((1 if any_sensed else 0) + (0 if all_sensed else 1))
     for i in range(n):
         i_cmd = _clip(command[i], -p[0, i], p[0, i])
         omega = sensed[i]
         i_hat = 0.0 if all_sensed else state[(n if any_sensed else 0) + i]
+        fault = state[safety + n + i]
         finite = math.isfinite(command[i]) and math.isfinite(omega)
         error, feedback, measured = 0.0, 0.0, 0.0
         if any_sensed:
@@ -297,10 +301,12 @@ def current_law(p, command, sensed, phase_a, phase_b, electrical_angle, state, a
             error = i_cmd - measured
             if p[3, i] == 0.0:
                 error, measured = 0.0, i_hat
+            elif fault == 3.0:  # the phases are not believed: the model's estimate
+                error, measured = 0.0, state[safety + 2 * n + i]
             else:
                 finite = finite and math.isfinite(measured)
             i_hat = measured
-            feedback = p[1, i] * error + p[2, i] * state[i]
+            feedback = 0.0 if fault == 3.0 else p[1, i] * error + p[2, i] * state[i]
         v = p[6, i] * (i_cmd - p[4, i] * i_hat) + p[8, i] * omega + feedback
         out[n + i] = 1.0 if abs(v) > p[9, i] else 0.0
         v = _clip(v, -p[9, i], p[9, i])
@@ -308,30 +314,49 @@ def current_law(p, command, sensed, phase_a, phase_b, electrical_angle, state, a
         out[2 * n + i] = error
         out[3 * n + i] = 0.0 if all_sensed else p[4, i] * i_hat + p[5, i] * (v - p[7, i] * omega)
         over = state[safety + i] + 1.0 if p[3, i] != 0.0 and abs(measured) > p[10, i] else 0.0
-        fault = state[safety + n + i]
-        if fault == 0.0:
+        if fault == 0.0 or fault == 3.0:
             if not finite:
                 fault = 2.0
             elif over >= p[11, i]:
                 fault = 1.0
-        if fault != 0.0:  # open bridge: no voltage, integrator and model held
+        if fault == 1.0 or fault == 2.0:  # open bridge: no voltage, integrator and model held
             out[i], out[n + i], out[2 * n + i] = 0.0, 0.0, 0.0
             if not all_sensed:
                 out[3 * n + i] = state[(n if any_sensed else 0) + i]
         out[4 * n + i] = over
         out[5 * n + i] = fault
+        out[6 * n + i] = measured
+        out[7 * n + i] = omega
 
 
 @_JIT
-def current_update(bundle, any_sensed, all_sensed, period, state):
-    n = bundle.size // 6
+def current_update(p, bundle, applied, check, any_sensed, all_sensed, period, state):
+    """`check`: compare each sensed joint's measured current with the winding model's
+    prediction from the last estimate and the applied voltage (`applied`)."""
+    n = bundle.size // 8
     safety = n * ((1 if any_sensed else 0) + (0 if all_sensed else 1))
     for i in range(n):
-        if any_sensed:
+        fault = bundle[5 * n + i]
+        if any_sensed and fault != 1.0 and fault != 2.0:
             v, error = bundle[i], bundle[2 * n + i]
             winding = bundle[n + i] != 0.0 and error * v > 0.0
             state[i] = state[i] + (0.0 if winding else period * error)
         if not all_sensed:
             state[(n if any_sensed else 0) + i] = bundle[3 * n + i]
         state[safety + i] = bundle[4 * n + i]
-        state[safety + n + i] = bundle[5 * n + i]
+        estimate, implausible = bundle[6 * n + i], 0.0
+        if check and p[3, i] != 0.0 and (fault == 0.0 or fault == 3.0):
+            predicted = p[4, i] * state[safety + 2 * n + i] + p[5, i] * (
+                applied[i] - p[7, i] * state[safety + 3 * n + i])
+            if fault == 3.0:
+                estimate = predicted
+            elif abs(bundle[6 * n + i] - predicted) > p[12, i]:
+                implausible = state[safety + 4 * n + i] + 1.0
+                if implausible >= p[13, i]:
+                    fault, estimate = 3.0, predicted
+        state[safety + n + i] = fault
+        if fault == 1.0 or fault == 2.0:  # the bridge is open: nothing more to estimate
+            continue
+        state[safety + 2 * n + i] = estimate
+        state[safety + 3 * n + i] = bundle[7 * n + i]
+        state[safety + 4 * n + i] = implausible

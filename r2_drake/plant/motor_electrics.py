@@ -21,13 +21,16 @@ class MotorElectrics(LeafSystem):
         - actuation
         - motor_current
         - voltage_saturated
+        - applied_voltage
 
     Ports (n = plant.num_actuators(), actuator-index order): bridge_voltage [V] the q-axis
     voltage commanded to each bridge; state the plant's full state [q, v]. Outputs:
     actuation [N m, JOINT side, on the actuated (motor) coordinate] for the plant's
     actuation input; motor_current [A] the q-axis current i_q at this tick (the phase
     current sensor's input); voltage_saturated 1.0 where |bridge_voltage| > bus voltage (the
-    bridge applied +-bus voltage instead), else 0.0.
+    bridge applied +-bus voltage instead), else 0.0; applied_voltage [V] the voltage the
+    bridges hold over the last step (what a drive knows it commanded; its plausibility check
+    of the phase currents reads it).
 
     Brushless DC motor in its torque-producing (q-axis) equivalent, motor speed
     w = N * (motor-joint velocity), bridge voltage V = clip(bridge_voltage, +-V_bus):
@@ -92,6 +95,7 @@ class MotorElectrics(LeafSystem):
         self._bridge_voltage_port = self.DeclareVectorInputPort("bridge_voltage", n)
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
         self._current_index = self.DeclareDiscreteState(n)  # i_q [A]
+        self._applied_index = self.DeclareDiscreteState(n)  # V held over the last step [V]
         # Unrestricted, like MultibodyPlant's own step: both are computed from the same
         # pre-update context, BEFORE any discrete update of the tick (see the docstring).
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
@@ -100,6 +104,8 @@ class MotorElectrics(LeafSystem):
             {self.xd_ticket(), self._bridge_voltage_port.ticket(), self._state_port.ticket()})
         self._motor_current_port = self.DeclareStateOutputPort(
             "motor_current", self._current_index)  # served by Drake, no Python call
+        self._applied_voltage_port = self.DeclareStateOutputPort(
+            "applied_voltage", self._applied_index)
         self._voltage_saturated_port = self.DeclareVectorOutputPort(
             "voltage_saturated", n, lambda c, out: out.SetFromVector(
                 (np.abs(self._bridge_voltage_port.Eval(c)) > self._bus).astype(float)),
@@ -110,22 +116,24 @@ class MotorElectrics(LeafSystem):
         return self._period
 
     def _terms(self, context):
-        """(i[k], i_inf, w) for this tick."""
+        """(i[k], i_inf, w, V) for this tick."""
         voltage = np.clip(self._bridge_voltage_port.Eval(context), -self._bus, self._bus)
         omega = self._gear * self._state_port.Eval(context)[self._velocity_index]
         i_inf = (voltage - self._ke * omega) * self._inv_r
-        return context.get_discrete_state(self._current_index).value(), i_inf, omega
+        return (context.get_discrete_state(self._current_index).value(), i_inf, omega,
+                voltage)
 
     def _calc_actuation(self, context, output):
-        current, i_inf, omega = self._terms(context)
+        current, i_inf, omega, _ = self._terms(context)
         mean = i_inf + (current - i_inf) * self._mean_factor
         friction = self._coulomb * np.tanh(omega * self._inv_ws) + self._viscous * omega
         output.SetFromVector(self._gear * (self._kt * mean - friction))
 
     def _update(self, context, state):
-        current, i_inf, _ = self._terms(context)
+        current, i_inf, _, voltage = self._terms(context)
         state.get_mutable_discrete_state(self._current_index).SetFromVector(
             self._decay * current + (1.0 - self._decay) * i_inf)
+        state.get_mutable_discrete_state(self._applied_index).SetFromVector(voltage)
 
     def get_bridge_voltage_input_port(self):
         return self._bridge_voltage_port
@@ -138,6 +146,9 @@ class MotorElectrics(LeafSystem):
 
     def get_motor_current_output_port(self):
         return self._motor_current_port
+
+    def get_applied_voltage_output_port(self):
+        return self._applied_voltage_port
 
     def get_voltage_saturated_output_port(self):
         return self._voltage_saturated_port

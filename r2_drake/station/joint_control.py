@@ -81,6 +81,13 @@ def add_joint_control(builder, side: PlantSide, config: StationConfig,
         chains.append(_chain(builder, side, config, actuation, gains,
                              f"multiloop_{round(1.0 / period)}hz", names, series_elastic=False))
     order = [name for chain in chains for name in chain.joint_names]
+    for chain in chains:  # each drive's plausibility check reads the voltage it applied
+        applied = builder.AddNamedSystem(f"{chain.name}/applied_voltage", MatrixGain(
+            selection_matrix(list(chain.joint_names), actuated)))
+        builder.Connect(side.electrics.get_applied_voltage_output_port(),
+                        applied.get_input_port())
+        builder.Connect(applied.get_output_port(),
+                        chain.loops.current.get_applied_voltage_input_port())
     for i, fault in enumerate(config.faults):
         if fault.joint not in order:
             raise ValueError(f"faults[{i}].joint = {fault.joint!r} is not a driven joint of "

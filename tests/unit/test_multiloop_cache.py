@@ -41,7 +41,8 @@ def loops():
     sensed, rigid = layout.sensed(N, True), layout.sensed(N, False)
     encoder = layout.encoder(N)
     current = {"current_command": layout.velocity(N), "phase_currents": layout.phase_currents(N),
-               "encoder": encoder, "sensed": sensed}
+               "encoder": encoder, "sensed": sensed,
+               "applied_voltage": layout.Layout((("applied_voltage", N),))}
     return {
         "CurrentLoop": (CurrentLoop(
             [CurrentLoopConfig(period=T, kp=2.0, ki=100.0),
@@ -150,8 +151,9 @@ class CacheTest(unittest.TestCase):
     def test_one_discrete_state_group(self):
         n = N
         crumbs = layout.crumbs_size(n)
-        # CurrentLoop: I and p (one joint each kind here), the over-current ticks, the fault.
-        sizes = {"CurrentLoop": 4 * n, "VelocityLoop": n, "VelocityLoop rigid": n,
+        # CurrentLoop: I and p (one joint each kind here), the over-current ticks, the fault,
+        # the estimate and speed the update saw, the implausible ticks.
+        sizes = {"CurrentLoop": 7 * n, "VelocityLoop": n, "VelocityLoop rigid": n,
                  "TorqueLoop": 2 * n, "ImpedanceLoop": crumbs + 2 * n,
                  "PositionLoop": crumbs + n}
         for name, (loop, _, _) in loops().items():
@@ -162,7 +164,7 @@ class CacheTest(unittest.TestCase):
         for feedback in (True, False):  # only I, or only p; then ticks and fault
             loop = CurrentLoop([CurrentLoopConfig(period=T, current_feedback=feedback)] * 2,
                                actuators(), series_elastic=True)
-            self.assertEqual(loop.CreateDefaultContext().get_discrete_state(0).size(), 3 * n)
+            self.assertEqual(loop.CreateDefaultContext().get_discrete_state(0).size(), 6 * n)
 
     def test_feedthrough(self):
         systems = {name: loop for name, (loop, _, _) in loops().items()}
@@ -204,8 +206,8 @@ class CacheTest(unittest.TestCase):
 
     def test_feedthrough_exact(self):
         """Every output feeds through from exactly the inputs it reads: the bundle and its
-        fields from every input; torque_measured from sensed; current_limited from
-        current_command."""
+        fields from every input but applied_voltage (read by the update only); torque_measured
+        from sensed; current_limited from current_command."""
         only = {"torque_measured": {"sensed"}, "current_limited": {"current_command"}}
         sensorless = CurrentLoop([CurrentLoopConfig(period=T, current_feedback=False)] * 2,
                                  actuators(), series_elastic=True)
@@ -214,7 +216,7 @@ class CacheTest(unittest.TestCase):
         for name, system in systems.items():
             with self.subTest(loop=name):
                 inputs = {system.get_input_port(i).get_name()
-                          for i in range(system.num_input_ports())}
+                          for i in range(system.num_input_ports())} - {"applied_voltage"}
                 if name == "CurrentLoop sensorless":
                     inputs -= {"phase_currents", "encoder"}
                 for o in range(system.num_output_ports()):

@@ -100,8 +100,8 @@ class CurrentLoopTest(unittest.TestCase):
         loop = self.make()
         inputs, outputs = ports(loop)
         self.assertEqual(inputs, {"current_command": 8, "phase_currents": 4, "encoder": 6,
-                                  "sensed": 8})
-        self.assertEqual(outputs, {"bundle": 12, "voltage": 2, "voltage_saturated": 2,
+                                  "sensed": 8, "applied_voltage": 2})
+        self.assertEqual(outputs, {"bundle": 16, "voltage": 2, "voltage_saturated": 2,
                                    "current_limited": 2, "joint_fault": 2})
         self.assertEqual(loop.layout, layout.current(N))
         self.assertEqual(ports(self.make(series_elastic=False))[0]["sensed"], 6)
@@ -152,6 +152,40 @@ class CurrentLoopTest(unittest.TestCase):
         step(loop, context)
         self._measure(loop, context, [1.0, 1.0])
         np.testing.assert_array_equal(fault.Eval(context), [1.0, 0.0])  # latched
+
+    def test_implausible_phases_switch_to_sensorless(self):
+        """The update predicts the winding current from its last estimate and the applied
+        voltage; phases that disagree by more than 0.3 x the limit for 3 ticks (0.6 ms)
+        are no longer believed: the joint runs on the model (fault 3), still driving."""
+        loop, context = self._driven([0.0, 0.0], command=(0.0, 0.0))
+        a, gain = self.A, (1.0 - self.A) / np.array([0.5, 1.0])  # actuators(): R 0.5, 1 ohm
+        ke, omega = np.array([0.1, 0.05]), np.array([10.0, -20.0])
+        applied = np.array([10.0, 1.0])  # joint 0 heads for (10 - 1) / 0.5 = 18 A
+        loop.get_applied_voltage_input_port().FixValue(context, applied)
+        fault = loop.get_joint_fault_output_port()
+        estimate = np.zeros(2)
+        for _ in range(3):  # phases that follow the model: believed
+            step(loop, context)
+            estimate = a * estimate + gain * (applied - ke * omega)
+            self._measure(loop, context, estimate)
+            np.testing.assert_array_equal(fault.Eval(context), [0.0, 0.0])
+        truth = estimate
+        self._measure(loop, context, [0.0, truth[1]])  # joint 0's phases now read 0
+        for tick in range(3):
+            np.testing.assert_array_equal(fault.Eval(context), [0.0, 0.0], f"tick {tick}")
+            step(loop, context)
+            truth = a * truth + gain * (applied - ke * omega)
+            self._measure(loop, context, [0.0, truth[1]])
+        np.testing.assert_array_equal(fault.Eval(context), [3.0, 0.0])
+        self.assertNotEqual(loop.get_voltage_output_port().Eval(context)[0], 0.0)  # drives on
+
+    def test_without_applied_voltage_the_phases_are_not_checked(self):
+        loop, context = self._driven([0.0, 0.0], command=(0.0, 0.0))
+        for _ in range(5):  # readings no model could explain, but nothing to compare with
+            step(loop, context)
+            self._measure(loop, context, [3.0, -3.0])
+        np.testing.assert_array_equal(loop.get_joint_fault_output_port().Eval(context),
+                                      [0.0, 0.0])
 
     def test_a_short_over_current_does_not_trip(self):
         loop, context = self._driven([6.5, 1.0])

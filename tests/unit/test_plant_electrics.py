@@ -119,7 +119,7 @@ class ElectricsUnitTest(unittest.TestCase):
         g = self.group
         for omega in (-200.0, -0.2, 0.2, 200.0):
             self.fix(0.0, omega / g.gear_ratio)
-            self.context.SetDiscreteState(np.zeros(1))
+            self.context.SetDiscreteState(0, np.zeros(1))  # the winding current
             torque = self.actuation()
             self.assertLess(torque * omega, 0.0)
             self.assertAlmostEqual(torque, -g.gear_ratio * self.friction(omega)
@@ -130,7 +130,7 @@ class ElectricsUnitTest(unittest.TestCase):
         # alone: N (-F_c s_c tanh(w / w_s) - b s_b w) with s_c = 1.5, s_b = 0.5 (setUp).
         omega = 200.0
         self.fix(g.back_emf_constant * omega, omega / g.gear_ratio)
-        self.context.SetDiscreteState(np.zeros(1))
+        self.context.SetDiscreteState(0, np.zeros(1))  # the winding current
         expected = -g.gear_ratio * (
             1.5 * g.coulomb_friction * np.tanh(omega / self.config.coulomb_velocity_scale)
             + 0.5 * g.viscous_friction * omega)

@@ -319,14 +319,17 @@ def current_law(p, command, sensed, phase_a, phase_b, electrical_angle, state, a
                 fault = 2.0
             elif over >= p[11, i]:
                 fault = 1.0
-        if fault == 1.0 or fault == 2.0:  # open bridge: no voltage, integrator and model held
-            out[i], out[n + i], out[2 * n + i] = 0.0, 0.0, 0.0
-            if not all_sensed:
-                out[3 * n + i] = state[(n if any_sensed else 0) + i]
         out[4 * n + i] = over
         out[5 * n + i] = fault
         out[6 * n + i] = measured
         out[7 * n + i] = omega
+        if fault == 1.0 or fault == 2.0:  # open bridge: no voltage, integrator and model held
+            out[i], out[n + i], out[2 * n + i] = 0.0, 0.0, 0.0
+            if not all_sensed:
+                out[3 * n + i] = state[(n if any_sensed else 0) + i]
+            # No NaN anywhere in the bundle: a C++ gain picking the voltage out of it would
+            # spread one (0 x NaN) to every joint.
+            out[6 * n + i], out[7 * n + i] = 0.0, 0.0
 
 
 @_JIT

@@ -51,7 +51,9 @@ class FaultTest(unittest.TestCase):
         self.assertEqual(voltage[actuators.index(JOINT)], 0.0)
 
     def test_every_kind_runs_without_nan_in_the_plant(self):
-        for fault in (FaultConfig("link_position", JOINT, "stuck", start=0.05),
+        for fault in (FaultConfig("motor_velocity", JOINT, "nan", start=0.05),
+                      FaultConfig("phase_current_a", JOINT, "nan", start=0.05),
+                      FaultConfig("link_position", JOINT, "stuck", start=0.05),
                       FaultConfig("encoder", JOINT, "zero", start=0.05, duration=0.05),
                       FaultConfig("phase_current_a", JOINT, "zero", start=0.05),
                       FaultConfig("motor_velocity", JOINT, "spike", start=0.05, value=2000.0),

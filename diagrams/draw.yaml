@@ -1,7 +1,7 @@
 # Line drawing (paper IV-B): R2's legs on the stanchion, the left leg holding a pen, drawing a
 # rectangle on a vertical whiteboard in front of it, stiff yet weak (torque-limited) so that a
 # person could stop it. Schema: r2_drake.station.StationConfig. The rectangle, press depth
-# and targets: r2_drake.experiments.draw.DrawParams. Assumptions: models/README.md, "Draw
+# and targets: r2_drake.experiments.draw_params.DrawParams. Assumptions: models/README.md, "Draw
 # experiment".
 name: r2_draw
 plant_time_step: 0.0002     # s, 5 kHz

@@ -14,8 +14,8 @@ from r2_drake.commands.common import (
     count,
     exit_status,
 )
-from r2_drake.experiments.draw import DrawParams, load_draw_params
 from r2_drake.experiments.draw import run as run_draw
+from r2_drake.experiments.draw_params import DrawParams, load_draw_params
 from r2_drake.station.config import load_station_config
 
 
@@ -25,7 +25,7 @@ def configure(parser) -> None:
     parser.add_argument("--config", default="draw.yaml",
                         help="station YAML (schema StationConfig, with robot.pen_gripper and "
                              "world.whiteboard); a bare name is looked up in diagrams/")
-    add_params_argument(parser, "r2_drake.experiments.draw.DrawParams")
+    add_params_argument(parser, "r2_drake.experiments.draw_params.DrawParams")
     add_set_argument(parser)
     add_no_html_argument(parser)
 

@@ -40,62 +40,13 @@ from r2_drake.experiments.draw_analysis import (
     stop_forces,
     write_plots,
 )
+from r2_drake.experiments.draw_params import DrawParams
 from r2_drake.experiments.harness import ExperimentHarness
 from r2_drake.io.summary import Metric, print_table, write_summary
 from r2_drake.model.pen import PEN_BODY, PEN_MODEL, PEN_TIP_FRAME, PenConfig
 from r2_drake.robodyn.inverse_kinematics import IkNode
 from r2_drake.robodyn.trajectory_goals import CartesianGoal
 from r2_drake.station import StationConfig
-from r2_drake.yaml_config import load_checked
-
-
-@dataclasses.dataclass(frozen=True)
-class DrawParams:
-    # Rectangle in the board's face frame: centre (x, y) and size along x, y (m).
-    center: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
-    size: list[float] = dataclasses.field(default_factory=lambda: [0.20, 0.14])
-    # N, the pen's press on the board: a contact wrench fed forward by Inverse Dynamics (the
-    # commanded tip sits the felt's compression at this force behind the board face).
-    press_force: float = 4.0
-    press_ramp_time: float = 0.2  # s, the press force ramps up (and at the end down) this long
-    # The board's friction on the pen, mu * press_force against the motion, is fed forward in
-    # the contact wrench along the side being drawn (mu: the pen's and the board's contact
-    # materials as Drake combines them); False: the feedback alone carries it.
-    friction_feedforward: bool = True
-    approach_distance: float = 0.03  # m, pen off the board before pressing and after lifting
-    # s: the first lap starts once the pen has pressed (normal force above contact_threshold)
-    # this long without a break, as a person lets the pen land before drawing; the landing
-    # bounce is the approach's, not the drawing's.
-    settle_time: float = 0.2
-    settle_timeout: float = 2.0  # s, longest wait for that; then the laps start anyway
-    side_duration: float = 0.0  # s, per side; 0: as fast as the Cartesian limits allow
-    contact_threshold: float = 0.5  # N, normal force above which the pen counts as touching
-    # Targets (checked in summary.json), issue 11: "comparable to stiffer industrial
-    # manipulators" (paper IV-B), at wn 20, zeta 1.2 with the weak torque limits.
-    rms_path_error_target: float = 0.001  # m
-    max_path_error_target: float = 0.002  # m
-    contact_fraction_target: float = 0.95  # of the drawing samples
-    # N: quasi-static contact limit for a hand (ISO/TS 15066, 140 N): a person can resist it.
-    stop_force_target: float = 140.0
-
-    def check(self) -> None:
-        if len(self.center) != 2 or not np.all(np.isfinite(self.center)):
-            raise ValueError(f"center = {self.center}; expected [x, y] (m), finite")
-        if len(self.size) != 2 or not all(s > 0 for s in self.size):
-            raise ValueError(f"size = {self.size}; expected [a, b] (m), both > 0")
-        for field in ("press_force", "press_ramp_time", "side_duration", "contact_threshold",
-                      "settle_time"):
-            if not getattr(self, field) >= 0:
-                raise ValueError(f"{field} = {getattr(self, field)}; must be >= 0")
-        for field in ("approach_distance", "settle_timeout", "rms_path_error_target",
-                      "max_path_error_target",
-                      "contact_fraction_target", "stop_force_target"):
-            if not getattr(self, field) > 0:
-                raise ValueError(f"{field} = {getattr(self, field)}; must be > 0")
-
-
-def load_draw_params(filename) -> DrawParams:
-    return load_checked(DrawParams, filename)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -335,9 +286,10 @@ def check_setup(config: StationConfig, laps: int) -> None:
                          f"{config.robot.pen_gripper!r}")
 
 
-def run(*, config: StationConfig, out, laps: int = 3, params: DrawParams = DrawParams(),
+def run(*, config: StationConfig, out, laps: int = 3, params: DrawParams | None = None,
         record_html: bool = True, name: str = "draw") -> DrawResult:
     """Draw `laps` rectangles; writes DIR/draw.{html,mcap}, PNG plots and summary.json."""
+    params = params or DrawParams()
     params.check()
     check_setup(config, laps)
     out = Path(out)

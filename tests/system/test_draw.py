@@ -16,18 +16,13 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, CoulombFriction
 from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.framework import DiagramBuilder
 
-from r2_drake.experiments.draw import (
-    DrawParams,
-    _friction,
-    check_setup,
-    load_draw_params,
-    run,
-)
+from r2_drake.experiments.draw import _friction, check_setup, run
 from r2_drake.experiments.draw_analysis import (
     distance_to_outline,
     holdable_force,
     rectangle_corners,
 )
+from r2_drake.experiments.draw_params import DrawParams, load_draw_params
 from r2_drake.io.mcap_log import read_messages
 from r2_drake.io.meshcat_recording import animation_keyframes, sets_camera
 from r2_drake.model import add_r2

@@ -24,10 +24,8 @@ from r2_drake.multiloop.config import (
     TorqueLoopConfig,
     VelocityLoopConfig,
 )
-from tests.unit.test_multiloop_loops import actuators
+from tests.unit.multiloop_fixtures import N, T, actuators
 
-T = 0.0002
-N = 2  # joints of `actuators()`
 # Field scales that reach the limits of `actuators()` (current 5/10 A, speed 200/160 rad/s...).
 SCALES = {"current_desired": 8.0, "motor_velocity": 150.0, "motor_velocity_desired": 250.0,
           "motor_acceleration_desired": 1000.0, "motor_position": 120.0, "torque_desired": 20.0,

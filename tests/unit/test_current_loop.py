@@ -1,0 +1,216 @@
+"""The CurrentLoop on its own: ports, the deadbeat update, sensorless prediction, and the
+drive safety (the NaN latch, the over-current trip, the phase plausibility check).
+
+Inputs are built with the layouts' `pack`; the fields a test does not set are NaN."""
+
+import dataclasses
+import unittest
+
+import numpy as np
+
+from r2_drake import layout
+from r2_drake.multiloop import CurrentLoop
+from r2_drake.multiloop.config import CurrentLoopConfig
+from r2_drake.multiloop.phase_currents import phase_currents_from_q
+from tests.unit.multiloop_fixtures import ENCODER, SENSED, N, T, actuators, fix, pack, ports, step
+
+
+class CurrentLoopTest(unittest.TestCase):
+    # a = exp(-R T / L) = exp(-0.1) for both joints of `actuators()` (0.5 ohm / 1 mH,
+    # 1 ohm / 2 mH); the deadbeat gain R / (1 - a) is 5.2542 and 10.5083 V/A.
+    A = np.exp(-0.1)
+    GAIN_FF = np.array([0.5, 1.0]) / (1.0 - np.exp(-0.1))
+    COMMAND = layout.velocity(N)  # the VelocityLoop's bundle
+    PHASES = layout.phase_currents(N)
+
+    def make(self, series_elastic=True, **config):
+        cfg = CurrentLoopConfig(period=T, kp=2.0, ki=100.0, **config)
+        return CurrentLoop([cfg, dataclasses.replace(cfg, kp=1.0, ki=50.0)], actuators(),
+                           series_elastic=series_elastic)
+
+    def test_ports(self):
+        loop = self.make()
+        inputs, outputs = ports(loop)
+        self.assertEqual(inputs, {"current_command": 8, "phase_currents": 4, "encoder": 6,
+                                  "sensed": 8, "applied_voltage": 2})
+        self.assertEqual(outputs, {"bundle": 16, "voltage": 2, "voltage_saturated": 2,
+                                   "current_limited": 2, "joint_fault": 2})
+        self.assertEqual(loop.layout, layout.current(N))
+        self.assertEqual(ports(self.make(series_elastic=False))[0]["sensed"], 6)
+
+    def _driven(self, i_q, theta=(0.3, 1.0), command=(1.0, 1.0)):
+        loop = self.make()
+        context = loop.CreateDefaultContext()
+        self._measure(loop, context, i_q, theta)
+        fix(loop, context, current_command=pack(self.COMMAND, current_desired=list(command)),
+            encoder=pack(ENCODER, electrical_angle=list(theta)),
+            sensed=pack(SENSED, motor_velocity=[10.0, -20.0]))
+        return loop, context
+
+    def _measure(self, loop, context, i_q, theta=(0.3, 1.0)):
+        i_a, i_b = phase_currents_from_q(np.array(i_q, dtype=float), np.array(theta))
+        fix(loop, context, phase_currents=pack(self.PHASES, phase_current_a=i_a,
+                                               phase_current_b=i_b))
+
+    def test_implausible_input_opens_the_bridge_and_latches(self):
+        loop, context = self._driven([0.5, 0.5])
+        fault, voltage = loop.get_joint_fault_output_port(), loop.get_voltage_output_port()
+        np.testing.assert_array_equal(fault.Eval(context), [0.0, 0.0])
+        healthy = voltage.Eval(context)[1]
+        step(loop, context)
+        i_a, i_b = phase_currents_from_q(np.array([0.5, 0.5]), np.array([0.3, 1.0]))
+        fix(loop, context, phase_currents=pack(self.PHASES, phase_current_a=[np.nan, i_a[1]],
+                                               phase_current_b=i_b))  # joint 0's sensor fails
+        np.testing.assert_array_equal(fault.Eval(context), [2.0, 0.0])
+        self.assertEqual(voltage.Eval(context)[0], 0.0)
+        self.assertTrue(np.isfinite(voltage.Eval(context)).all())  # the NaN stops here
+        step(loop, context)
+        self.assertTrue(np.isfinite(context.get_discrete_state(0).value()).all())
+        self._measure(loop, context, [0.5, 0.5])  # the sensor is back: the fault stays
+        np.testing.assert_array_equal(fault.Eval(context), [2.0, 0.0])
+        self.assertEqual(voltage.Eval(context)[0], 0.0)
+        self.assertNotEqual(healthy, 0.0)
+        self.assertNotEqual(voltage.Eval(context)[1], 0.0)  # joint 1 drives on
+
+    def test_over_current_trips_after_trip_time(self):
+        # actuators(): limits 5 and 10 A; trip at 1.2 x for 1 ms = 5 ticks of 0.2 ms.
+        loop, context = self._driven([6.5, 11.0])  # joint 0 over 6 A, joint 1 under 12 A
+        fault, voltage = loop.get_joint_fault_output_port(), loop.get_voltage_output_port()
+        for tick in range(1, 5):
+            np.testing.assert_array_equal(fault.Eval(context), [0.0, 0.0], f"tick {tick}")
+            step(loop, context)
+        np.testing.assert_array_equal(fault.Eval(context), [1.0, 0.0])  # the 5th tick over
+        self.assertEqual(voltage.Eval(context)[0], 0.0)
+        step(loop, context)
+        self._measure(loop, context, [1.0, 1.0])
+        np.testing.assert_array_equal(fault.Eval(context), [1.0, 0.0])  # latched
+
+    def test_implausible_phases_switch_to_sensorless(self):
+        """The update predicts the winding current from its last estimate and the applied
+        voltage; phases that disagree by more than 0.3 x the limit for 3 ticks (0.6 ms)
+        are no longer believed: the joint runs on the model (fault 3), still driving."""
+        loop, context = self._driven([0.0, 0.0], command=(0.0, 0.0))
+        a, gain = self.A, (1.0 - self.A) / np.array([0.5, 1.0])  # actuators(): R 0.5, 1 ohm
+        ke, omega = np.array([0.1, 0.05]), np.array([10.0, -20.0])
+        applied = np.array([10.0, 1.0])  # joint 0 heads for (10 - 1) / 0.5 = 18 A
+        loop.get_applied_voltage_input_port().FixValue(context, applied)
+        fault = loop.get_joint_fault_output_port()
+        estimate = np.zeros(2)
+        for _ in range(3):  # phases that follow the model: believed
+            step(loop, context)
+            estimate = a * estimate + gain * (applied - ke * omega)
+            self._measure(loop, context, estimate)
+            np.testing.assert_array_equal(fault.Eval(context), [0.0, 0.0])
+        truth = estimate
+        self._measure(loop, context, [0.0, truth[1]])  # joint 0's phases now read 0
+        for tick in range(3):
+            np.testing.assert_array_equal(fault.Eval(context), [0.0, 0.0], f"tick {tick}")
+            step(loop, context)
+            truth = a * truth + gain * (applied - ke * omega)
+            self._measure(loop, context, [0.0, truth[1]])
+        np.testing.assert_array_equal(fault.Eval(context), [3.0, 0.0])
+        self.assertNotEqual(loop.get_voltage_output_port().Eval(context)[0], 0.0)  # drives on
+
+    def test_without_applied_voltage_the_phases_are_not_checked(self):
+        loop, context = self._driven([0.0, 0.0], command=(0.0, 0.0))
+        for _ in range(5):  # readings no model could explain, but nothing to compare with
+            step(loop, context)
+            self._measure(loop, context, [3.0, -3.0])
+        np.testing.assert_array_equal(loop.get_joint_fault_output_port().Eval(context),
+                                      [0.0, 0.0])
+
+    def test_a_short_over_current_does_not_trip(self):
+        loop, context = self._driven([6.5, 1.0])
+        fault = loop.get_joint_fault_output_port()
+        for _ in range(4):  # 4 ticks over, then back under: the count restarts
+            step(loop, context)
+        self._measure(loop, context, [1.0, 1.0])
+        step(loop, context)
+        self._measure(loop, context, [6.5, 1.0])
+        for _ in range(4):
+            np.testing.assert_array_equal(fault.Eval(context), [0.0, 0.0])
+            step(loop, context)
+
+    def test_one_update(self):
+        a, gain = self.A, self.GAIN_FF
+        self.assertAlmostEqual(gain[0], 5.254166, places=6)
+        loop = self.make()
+        context = loop.CreateDefaultContext()
+        theta = np.array([0.3, 1.0])
+
+        def measure(i_q):
+            i_a, i_b = phase_currents_from_q(np.array(i_q), theta)
+            fix(loop, context, phase_currents=pack(self.PHASES, phase_current_a=i_a,
+                                                   phase_current_b=i_b))
+
+        fix(loop, context, current_command=pack(self.COMMAND, current_desired=[1.0, 30.0]),
+            encoder=pack(ENCODER, electrical_angle=theta),
+            sensed=pack(SENSED, motor_velocity=[10.0, -20.0]))
+        measure([0.8, -3.0])
+        # Tick 0 (I = 0): R (i - a i_hat)/(1 - a) + k_e w + kp e, e = i - i_hat; joint 1
+        # limited to 10 A.
+        v0 = [gain[0] * (1.0 - a * 0.8) + 0.1 * 10 + 2.0 * 0.2,
+              gain[1] * (10.0 + a * 3.0) + 0.05 * -20 + 1.0 * 13.0]
+        self.assertAlmostEqual(v0[0], 2.850833, places=6)
+        self.assertAlmostEqual(v0[1], 145.6083, places=4)
+        np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
+                                   [v0[0], 48.0], atol=1e-9)
+        np.testing.assert_array_equal(loop.get_voltage_saturated_output_port().Eval(context),
+                                      [0.0, 1.0])
+        np.testing.assert_array_equal(loop.get_current_limited_output_port().Eval(context),
+                                      [0.0, 1.0])
+        step(loop, context)
+        # Tick 1: integral = T e, except on joint 1 (saturated with e = +13 A pushing the
+        # same way: not integrated, so its ki term stays 0).
+        measure([0.8, 9.9])
+        v1 = [gain[0] * (1.0 - a * 0.8) + 1.0 + 2.0 * 0.2 + 100.0 * T * 0.2,
+              gain[1] * (10.0 - a * 9.9) - 1.0 + 1.0 * 0.1]
+        self.assertAlmostEqual(v1[0], 2.854833, places=6)
+        self.assertAlmostEqual(v1[1], 10.050833, places=6)
+        np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context), v1, atol=1e-9)
+        np.testing.assert_array_equal(loop.get_voltage_saturated_output_port().Eval(context),
+                                      [0.0, 0.0])
+
+    def test_without_feedforward_a_plain_pi(self):
+        loop = self.make(electrical_feedforward=False)
+        context = loop.CreateDefaultContext()
+        i_a, i_b = phase_currents_from_q(np.array([0.8, 9.0]), np.zeros(2))
+        fix(loop, context, current_command=pack(self.COMMAND, current_desired=[1.0, 30.0]),
+            phase_currents=pack(self.PHASES, phase_current_a=i_a, phase_current_b=i_b),
+            encoder=pack(ENCODER, electrical_angle=[0.0, 0.0]),
+            sensed=pack(SENSED, motor_velocity=[10.0, -20.0]))
+        # kp e + ki I only, e = i_cmd - i_hat.
+        np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
+                                   [2.0 * 0.2, 1.0 * 1.0], atol=1e-12)
+        step(loop, context)
+        np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
+                                   [0.4 + 100.0 * T * 0.2, 1.0 + 50.0 * T * 1.0], atol=1e-12)
+
+    def test_sensorless_predicts_the_current(self):
+        a, gain = self.A, self.GAIN_FF
+        g = 1.0 / gain  # (1 - a) / R
+        cfg = CurrentLoopConfig(period=T, kp=5.0, ki=5.0, current_feedback=False)
+        loop = CurrentLoop([cfg, cfg], actuators(), series_elastic=True)
+        context = loop.CreateDefaultContext()
+        fix(loop, context, current_command=pack(self.COMMAND, current_desired=[1.0, -10.0]),
+            sensed=pack(SENSED, motor_velocity=[10.0, -20.0]))
+        # Joint 0: deadbeat, then R i + k_e w. Joint 1 clips at -48 V for two ticks; the
+        # prediction p <- a p + (1 - a)(v - k_e w)/R follows the clipped voltage.
+        p1 = g[1] * (-48.0 + 1.0)
+        p2 = a * p1 + g[1] * (-48.0 + 1.0)
+        expected = [[gain[0] + 1.0, -48.0], [0.5 + 1.0, -48.0],
+                    [0.5 + 1.0, gain[1] * (-10.0 - a * p2) - 1.0], [0.5 + 1.0, -10.0 - 1.0]]
+        self.assertAlmostEqual(expected[2][1], -25.0756, places=4)
+        saturated = [[0.0, 1.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]]
+        for tick, (voltage, clipped) in enumerate(zip(expected, saturated, strict=True)):
+            with self.subTest(tick=tick):
+                # phase_currents and encoder unconnected: would raise if evaluated.
+                np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
+                                           voltage, atol=1e-9)
+                np.testing.assert_array_equal(
+                    loop.get_voltage_saturated_output_port().Eval(context), clipped)
+            step(loop, context)
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -20,7 +20,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
@@ -75,19 +74,9 @@ def run(case: Case) -> dict[str, np.ndarray]:
             station.side.electrics.get_motor_current_output_port(), builder, step),
         "bridge_voltage": LogVectorOutput(station.bridge_voltage, builder, step),
     }
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    station.initialize(context)
-    simulator = Simulator(diagram, context)
-    simulator.Initialize()
-    station.start_torques(context)
-    monitor = station.brainstem.monitor
-    start = dict(zip(station.brainstem.manager.joint_names(),
-                     station.brainstem.manager.get_position_command_output_port().Eval(
-                         station.brainstem.manager.GetMyContextFromRoot(context)), strict=True))
-    goal = {name: start[name] + offset for name, offset in case.goal.items()}
-    monitor.submit_joint_goal(monitor.GetMyMutableContextFromRoot(context), goal,
-                              duration=case.goal_seconds)
+    simulator = station.simulator(builder.Build())
+    context = simulator.get_mutable_context()
+    station.submit_offset_goal(context, case.goal, case.goal_seconds)
     simulator.AdvanceTo(case.sim_seconds)
     logs = {key: sink.FindLog(context) for key, sink in sinks.items()}
     result = {"t": logs["state"].sample_times().copy()}

@@ -14,7 +14,6 @@ import dataclasses
 import math
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
@@ -78,18 +77,9 @@ def _run(fault: FaultConfig | None):
                                        builder, step),
             "fault": LogVectorOutput(chain.loops.current.get_joint_fault_output_port(),
                                      builder, step)}
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    station.initialize(context)
-    simulator = Simulator(diagram, context)
-    simulator.Initialize()
-    station.start_torques(context)
-    manager, monitor = station.brainstem.manager, station.brainstem.monitor
-    start = dict(zip(manager.joint_names(), manager.get_position_command_output_port().Eval(
-        manager.GetMyContextFromRoot(context)), strict=True))
-    monitor.submit_joint_goal(monitor.GetMyMutableContextFromRoot(context),
-                              {j: start[j] + GOAL_OFFSET for j in JOINTS},
-                              duration=GOAL_SECONDS)
+    simulator = station.simulator(builder.Build())
+    context = simulator.get_mutable_context()
+    station.submit_offset_goal(context, dict.fromkeys(JOINTS, GOAL_OFFSET), GOAL_SECONDS)
     simulator.AdvanceTo(RUN_SECONDS)
     data = {k: log.FindLog(context).data() for k, log in logs.items()}
     drives = drive_index(plant, JOINTS, load_actuation(), owner="fault campaign")

@@ -9,6 +9,7 @@ import dataclasses
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 
 from r2_drake.model.actuation import load_actuation
@@ -59,6 +60,26 @@ class Station:
         inverse_dynamics = brainstem.inverse_dynamics
         id_context = inverse_dynamics.GetMyMutableContextFromRoot(root_context)
         inverse_dynamics.set_base(id_context, robot.base_frame, g_B)
+
+    def simulator(self, diagram: Diagram) -> Simulator:
+        """A Simulator of `diagram` (which holds this station) at the station's start:
+        posture and grasp set, initialized, the torque filter started."""
+        context = diagram.CreateDefaultContext()
+        self.initialize(context)
+        simulator = Simulator(diagram, context)
+        simulator.Initialize()
+        self.start_torques(context)
+        return simulator
+
+    def submit_offset_goal(self, root_context, offsets: dict[str, float],
+                           duration: float) -> int:
+        """A joint goal to the current commands plus `offsets` [rad]; returns its id."""
+        manager, monitor = self.brainstem.manager, self.brainstem.monitor
+        start = dict(zip(manager.joint_names(), manager.get_position_command_output_port().Eval(
+            manager.GetMyContextFromRoot(root_context)), strict=True))
+        return monitor.submit_joint_goal(
+            monitor.GetMyMutableContextFromRoot(root_context),
+            {name: start[name] + offset for name, offset in offsets.items()}, duration=duration)
 
     def start_torques(self, root_context) -> None:
         """Call after `Simulator.Initialize()` (which sets the blended gravity scale): a robot

@@ -5,7 +5,6 @@ import dataclasses
 import unittest
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
 
 from r2_drake.bench.diagram_bench import bench_config
 from r2_drake.plant.fault_injector import FaultConfig
@@ -19,13 +18,9 @@ def run_with(*faults: FaultConfig, seconds: float = 0.15):
     root context) at the end."""
     config = dataclasses.replace(bench_config("legs"), faults=list(faults))
     diagram, station = build_station(config)
-    context = diagram.CreateDefaultContext()
-    station.initialize(context)
-    simulator = Simulator(diagram, context)
-    simulator.Initialize()
-    station.start_torques(context)
+    simulator = station.simulator(diagram)
     simulator.AdvanceTo(seconds)
-    return station, context
+    return station, simulator.get_context()
 
 
 def joint_faults(station, context) -> dict[str, float]:

@@ -129,27 +129,27 @@ class DrawScript(Script):
         return self.laps_done, self.params.laps
 
     def _follow(self, steps, name, each_period=None):
-        """Submits a plan and waits for it (calling `each_period` while it runs); True when it
-        is done, False (with the message) when it failed or was interrupted."""
+        """Submits a plan and waits for it (calling `each_period(status)` while it runs); True
+        when it is done, False (with the message) when it failed or was interrupted. The
+        monitor's status is read once a period."""
         self._plan = self.robot.submit_plan(steps, name)
         while True:
             yield self.period
-            state = self.robot.status().plan(self._plan).state
+            status = self.robot.status()
+            state = status.plan(self._plan).state
             if state in ("failed", "interrupted"):
-                self.message = f"{name} plan {state}: " + "; ".join(
-                    self.robot.status().events[-3:])
+                self.message = f"{name} plan {state}: " + "; ".join(status.events[-3:])
                 return False
             if state == "done":
                 return True
             if each_period is not None:
-                each_period()
+                each_period(status)
 
-    def _press_along_side(self) -> None:
-        self._set_press(self.params.press_force, self._side_direction())
+    def _press_along_side(self, status) -> None:
+        self._set_press(self.params.press_force, self._side_direction(status))
 
-    def _side_direction(self):
+    def _side_direction(self, status):
         """Unit vector (face x, y) of the side the active goal of the lap draws."""
-        status = self.robot.status()
         if status.active is None or status.goal(status.active).plan_id != self._plan:
             return None
         i = status.goal(status.active).step

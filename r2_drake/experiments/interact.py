@@ -76,7 +76,6 @@ def run(*, config: StationConfig, out: Path, params: InteractParams | None = Non
         record_html: bool = True) -> Result:
     params = params or InteractParams()
     params.check()
-    config.check()
     if config.obstacle is None:
         raise ValueError("interact: the station config has no `obstacle` (the person)")
     return run_experiment(

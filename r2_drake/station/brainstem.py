@@ -145,7 +145,7 @@ def _add_contact_residual(builder, chain: Chain, inverse_dynamics, manager, moni
             residual.get_feedforward_torque_input_port())
     connect(inverse_dynamics.get_gravity_torque_output_port(),
             residual.get_gravity_torque_input_port())
-    connect(inverse_dynamics.get_effective_inertia_output_port(),
-            residual.get_effective_inertia_input_port())
+    connect(inverse_dynamics.get_mass_matrix_output_port(),
+            residual.get_mass_matrix_input_port())
     connect(residual.get_residual_output_port(), monitor.get_contact_residual_input_port())
     return residual

@@ -34,7 +34,8 @@ def reference_plant(variant, base, gravity, X_WB=None):
 
 def reference(plant, names, series_elastic, q, v, a):
     """Drake's inverse dynamics, gravity forces and mass matrix at (q, v, a) by joint name;
-    joints without springs at zero v and a. Returns the series-elastic rows."""
+    joints without springs at zero v and a. Returns the series-elastic rows (and, for the
+    mass matrix, the series-elastic block)."""
     context = plant.CreateDefaultContext()
     vdot = np.zeros(plant.num_velocities())
     for name, qi, vi, ai in zip(names, q, v, a, strict=True):
@@ -46,8 +47,8 @@ def reference(plant, names, series_elastic, q, v, a):
     rows = [plant.GetJointByName(n).velocity_start() for n in series_elastic]
     feedforward = plant.CalcInverseDynamics(context, vdot, MultibodyForces(plant))[rows]
     gravity = -plant.CalcGravityGeneralizedForces(context)[rows]
-    inertia = np.diag(plant.CalcMassMatrix(context))[rows]
-    return feedforward, gravity, inertia
+    mass = plant.CalcMassMatrix(context)[np.ix_(rows, rows)]
+    return feedforward, gravity, mass
 
 
 def assert_close(test, actual, expected, what):
@@ -93,6 +94,7 @@ class TestPortsAndOrder(InverseDynamicsCase):
             self.assertEqual(system.GetInputPort(name).size(), size, name)
         for name in ("feedforward_torque", "gravity_torque", "effective_inertia"):
             self.assertEqual(system.GetOutputPort(name).size(), 14, name)
+        self.assertEqual(system.get_mass_matrix_output_port().size(), 14 * 14)
         self.assertEqual(system.get_base_status_output_port().size(), 3)
         full, _, _ = self.make("full")
         self.assertEqual(len(full.series_elastic_joint_names()), 25)  # waist, 2x5 arm, 2x7 leg
@@ -113,12 +115,14 @@ class TestAgainstDrake(InverseDynamicsCase):
                     q, v, a = self.random_command(rng, len(names))
                     scale = rng.uniform(0.0, 1.0, len(se))
                     self.fix(system, context, q, v, a, scale)
-                    feedforward, gravity_torque, inertia = reference(plant, names, se, q, v, a)
+                    feedforward, gravity_torque, mass = reference(plant, names, se, q, v, a)
                     out = self.outputs(system, context)
+                    block = system.get_mass_matrix_output_port().Eval(context)
                     with self.subTest(variant=variant, base=base):
                         assert_close(self, out[0], feedforward, "feedforward_torque")
                         assert_close(self, out[1], scale * gravity_torque, "gravity_torque")
-                        assert_close(self, out[2], inertia, "effective_inertia")
+                        assert_close(self, out[2], np.diag(mass), "effective_inertia")
+                        assert_close(self, block, mass.reshape(-1), "mass_matrix")
                         self.assertGreater(np.max(np.abs(feedforward)), 1.0)
 
     def test_default_gravity_is_the_stanchion_upright(self):
@@ -218,9 +222,9 @@ class TestBaseSwitch(InverseDynamicsCase):
         R_tip_base = R.CalcRelativeRotationMatrix(
             ctx, R.GetFrameByName("r2/left_leg/gripper/tip"), R.world_frame()).matrix()
         np.testing.assert_allclose(gravity, R_tip_base @ G_STANCHION, atol=1e-12)
-        ff, grav, inertia = reference(reference_plant("legs", R2_BASES[1], gravity),
-                                      names, se, q, v, a)
-        assert_close(self, new, np.vstack([ff, grav, inertia]), "outputs at the new base")
+        ff, grav, mass = reference(reference_plant("legs", R2_BASES[1], gravity),
+                                   names, se, q, v, a)
+        assert_close(self, new, np.vstack([ff, grav, np.diag(mass)]), "outputs at the new base")
 
     def test_gravity_on_the_reaching_leg_is_the_same_physical_load(self):
         # The right leg's outboard links are the same whether the root is the stanchion or

@@ -8,7 +8,7 @@
     - velocity_measured
     - feedforward_torque
     - gravity_torque
-    - effective_inertia
+    - mass_matrix
     - acceleration_command
     output_ports:
     - residual
@@ -19,23 +19,26 @@ arm keeps pushing. A series-elastic joint measures its own torque (spring deflec
 stiffness), so RoboDyn can compare it at every tick with what its rigid model expects for the
 motion the link actually made; what is left is the torque of an unmodelled contact.
 
-Per series-elastic joint j, over the tick interval [t_k - T, t_k] (the discrete momentum
-balance of the link; <x> the mean of x at the interval's two ends):
+Over the tick interval [t_k - T, t_k] (the discrete momentum balance of the links; <x> the
+mean of x at the interval's two ends), for the series-elastic joints S together:
 
-    a_j        = (v_j(t_k) - v_j(t_k - T)) / T          the link's mean acceleration, measured
-    expected_j = <tau_ff_j + tau_g_j> + M_jj (a_j - <a_cmd_j>)
-    residual_j = <tau_measured_j> - expected_j           ~ minus the external joint torque
+    a          = (v(t_k) - v(t_k - T)) / T              the links' mean acceleration, measured
+    expected   = <tau_ff + tau_g> + M_SS (a - <a_cmd>)
+    residual   = <tau_measured> - expected               ~ minus the external joint torque
 
-tau_ff, tau_g and M_jj are InverseDynamics' feedforward, gravity torque and effective inertia
-(the model's expected torque for the commanded motion), a_cmd the manager's acceleration; the
-M_jj term corrects it for the acceleration the link really had (diagonal inertia: the
-coupling between joints is left in the residual). The means match the torques to the mean
-acceleration: at the start of a motion the feedback ramps within a tick, and its end sample
-alone would read as a contact. The output is direct feedthrough of the inputs and of the
-values held at the last tick, so a 50 Hz consumer reads the current residual at the tick
-(meaningful only at the ticks); before the first tick has held them it is 0 (nothing to
-compare yet; at t = 0 the springs may not yet carry the load). All ports: n joints, the
-series-elastic order; torques N m, velocities rad/s, accelerations rad/s^2, inertia kg m^2.
+tau_ff, tau_g and M_SS are InverseDynamics' feedforward, gravity torque and the series-elastic
+block of its mass matrix M(q) (the model's expected torque for the commanded motion), a_cmd
+the manager's acceleration; the M_SS term corrects it for the acceleration the links really
+had. The whole block, not its diagonal: when one joint lags its command, the others' springs
+carry the coupling M_ij (a_j - a_cmd_j) too (a 0.9 rad shoulder move in 2 s on the interact
+station left 18 N m of it on the waist with the diagonal alone, no contact). The means match
+the torques to the mean acceleration: at the start of a motion the feedback ramps within a
+tick, and its end sample alone would read as a contact. The output is direct feedthrough of
+the inputs and of the values held at the last tick, so a 50 Hz consumer reads the current
+residual at the tick (meaningful only at the ticks); before the first tick has held them it
+is 0 (nothing to compare yet; at t = 0 the springs may not yet carry the load). All ports: n
+joints, the series-elastic order (`mass_matrix` n x n, row-major); torques N m, velocities
+rad/s, accelerations rad/s^2, inertia kg m^2.
 """
 
 import numpy as np
@@ -54,7 +57,7 @@ class ContactResidual(LeafSystem):
         self._velocity = port("velocity_measured", n)
         self._feedforward = port("feedforward_torque", n)
         self._gravity = port("gravity_torque", n)
-        self._inertia = port("effective_inertia", n)
+        self._mass = port("mass_matrix", n * n)
         self._acceleration = port("acceleration_command", n)
         # At the last tick: [v, tau_measured, tau_ff + tau_g, a_cmd] (n each), 1 once held
         self._state = self.DeclareDiscreteState(np.zeros(4 * n + 1))
@@ -75,7 +78,8 @@ class ContactResidual(LeafSystem):
         now, before = self._now(context).reshape(4, n), held[:4 * n].reshape(4, n)
         a = (now[0] - before[0]) / self._period
         tau, model, a_cmd = 0.5 * (now[1:] + before[1:])
-        out.SetFromVector(tau - model - self._inertia.Eval(context) * (a - a_cmd))
+        mass = self._mass.Eval(context).reshape(n, n)
+        out.SetFromVector(tau - model - mass @ (a - a_cmd))
 
     def _update(self, context, discrete_state):
         discrete_state.get_mutable_vector(self._state).SetFromVector(
@@ -93,8 +97,8 @@ class ContactResidual(LeafSystem):
     def get_gravity_torque_input_port(self):
         return self._gravity
 
-    def get_effective_inertia_input_port(self):
-        return self._inertia
+    def get_mass_matrix_input_port(self):
+        return self._mass
 
     def get_acceleration_command_input_port(self):
         return self._acceleration

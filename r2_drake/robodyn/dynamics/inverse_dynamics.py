@@ -13,6 +13,7 @@
     - feedforward_torque
     - gravity_torque
     - effective_inertia
+    - mass_matrix
     - base_status
 
 Paper III-B. On the rigid model rooted at the current base (`RigidModels`), from the commanded
@@ -21,13 +22,16 @@ q, v, a of the kinematic components:
     feedforward_torque = [M(q) a + C(q, v) v + J_c(q)^T W_c]_j   gravity off
     gravity_torque     = s_j [-tau_g(q; g_B)]_j        gravity only, g expressed in the base
     effective_inertia  = M(q)_jj
+    mass_matrix        = M(q)_SS                       S: the series-elastic joints
 
 for each series-elastic joint j (order: `series_elastic_joint_names()`), s_j the blended
 gravity scale (GravityScale). Two evaluations, as the paper does: the kinematics pass is
 Drake's position and velocity kinematics of the plant's context (computed once, cached), the
 dynamics pass Drake's CalcInverseDynamics (zero applied forces), CalcGravityGeneralizedForces
-and CalcMassMatrix on it. Joints without springs take part only through their mass: their
-commanded q places their bodies, their v and a are taken as zero, they have no output.
+and CalcMassMatrix on it (`mass_matrix`, row-major n_se x n_se, is its series-elastic block,
+for ContactResidual: the coupling between the joints). Joints without springs take part only
+through their mass: their commanded q places their bodies, their v and a are taken as zero,
+they have no output.
 
 Contact wrench (a model-based force feedforward, for a tool pressing on a surface):
 W_c = [torque; force] is the spatial force the robot is to exert on its environment at the
@@ -142,9 +146,10 @@ class InverseDynamics(LeafSystem):
         self._state = self.DeclareDiscreteState(initial)
         self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update_base)
         self._dynamics = self.DeclareCacheEntry(
-            description="feedforward, gravity, effective inertia",
+            description="feedforward, gravity, effective inertia, mass matrix M_SS",
             value_producer=ValueProducer(
-                allocate=AbstractValue.Make(np.zeros((3, n_se))).Clone, calc=self._calc_dynamics
+                allocate=AbstractValue.Make(np.zeros((3 + n_se, n_se))).Clone,
+                calc=self._calc_dynamics
             ),
             prerequisites_of_calc={
                 self._desired_state_port.ticket(),
@@ -165,6 +170,10 @@ class InverseDynamics(LeafSystem):
         self._effective_inertia_port = self.DeclareVectorOutputPort(
             "effective_inertia", n_se, lambda c, o: o.SetFromVector(self._dynamics.Eval(c)[2]),
             row,
+        )
+        self._mass_matrix_port = self.DeclareVectorOutputPort(
+            "mass_matrix", n_se * n_se,
+            lambda c, o: o.SetFromVector(self._dynamics.Eval(c)[3:].reshape(-1)), row,
         )
         self._base_status_port = self.DeclareVectorOutputPort(
             "base_status", 3,
@@ -233,8 +242,9 @@ class InverseDynamics(LeafSystem):
         feedforward = plant.CalcInverseDynamics(context, vdot, rooted.forces)
         if wrench is not None:
             feedforward = feedforward + self._contact_torque(rooted, wrench)
-        inertia = np.diag(plant.CalcMassMatrix(context))
-        return np.vstack([feedforward[se], self._gravity(rooted, q, gravity), inertia[se]])
+        mass = plant.CalcMassMatrix(context)[np.ix_(se, se)]
+        return np.vstack([feedforward[se], self._gravity(rooted, q, gravity), np.diag(mass),
+                          mass])
 
     def _gravity(self, rooted, q, gravity) -> np.ndarray:
         """Gravity compensation per series-elastic joint; `rooted` holds the kinematics at q."""
@@ -330,6 +340,9 @@ class InverseDynamics(LeafSystem):
 
     def get_effective_inertia_output_port(self):
         return self._effective_inertia_port
+
+    def get_mass_matrix_output_port(self):
+        return self._mass_matrix_port
 
     def get_base_status_output_port(self):
         return self._base_status_port

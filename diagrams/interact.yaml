@@ -44,12 +44,12 @@ trajectory_monitor:
   # The torque-residual detector (RoboDyn's ContactResidual: spring torque against the
   # model's expected torque): replan when |residual| > 0.5 x torque_limit = 7.5 N m, a
   # contact taking half the feedback's budget. Fault-free, on the waist and arms, it stays
-  # under 0.07 x the limit in this run's sweep and under 0.36 x in the golden trace's
-  # no_hands run (springs undeflected at t = 0, a 0.15 s goal); the leg limit-cycle below.
+  # under 0.05 x the limit in this run's sweep before the touch and 0.12 x over a free 0.9 rad
+  # shoulder move (models/README.md, "Interact experiment").
   residual_ratio: 0.5
-  # It watches the arms and the waist: the hanging legs limit-cycle at their feedback limit
-  # (+-15 N m at 0.05-0.4 rad/s, a station defect of its own), which the 50 Hz samples alias
-  # into residuals of 3-4 x the limit.
+  # It watches the arms and the waist: the hanging legs limit-cycled at their feedback limit
+  # after any leg move (before the leg drives' damping cap, models/r2/actuation.yaml), which
+  # the 50 Hz samples aliased into residuals of 3-4 x the limit; not re-evaluated since.
   residual_limbs: [r2/waist, r2/left_arm, r2/right_arm]
 obstacle:                   # the person's forearm (r2_drake.model.obstacle.ObstacleConfig)
   name: person_forearm

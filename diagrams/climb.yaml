@@ -38,8 +38,14 @@ inverse_dynamics:
   gravity_root: r2/robot_base
 desired_dynamics:
   min_damping: [2.0]        # N m s/rad
-  # Damping: the leg drives' own cap, 60 N m s/rad (models/r2/actuation.yaml, `max_damping`
-  # of the leg group; measured on this station, models/README.md "Actuation").
+  # N m s/rad. The effective inertia M_jj of a base-leg joint is the whole robot's (up to
+  # 23 kg m^2), but neighbouring joints with near-parallel axes form internal modes of only a
+  # link's inertia; damping sized on M_jj (about 630 N m s/rad at zeta 1.2 once the stiffness
+  # is capped at 3000: 2 zeta sqrt(k m)) is more than the 5 kHz
+  # torque loop can render on those modes and the leg chatters (45-70 Hz) against its limit.
+  # Capped, equation (3) lowers the stiffness to keep zeta. Measured holding 1 s: cap 100
+  # still rings at 68 Hz (torque std 25 N m), cap 60 is steady (0.04 N m, <= 2 mrad rms).
+  max_damping: [60.0]
   # N m/rad: half the leg spring's 6000. An SEA rendering a stiffness above its spring's is
   # not passive (it chatters against the torque limit); the paper's "stability safety check".
   max_stiffness: [3000.0]

@@ -21,7 +21,6 @@ groups:
     spring_stiffness: 6000.0
     spring_damping: 2.0
     encoder_counts_per_rev: 4096
-    max_damping: 60.0   # N m s/rad: above it the legs' internal modes chatter (models/README.md)
   waist:
     series_elastic: true
     gear_ratio: 160.0

@@ -33,10 +33,6 @@ class ActuatorGroup:
     spring_stiffness: float = 0.0  # N m/rad, series-elastic groups only
     spring_damping: float = 0.0  # N m s/rad, series-elastic groups only
     encoder_counts_per_rev: int = 4096  # motor encoder counts per motor revolution
-    # N m s/rad, joint side: the most impedance damping this drive renders stably (its torque
-    # loop against the links' internal modes); RoboDyn's Desired Dynamics caps every station's
-    # `max_damping` at it for the group's joints. None: no cap of the drive's own.
-    max_damping: float | None = None
 
 
 @dataclasses.dataclass
@@ -83,9 +79,6 @@ def load_actuation(filename=DEFAULT_ACTUATION_FILE) -> ActuationConfig:
             value = getattr(group, field)
             if not value > 0:
                 raise ValueError(f"{filename}: groups.{name}.{field} = {value}; must be > 0")
-        if group.max_damping is not None and not group.max_damping > 0:
-            raise ValueError(f"{filename}: groups.{name}.max_damping = {group.max_damping}; "
-                             "must be > 0 (N m s/rad), or left out for no cap")
         if group.series_elastic and not group.spring_stiffness > 0:
             raise ValueError(
                 f"{filename}: groups.{name}.spring_stiffness = {group.spring_stiffness}; "

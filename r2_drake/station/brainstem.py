@@ -17,7 +17,7 @@ from r2_drake import layout
 from r2_drake.layout import selection_matrix
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.robodyn.dynamics.contact_residual import ContactResidual
-from r2_drake.robodyn.dynamics.desired_dynamics import DesiredDynamics, DesiredDynamicsParams
+from r2_drake.robodyn.dynamics.desired_dynamics import DesiredDynamics
 from r2_drake.robodyn.dynamics.dynamics_commands import DynamicsCommands
 from r2_drake.robodyn.dynamics.gravity_scale import GravityScale, limb_of_joint
 from r2_drake.robodyn.dynamics.inverse_dynamics import InverseDynamics
@@ -25,7 +25,6 @@ from r2_drake.robodyn.dynamics.torque_limits import TorqueLimits
 from r2_drake.robodyn.kinematics.manager import TrajectoryManager
 from r2_drake.robodyn.kinematics.monitor import TrajectoryMonitor
 from r2_drake.robodyn.rigid_models import R2_BASES, RigidModels, build_r2_rigid_models
-from r2_drake.robodyn.validation import per_joint
 from r2_drake.station.config import StationConfig
 from r2_drake.station.joint_control import Chain, with_faults
 
@@ -49,21 +48,8 @@ def build_models(config: StationConfig, actuation: ActuationConfig) -> RigidMode
                                  actuation)
 
 
-def desired_dynamics_params(config: StationConfig, joints: list[str],
-                            actuation: ActuationConfig) -> DesiredDynamicsParams:
-    """The station's Desired Dynamics params, each joint's `max_damping` lowered to its drive
-    group's (`models/r2/actuation.yaml`): a drive's stability limit is not a station's to
-    forget (the hanging legs limit-cycled at 72 Hz on stations without a cap of their own)."""
-    params = config.robodyn("desired_dynamics")
-    station = per_joint("desired_dynamics.max_damping", params.max_damping, len(joints))
-    drive = [actuation.group_of(name).max_damping for name in joints]
-    caps = [float(d if cap is None else min(d, cap))
-            for d, cap in zip(station, drive, strict=True)]
-    return dataclasses.replace(params, max_damping=caps)
-
-
-def add_brainstem(builder, config: StationConfig, models: RigidModels, chains: list[Chain],
-                  actuation: ActuationConfig) -> Brainstem:
+def add_brainstem(builder, config: StationConfig, models: RigidModels,
+                  chains: list[Chain]) -> Brainstem:
     elastic = list(models.series_elastic_joint_names())
     n_se = len(elastic)
     base = config.robot.base_frame
@@ -77,8 +63,8 @@ def add_brainstem(builder, config: StationConfig, models: RigidModels, chains: l
         dataclasses.replace(config.robodyn("trajectory_monitor"), monitored_joints=elastic)))
     inverse_dynamics = add("inverse_dynamics", InverseDynamics(
         models, dataclasses.replace(config.robodyn("inverse_dynamics"), initial_base=base)))
-    desired_dynamics = add("desired_dynamics", DesiredDynamics(
-        n_se, desired_dynamics_params(config, elastic, actuation)))
+    desired_dynamics = add("desired_dynamics",
+                           DesiredDynamics(n_se, config.robodyn("desired_dynamics")))
     torque_limits = add("torque_limits", TorqueLimits(n_se, config.robodyn("torque_limits")))
     gravity_scale = add("gravity_scale", GravityScale(
         [limb_of_joint(n) for n in elastic], config.robodyn("gravity_scale")))

@@ -47,7 +47,7 @@ in discrete state, Drake's simultaneous discrete updates would add a tick per lo
    faster-stepping plant. Sample at t_k, voltage applied over [t_k, t_k+1): one tick.
 
 Each loop computes its law ONCE per evaluation, in its bundle output (a compiled kernel,
-`kernels.py`), whose prerequisites are the loop's input ports, its discrete state and (outer
+`kernels/`), whose prerequisites are the loop's input ports, its discrete state and (outer
 loops, for the breadcrumbs) the time; its named outputs and its update read the (cached)
 bundle, so Drake's feedthrough and invalidation are exact. Each evaluation costs one Python
 callback and one Eval per input port: at 5 kHz every crossing counts (about 2 us), so the

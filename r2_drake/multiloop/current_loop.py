@@ -3,7 +3,6 @@
 import numpy as np
 
 from r2_drake import layout
-from r2_drake.multiloop import kernels
 from r2_drake.multiloop.bundle_loop import BundleLoop
 from r2_drake.multiloop.config import (
     ActuatorModel,
@@ -14,6 +13,7 @@ from r2_drake.multiloop.config import (
     positive,
     stack,
 )
+from r2_drake.multiloop.kernels import current as kernel
 
 
 class CurrentLoop(BundleLoop):
@@ -116,7 +116,7 @@ class CurrentLoop(BundleLoop):
         resistance = actuators.resistance
         decay = np.exp(-resistance * self._period / actuators.inductance)  # a
         gain = (1.0 - decay) / resistance  # (1 - a) / R [A/V]
-        self._params = np.array([  # rows of kernels.current_law
+        self._params = np.array([  # rows of kernels.current.current_law
             actuators.current_limit, nonnegative(configs, "kp", "CurrentLoop"),
             nonnegative(configs, "ki", "CurrentLoop"), sensed.astype(float), decay, gain,
             feedforward / gain, actuators.back_emf_constant,
@@ -155,6 +155,9 @@ class CurrentLoop(BundleLoop):
         # The bridges' applied voltage (MotorElectrics.applied_voltage): read by the update's
         # plausibility check only; unconnected, the phases are not checked.
         self._applied_voltage_port = self.DeclareVectorInputPort("applied_voltage", n)
+        # Whether it is connected: decided at the first update (a diagram's connections are
+        # fixed once it is built), not asked of the port at every 5 kHz tick.
+        self._check = None
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         inputs = [self._current_command_port, self._sensed_port]
         if self._any_sensed:  # no feedthrough from the phases of sensorless drives
@@ -192,22 +195,24 @@ class CurrentLoop(BundleLoop):
             encoder = self._encoder_port.Eval(context)
         else:
             phase_a = phase_b = encoder = self._no_phases
-        kernels.current_law(self._params, self._current_command_port.Eval(context),
-                            self._sensed_port.Eval(context), phase_a, phase_b, encoder,
-                            context.get_discrete_state_vector().value(), self._any_sensed,
-                            self._all_sensed, self._series_elastic, out.get_mutable_value())
+        kernel.current_law(self._params, self._current_command_port.Eval(context),
+                           self._sensed_port.Eval(context), phase_a, phase_b, encoder,
+                           context.get_discrete_state_vector().value(), self._any_sensed,
+                           self._all_sensed, self._series_elastic, out.get_mutable_value())
 
     def _calc_current_limited(self, context, out):
         desired = self._current_command_port.Eval(context)[:self._current_limit.size]
         out.SetFromVector((np.abs(desired) > self._current_limit).astype(float))
 
     def _update(self, context, discrete_state):
-        check = self._any_sensed and self._applied_voltage_port.HasValue(context)
-        kernels.current_update(self._params, self._bundle_port.Eval(context),
-                               self._applied_voltage_port.Eval(context) if check
-                               else self._no_phases, check, self._any_sensed,
-                               self._all_sensed, self._period,
-                               discrete_state.get_mutable_value(0))
+        if self._check is None:
+            self._check = self._any_sensed and self._applied_voltage_port.HasValue(context)
+        check = self._check
+        kernel.current_update(self._params, self._bundle_port.Eval(context),
+                              self._applied_voltage_port.Eval(context) if check
+                              else self._no_phases, check, self._any_sensed,
+                              self._all_sensed, self._period,
+                              discrete_state.get_mutable_value(0))
 
     def get_applied_voltage_input_port(self):
         return self._applied_voltage_port

@@ -3,9 +3,10 @@
 import numpy as np
 
 from r2_drake import layout
-from r2_drake.multiloop import kernels
 from r2_drake.multiloop.bundle_loop import BundleLoop
 from r2_drake.multiloop.config import ImpedanceLoopConfig, common_period, nonnegative, stack
+from r2_drake.multiloop.kernels import breadcrumb
+from r2_drake.multiloop.kernels import impedance as kernel
 
 
 class ImpedanceLoop(BundleLoop):
@@ -36,7 +37,7 @@ class ImpedanceLoop(BundleLoop):
     acceleration_desired [rad/s^2] the reference acceleration (TorqueLoop feedforward);
     feedback_torque [N m] the saturated feedback part; feedback_saturated and command_stale
     1.0 where the torque limit clipped the feedback / the breadcrumbs are too old to
-    extrapolate (see `kernels.breadcrumb_reference`), else 0.0.
+    extrapolate (see `kernels.breadcrumb.breadcrumb_reference`), else 0.0.
 
     Equations (T = period; q_ref, v_ref, a_ref extrapolated from the breadcrumbs):
 
@@ -59,9 +60,10 @@ class ImpedanceLoop(BundleLoop):
         enabled = stack(configs, "integrator_enabled")
         time_constant = nonnegative(configs, "filter_time_constant", "ImpedanceLoop")
         max_extrapolation = nonnegative(configs, "max_extrapolation", "ImpedanceLoop")
-        self._params = np.array([  # rows of kernels.impedance_law
+        self._params = np.array([  # rows of kernels.impedance.impedance_law
             max_extrapolation, enabled * nonnegative(configs, "ki", "ImpedanceLoop"),
             self._period / (self._period + time_constant)])
+        self._max_extrapolation = self._params[0].copy()
         self._enabled = enabled.astype(bool)
         self._any_integrator = bool(self._enabled.any())
         self._scratch = np.zeros(8 * n + 3)  # the reference, consumed within one law call
@@ -94,19 +96,20 @@ class ImpedanceLoop(BundleLoop):
 
     def _calc_bundle(self, context, out):
         dynamics = self._dynamics_port.Eval(context)
-        if not kernels.impedance_law(
-                self._params, self._sensed_port.Eval(context),
-                self._desired_state_port.Eval(context), dynamics,
-                context.get_discrete_state_vector().value(), context.get_time(),
-                self._any_integrator, self._scratch,
-                out.get_mutable_value()):
+        state = context.get_discrete_state_vector().value()
+        breadcrumb.breadcrumb_reference(state, self._desired_state_port.Eval(context),
+                                        context.get_time(), self._max_extrapolation,
+                                        self._scratch, 0)
+        if not kernel.impedance_law(self._params, self._sensed_port.Eval(context), dynamics,
+                                    state, self._any_integrator, self._scratch,
+                                    out.get_mutable_value()):
             limit = layout.dynamics(self._n).get(dynamics, "torque_limit")
             raise ValueError(f"ImpedanceLoop: torque_limit input = {limit}; must be >= 0")
 
     def _update(self, context, discrete_state):
-        kernels.impedance_update(self._params, self._bundle_port.Eval(context), self._enabled,
-                                 self._period, self._any_integrator,
-                                 discrete_state.get_mutable_value(0))
+        kernel.impedance_update(self._params, self._bundle_port.Eval(context), self._enabled,
+                                self._period, self._any_integrator,
+                                discrete_state.get_mutable_value(0))
 
     def get_sensed_input_port(self):
         return self._sensed_port

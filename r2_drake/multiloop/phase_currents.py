@@ -11,7 +11,7 @@ so a pure torque-producing current (i_d = 0) gives i_a = -i_q sin(theta_e). The 
 two phases (a and b); the controller recovers i_q with Clarke (i_alpha = i_a,
 i_beta = (i_a + 2 i_b)/sqrt(3)) then Park (i_q = -i_alpha sin(theta_e) + i_beta cos(theta_e)).
 This is the convention's reference, elementwise on numpy arrays (one entry per joint) and on
-floats; the compiled kernels carry their own scalar copies (`multiloop/kernels.py`,
+floats; the compiled kernels carry their own scalar copies (`multiloop/kernels/current.py`,
 `plant/kernels.py`: numba's cache cannot follow a call into another file), and
 `tests/unit/test_multiloop_kernels.py` holds them to these bit for bit.
 """

@@ -3,7 +3,6 @@
 import numpy as np
 
 from r2_drake import layout
-from r2_drake.multiloop import kernels
 from r2_drake.multiloop.bundle_loop import BundleLoop
 from r2_drake.multiloop.config import (
     ActuatorModel,
@@ -13,6 +12,8 @@ from r2_drake.multiloop.config import (
     nonnegative,
     stack,
 )
+from r2_drake.multiloop.kernels import breadcrumb
+from r2_drake.multiloop.kernels import position as kernel
 
 
 class PositionLoop(BundleLoop):
@@ -40,7 +41,7 @@ class PositionLoop(BundleLoop):
     motor_velocity_desired [rad/s], motor_acceleration_desired [rad/s^2]; command_stale 1.0
     where the breadcrumbs are too old to extrapolate.
 
-        e       = q_ref - q                       (`kernels.breadcrumb_reference`)
+        e       = q_ref - q                       (`kernels.breadcrumb.breadcrumb_reference`)
         w_des   = N (v_ref + kp e + ki I)         v_ref only if velocity_feedforward
         alpha   = N a_ref                         (0 without velocity_feedforward)
         I      += T e                             at each tick
@@ -57,10 +58,11 @@ class PositionLoop(BundleLoop):
         feedforward = stack(configs, "velocity_feedforward")
         max_extrapolation = nonnegative(configs, "max_extrapolation", "PositionLoop")
         gear = actuators.gear_ratio
-        self._params = np.array([  # rows of kernels.position_law
+        self._params = np.array([  # rows of kernels.position.position_law
             max_extrapolation, nonnegative(configs, "kp", "PositionLoop"), ki, feedforward,
             gear, gear * feedforward])
-        self._scratch = np.zeros(8 * n + 3)
+        self._max_extrapolation = max_extrapolation.copy()
+        self._scratch = np.zeros(8 * n + 3)  # the reference, consumed within one law call
 
         self._sensed_port = self.DeclareVectorInputPort(
             "sensed", layout.sensed(n, series_elastic=False).size)
@@ -77,15 +79,16 @@ class PositionLoop(BundleLoop):
         self._command_stale_port = ports["command_stale"]
 
     def _calc_bundle(self, context, out):
-        kernels.position_law(self._params, self._sensed_port.Eval(context),
-                             self._desired_state_port.Eval(context),
-                             context.get_discrete_state_vector().value(), context.get_time(),
-                             self._any_ki, self._scratch,
-                             out.get_mutable_value())
+        state = context.get_discrete_state_vector().value()
+        breadcrumb.breadcrumb_reference(state, self._desired_state_port.Eval(context),
+                                        context.get_time(), self._max_extrapolation,
+                                        self._scratch, 0)
+        kernel.position_law(self._params, self._sensed_port.Eval(context), state,
+                            self._any_ki, self._scratch, out.get_mutable_value())
 
     def _update(self, context, discrete_state):
-        kernels.position_update(self._bundle_port.Eval(context), self._period,
-                                discrete_state.get_mutable_value(0))
+        kernel.position_update(self._bundle_port.Eval(context), self._period,
+                               discrete_state.get_mutable_value(0))
 
     def get_sensed_input_port(self):
         return self._sensed_port

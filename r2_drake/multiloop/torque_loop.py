@@ -3,7 +3,6 @@
 import numpy as np
 
 from r2_drake import layout
-from r2_drake.multiloop import kernels
 from r2_drake.multiloop.bundle_loop import BundleLoop
 from r2_drake.multiloop.config import (
     ActuatorModel,
@@ -13,6 +12,7 @@ from r2_drake.multiloop.config import (
     nonnegative,
     stack,
 )
+from r2_drake.multiloop.kernels import torque as kernel
 
 
 class TorqueLoop(BundleLoop):
@@ -66,7 +66,7 @@ class TorqueLoop(BundleLoop):
         inv_k = 1.0 / stiffness
         gear = actuators.gear_ratio
         rate_ff = stack(configs, "rate_feedforward")
-        self._params = np.array([  # rows of kernels.torque_law
+        self._params = np.array([  # rows of kernels.torque.torque_law
             stiffness, rate_ff, rate_ff * inv_k / self._period,
             nonnegative(configs, "kp", "TorqueLoop") * inv_k,
             nonnegative(configs, "ki", "TorqueLoop") * inv_k, gear,
@@ -102,13 +102,13 @@ class TorqueLoop(BundleLoop):
         state[n:] = layout.finite_vector(torque, n, "TorqueLoop initial torque", "N m")
 
     def _calc_bundle(self, context, out):
-        kernels.torque_law(self._params, self._torque_command_port.Eval(context),
-                           self._sensed_port.Eval(context),
-                           context.get_discrete_state_vector().value(), out.get_mutable_value())
+        kernel.torque_law(self._params, self._torque_command_port.Eval(context),
+                          self._sensed_port.Eval(context),
+                          context.get_discrete_state_vector().value(), out.get_mutable_value())
 
     def _update(self, context, discrete_state):
-        kernels.torque_update(self._bundle_port.Eval(context), self._period,
-                              discrete_state.get_mutable_value(0))
+        kernel.torque_update(self._bundle_port.Eval(context), self._period,
+                             discrete_state.get_mutable_value(0))
 
     def get_torque_command_input_port(self):
         return self._torque_command_port

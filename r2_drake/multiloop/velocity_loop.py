@@ -3,7 +3,6 @@
 import numpy as np
 
 from r2_drake import layout
-from r2_drake.multiloop import kernels
 from r2_drake.multiloop.bundle_loop import BundleLoop
 from r2_drake.multiloop.config import (
     ActuatorModel,
@@ -13,6 +12,7 @@ from r2_drake.multiloop.config import (
     nonnegative,
     stack,
 )
+from r2_drake.multiloop.kernels import velocity as kernel
 
 
 class VelocityLoop(BundleLoop):
@@ -74,7 +74,7 @@ class VelocityLoop(BundleLoop):
                              "between position_lower and position_upper")
         friction = stack(configs, "friction_feedforward")
         self._inv_smoothing = 1.0 / smoothing
-        self._params = np.array([  # rows of kernels.velocity_reference and velocity_law
+        self._params = np.array([  # rows of kernels.velocity: reference and law
             actuators.gear_ratio * actuators.velocity_limit, actuators.gear_ratio,
             2.0 * deceleration, actuators.position_upper - margin,
             actuators.position_lower + margin,
@@ -113,16 +113,16 @@ class VelocityLoop(BundleLoop):
     def _calc_bundle(self, context, out):
         command = self._velocity_command_port.Eval(context)
         bundle = out.get_mutable_value()
-        kernels.velocity_reference(self._params, command, self._encoder_port.Eval(context),
-                                   bundle)
+        kernel.velocity_reference(self._params, command, self._encoder_port.Eval(context),
+                                  bundle)
         # numpy's tanh (the kernel's libm tanh differs in the last bit).
         tanh_ref = np.tanh(bundle[self._w_ref] * self._inv_smoothing)
-        kernels.velocity_law(self._params, command, self._sensed_port.Eval(context),
-                             context.get_discrete_state_vector().value(), tanh_ref, bundle)
+        kernel.velocity_law(self._params, command, self._sensed_port.Eval(context),
+                            context.get_discrete_state_vector().value(), tanh_ref, bundle)
 
     def _update(self, context, discrete_state):
-        kernels.velocity_update(self._bundle_port.Eval(context), self._current_limit,
-                                self._period, discrete_state.get_mutable_value(0))
+        kernel.velocity_update(self._bundle_port.Eval(context), self._current_limit,
+                               self._period, discrete_state.get_mutable_value(0))
 
     def get_velocity_command_input_port(self):
         return self._velocity_command_port

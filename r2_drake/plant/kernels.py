@@ -1,6 +1,6 @@
 """The drivers' sensor arithmetic at every 5 kHz tick, compiled (numba), in the same
 operation order as the numpy it replaced (bit-identical results; see
-`r2_drake/multiloop/kernels.py`)."""
+`r2_drake/multiloop/kernels/`)."""
 
 import numba
 import numpy as np

@@ -15,7 +15,6 @@ from r2_drake.multiloop import (
     PositionLoop,
     TorqueLoop,
     VelocityLoop,
-    kernels,
 )
 from r2_drake.multiloop.config import (
     CurrentLoopConfig,
@@ -24,6 +23,11 @@ from r2_drake.multiloop.config import (
     TorqueLoopConfig,
     VelocityLoopConfig,
 )
+from r2_drake.multiloop.kernels import current as current_kernel
+from r2_drake.multiloop.kernels import impedance as impedance_kernel
+from r2_drake.multiloop.kernels import position as position_kernel
+from r2_drake.multiloop.kernels import torque as torque_kernel
+from r2_drake.multiloop.kernels import velocity as velocity_kernel
 from tests.unit.multiloop_fixtures import N, T, actuators
 
 # Field scales that reach the limits of `actuators()` (current 5/10 A, speed 200/160 rad/s...).
@@ -34,7 +38,8 @@ NONNEGATIVE = {"stiffness", "damping", "torque_limit"}
 
 
 def loops():
-    """name: (loop, {input port: its layout, or None for a plain vector}, the law kernel)."""
+    """name: (loop, {input port: its layout, or None for a plain vector}, (the kernel
+    module, its law))."""
     model = actuators()
     sensed, rigid = layout.sensed(N, True), layout.sensed(N, False)
     encoder = layout.encoder(N)
@@ -45,25 +50,26 @@ def loops():
         "CurrentLoop": (CurrentLoop(
             [CurrentLoopConfig(period=T, kp=2.0, ki=100.0),
              CurrentLoopConfig(period=T, current_feedback=False)], model, series_elastic=True),
-            current, "current_law"),
+            current, (current_kernel, "current_law")),
         "VelocityLoop": (
             VelocityLoop([VelocityLoopConfig(period=T)] * 2, model, series_elastic=True),
             {"velocity_command": layout.torque(N), "encoder": encoder, "sensed": sensed},
-            "velocity_law"),
+            (velocity_kernel, "velocity_law")),
         "VelocityLoop rigid": (
             VelocityLoop([VelocityLoopConfig(period=T)] * 2, model, series_elastic=False),
             {"velocity_command": layout.position(N), "encoder": encoder, "sensed": rigid},
-            "velocity_law"),
+            (velocity_kernel, "velocity_law")),
         "TorqueLoop": (TorqueLoop([TorqueLoopConfig(period=T)] * 2, model),
-                       {"torque_command": layout.impedance(N), "sensed": sensed}, "torque_law"),
+                       {"torque_command": layout.impedance(N), "sensed": sensed},
+                       (torque_kernel, "torque_law")),
         "ImpedanceLoop": (ImpedanceLoop(
             [ImpedanceLoopConfig(period=T, ki=40.0, integrator_enabled=True,
                                  max_extrapolation=0.001), ImpedanceLoopConfig(period=T)]),
             {"sensed": sensed, "desired_state": None, "dynamics": layout.dynamics(N)},
-            "impedance_law"),
+            (impedance_kernel, "impedance_law")),
         "PositionLoop": (PositionLoop(
             [PositionLoopConfig(period=T, ki=10.0, max_extrapolation=0.001)] * 2, model),
-            {"sensed": rigid, "desired_state": None}, "position_law"),
+            {"sensed": rigid, "desired_state": None}, (position_kernel, "position_law")),
     }
 
 
@@ -129,11 +135,11 @@ class CacheTest(unittest.TestCase):
         """All outputs and the update of a tick run the law once; the named outputs are the
         bundle's fields."""
         rng = np.random.default_rng(5)
-        for name, (loop, fields, law) in loops().items():
+        for name, (loop, fields, (module, law)) in loops().items():
             with self.subTest(loop=name):
                 context = loop.CreateDefaultContext()
                 fix_random_inputs(loop, fields, context, rng)
-                with mock.patch.object(kernels, law, wraps=getattr(kernels, law)) as calls:
+                with mock.patch.object(module, law, wraps=getattr(module, law)) as calls:
                     for tick in range(1, 4):
                         values = outputs(loop, context)
                         update = loop.EvalUniquePeriodicDiscreteUpdate(context)

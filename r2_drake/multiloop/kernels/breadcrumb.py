@@ -1,0 +1,99 @@
+"""The outer loops' breadcrumb reference (ImpedanceLoop, PositionLoop), compiled."""
+
+import math
+
+from r2_drake.multiloop.kernels import JIT
+
+
+@JIT
+def _finite_crumb(crumb, n, i):
+    return math.isfinite(crumb[i]) and math.isfinite(crumb[n + i])
+
+
+@JIT
+def breadcrumb_reference(state, crumb, t, max_extrapolation, out, at):
+    """The outer loops' reference at time t for the input crumb [q_cmd, v_cmd], written to
+    out[at:]: q_ref, v_ref, a_ref, stale (n each), the next state (4 n + 2) and 1.0 if the
+    state changes.
+
+    RoboDyn sends (q_cmd, v_cmd) per joint at 50 Hz; the 5 kHz ImpedanceLoop and PositionLoop
+    must not step their reference every 20 ms. A breadcrumb is taken as new at the first tick at
+    which any joint's (q_cmd, v_cmd) differs from the stored one (RoboDyn's phase is unknown to
+    the driver); each joint also keeps the time its own crumb last changed, t_j. From then on
+    the reference is the second-order extrapolation
+
+        dt    = min(t - t_j, max_extrapolation)
+        a     = (v_cmd - v_cmd_previous) / (t_crumb - t_crumb_previous)   (0 before two crumbs,
+                                                                           and 0 if v_cmd = 0)
+        q_ref = q_cmd + v_cmd dt + a dt^2 / 2,   v_ref = v_cmd + a dt,   a_ref = a
+
+    which is exact for a constant-acceleration segment, adds no delay (unlike interpolating
+    between the last two crumbs, which lags one RoboDyn period), and is continuous at the next
+    crumb when RoboDyn's own trajectory is smooth (a moving joint's crumb changes with every
+    crumb, so t_j is t_crumb). A crumb with v_cmd exactly 0 is RoboDyn holding (a move's end):
+    extrapolating the last segment's deceleration from it would pull the reference past the
+    target and, once past max_extrapolation, hold it there flagged stale; so it is held where
+    it is (a mid-move reversal lands on exactly 0.0 only by chance). The drive's command
+    watchdog: a joint whose crumb moves (v_cmd or a not 0) but has not changed for longer
+    than max_extrapolation (a stalled RoboDyn, or its command link lost while the others'
+    still arrive) is held there with zero velocity and acceleration (it must not drive away),
+    which is reported as `stale`. A joint's crumb with a non-finite value (a corrupted
+    packet) is taken as no new crumb for that joint.
+
+    State layout (one discrete-state group of size 4 n + 2):
+    [q_cmd (n), v_cmd (n), a (n), t_crumb, primed, t_j (n)].
+
+    Runs at every 5 kHz tick: an unchanged crumb leaves the state as it is (the changed flag
+    0).
+    """
+    n = crumb.size // 2
+    q_ref, v_ref, a_ref, stale = at, at + n, at + 2 * n, at + 3 * n
+    nxt = at + 4 * n
+    stamps = nxt + 3 * n + 2
+    changed = nxt + 4 * n + 2
+    primed = state[3 * n + 1]
+    same = True
+    for i in range(n):  # a corrupted (non-finite) crumb is no crumb: the last one stays
+        if _finite_crumb(crumb, n, i) and (crumb[i] != state[i] or crumb[n + i] != state[n + i]):
+            same = False
+            break
+    if not primed:  # the first crumb
+        for i in range(2 * n):
+            out[nxt + i] = crumb[i]
+        for i in range(n):
+            out[nxt + 2 * n + i] = 0.0
+            out[stamps + i] = t
+        out[nxt + 3 * n] = t
+        out[nxt + 3 * n + 1] = 1.0
+        out[changed] = 1.0
+    elif same:
+        for i in range(4 * n + 2):
+            out[nxt + i] = state[i]
+        out[nxt + 3 * n + 1] = 1.0
+        out[changed] = 0.0 if primed == 1.0 else 1.0
+    else:  # a new crumb
+        t_c = state[3 * n]
+        for i in range(n):  # a crumb at rest (v_cmd exactly 0) is a hold: no acceleration
+            if not _finite_crumb(crumb, n, i):
+                for k in range(3):
+                    out[nxt + k * n + i] = state[k * n + i]
+                out[stamps + i] = state[3 * n + 2 + i]
+                continue
+            v_cmd = crumb[n + i]
+            out[nxt + i], out[nxt + n + i] = crumb[i], v_cmd
+            out[nxt + 2 * n + i] = (v_cmd - state[n + i]) / (t - t_c) \
+                if t > t_c and v_cmd != 0.0 else 0.0
+            mine = crumb[i] != state[i] or v_cmd != state[n + i]
+            out[stamps + i] = t if mine else state[3 * n + 2 + i]
+        out[nxt + 3 * n] = t
+        out[nxt + 3 * n + 1] = 1.0
+        out[changed] = 1.0
+    for i in range(n):
+        q_c, v_c, a_c = out[nxt + i], out[nxt + n + i], out[nxt + 2 * n + i]
+        age = t - out[stamps + i]
+        dt = min(age, max_extrapolation[i])
+        is_stale = age > max_extrapolation[i] and (v_c != 0.0 or a_c != 0.0)
+        out[q_ref + i] = q_c + v_c * dt + 0.5 * a_c * dt * dt
+        out[v_ref + i] = 0.0 if is_stale else v_c + a_c * dt
+        out[a_ref + i] = 0.0 if is_stale else a_c
+        out[stale + i] = 1.0 if is_stale else 0.0

@@ -1,0 +1,60 @@
+"""The ImpedanceLoop's law and update, compiled; the reference comes from
+`breadcrumb.breadcrumb_reference` (called before the law, into its scratch)."""
+
+from r2_drake.multiloop.kernels import JIT
+
+
+def _clip(value, low, high):
+    """np.clip's result for finite bounds low <= high (a copy per module: see `kernels`)."""
+    return low if value < low else (high if value > high else value)
+
+
+_clip = JIT(_clip)
+
+
+@JIT
+def impedance_law(p, sensed, dynamics, state, any_integrator, ref, out):
+    """ImpedanceLoop. p rows: 0 max_extrapolation, 1 k_i (0 where disabled), 2 alpha.
+    state = [crumbs (4n+2), I (n), tau[k-1] (n)]; ref: this tick's
+    `breadcrumb.breadcrumb_reference` (8 n + 3 entries); out: `layout.impedance`. Returns
+    False if a torque limit is negative."""
+    n = p.shape[1]
+    crumbs = 4 * n + 2
+    ok = True
+    for i in range(n):
+        limit = dynamics[2 * n + i]
+        if limit < 0.0:
+            ok = False
+        error = ref[i] - sensed[n + i]
+        feedback = dynamics[i] * error + dynamics[n + i] * (ref[n + i] - sensed[2 * n + i])
+        if any_integrator:
+            feedback = feedback + p[1, i] * state[crumbs + i]
+        tau_fb = _clip(feedback, -limit, limit)
+        raw = tau_fb + dynamics[3 * n + i] + dynamics[4 * n + i]
+        previous = state[crumbs + n + i]
+        out[i] = previous + p[2, i] * (raw - previous)
+        out[n + i] = ref[2 * n + i]
+        out[2 * n + i] = tau_fb
+        out[3 * n + i] = 1.0 if abs(feedback) > limit else 0.0
+        out[4 * n + i] = ref[3 * n + i]
+        out[5 * n + i] = error
+        out[6 * n + i] = feedback
+    for i in range(crumbs + 1):
+        out[7 * n + i] = ref[4 * n + i]
+    return ok
+
+
+@JIT
+def impedance_update(p, bundle, enabled, period, any_integrator, state):
+    n = p.shape[1]
+    crumbs = 4 * n + 2
+    if bundle[7 * n + crumbs] != 0.0:
+        for i in range(crumbs):
+            state[i] = bundle[7 * n + i]
+    for i in range(n):
+        if any_integrator:
+            error, feedback = bundle[5 * n + i], bundle[6 * n + i]
+            winding = bundle[3 * n + i] != 0.0 and error * feedback > 0.0
+            state[crumbs + i] = state[crumbs + i] + (
+                period * error if enabled[i] and not winding else 0.0)
+        state[crumbs + n + i] = bundle[i]

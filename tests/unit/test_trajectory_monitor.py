@@ -13,7 +13,6 @@ from r2_drake.robodyn.kinematics.goals import (
     BreadcrumbGoal,
     CartesianGoal,
     JointGoal,
-    ManagerProgress,
     Plan,
 )
 from r2_drake.robodyn.kinematics.inverse_kinematics import IkNode
@@ -21,49 +20,11 @@ from r2_drake.robodyn.kinematics.manager import TrajectoryManager
 from r2_drake.robodyn.kinematics.monitor import TrajectoryMonitor, TrajectoryMonitorParams
 from r2_drake.robodyn.kinematics.records import MonitorCommand
 from r2_drake.robodyn.rigid_models import build_r2_rigid_models
-
-DT = 0.02  # s
-LEG = [f"r2/left_leg/joint{i}" for i in range(7)]
-K, TAU, SCALE = 200.0, 10.0, 1.5  # N m/rad, N m, unitless
-THRESHOLD = TAU / (K * SCALE)  # rad
+from tests.unit.monitor_fixtures import DT, LEG, SCALE, TAU, THRESHOLD, K, OneTick, params
 
 
-def params(**overrides):
-    return TrajectoryMonitorParams(scale=SCALE, monitored_joints=LEG, stiffness=[K],
-                                   torque_limit=[TAU], **overrides)
-
-
-class TestThresholdAlone(unittest.TestCase):
+class TestThresholdAlone(OneTick):
     """The monitor alone, every input fixed: the replan fires exactly on crossing."""
-
-    @classmethod
-    def setUpClass(cls):
-        cls.spec = TrajectoryManager(build_r2_rigid_models("legs")).command_spec()
-
-    def check(self, error, others=None, residual=None, faults=None, **overrides):
-        """One tick with LEG[3] `error` past its command (others: the measured positions of
-        the rest) and, if given, the `contact_residual` input (N m, LEG order) and the
-        drives' `joint_fault` codes."""
-        monitor = TrajectoryMonitor(self.spec, params(**overrides))
-        simulator = Simulator(monitor)
-        context = simulator.get_mutable_context()
-        goal_id = monitor.submit_joint_goal(context, {LEG[3]: 1.0})
-        request = monitor.status(context).request
-        n = len(self.spec.joint_names)
-        command = np.zeros(n)
-        command[self.spec.joint_names.index(LEG[3])] = 0.5
-        monitor.get_trajectory_progress_input_port().FixValue(
-            context, ManagerProgress(request.request_id, "running", started=0.0))
-        monitor.get_position_command_input_port().FixValue(context, command)
-        measured = np.zeros(7) if others is None else np.array(others, dtype=float)
-        measured[3] = 0.5 + error
-        monitor.get_position_measured_input_port().FixValue(context, measured)
-        if residual is not None:
-            monitor.get_contact_residual_input_port().FixValue(context, residual)
-        if faults is not None:
-            monitor.get_joint_fault_input_port().FixValue(context, faults)
-        simulator.AdvanceTo(DT)  # one tick (t = 0)
-        return monitor, monitor.status(context), goal_id
 
     def test_ports(self):
         monitor = TrajectoryMonitor(self.spec, params())
@@ -110,57 +71,6 @@ class TestThresholdAlone(unittest.TestCase):
                                delta=1e-15)
         np.testing.assert_allclose(status.deviation_ratio[[1, 3, 5]], [0.6, 1.01, 0.4],
                                    rtol=1e-9)
-
-    def test_torque_residual_replans_at_its_threshold_and_names_itself(self):
-        # No position error; LEG[5]'s residual at 0.3 x TAU (+- a hair) with residual_ratio
-        # 0.3. The external torque is minus the residual: the release moves out that way.
-        for sign in (1.0, -1.0):
-            residual = np.zeros(7)
-            residual[5] = sign * 0.3 * TAU * (1 - 1e-9)
-            _, status, goal_id = self.check(0.0, residual=residual, residual_ratio=0.3)
-            self.assertEqual(status.goal(goal_id).state, "active")
-            residual[5] = sign * 0.3 * TAU * (1 + 1e-9)
-            _, status, goal_id = self.check(0.0, residual=residual, residual_ratio=0.3)
-            self.assertEqual(status.goal(goal_id).state, "interrupted")
-            self.assertIn(f"{LEG[5]} torque residual |r| = 3 > 3 N m",
-                          status.goal(goal_id).message)
-            self.assertNotIn("|e| k scale", status.goal(goal_id).message)
-            self.assertEqual(status.request.release_indices,
-                             (self.spec.joint_names.index(LEG[5]),))
-            np.testing.assert_array_equal(status.release_direction, [-sign])
-
-    def test_torque_residual_off_unwatched_or_unconnected_does_not_replan(self):
-        residual = np.full(7, 100.0)
-        for overrides in ({}, {"residual_ratio": 0.3, "residual_limbs": ["r2/right_leg"]}):
-            with self.subTest(**overrides):
-                _, status, goal_id = self.check(0.0, residual=residual, **overrides)
-                self.assertEqual(status.goal(goal_id).state, "active")
-        _, status, goal_id = self.check(0.0, residual_ratio=0.3)
-        self.assertEqual(status.goal(goal_id).state, "active")
-
-    def test_a_drive_fault_stops_the_goal_and_releases_that_joint(self):
-        """LEG[5]'s drive opened its bridge (code 4): the goal is interrupted with the fault
-        named, LEG[5] released to its measured position, the others stopped (a release
-        request), the monitor halted; the fault is recorded once."""
-        faults = np.zeros(7)
-        faults[5] = 4.0
-        _, status, goal_id = self.check(0.0, [0.0, 0.0, 0.0, 0.0, 0.0, 0.02, 0.0], faults=faults)
-        self.assertEqual(status.goal(goal_id).state, "interrupted")
-        self.assertIn(f"joint fault: {LEG[5]} 4 (motor speed against motor encoder)",
-                      status.goal(goal_id).message)
-        self.assertEqual(status.request.kind, "release")
-        self.assertEqual(status.request.release_indices, (self.spec.joint_names.index(LEG[5]),))
-        self.assertEqual(status.request.release_positions, (0.02,))
-        self.assertTrue(status.halted)
-        self.assertEqual(status.joint_faults, (LEG[5],))
-
-    def test_a_sensorless_drive_is_reported_and_drives_on(self):
-        faults = np.zeros(7)
-        faults[2] = 3.0  # phase sensing lost: the drive runs sensorless, still driving
-        _, status, goal_id = self.check(0.0, None, faults=faults)
-        self.assertEqual(status.goal(goal_id).state, "active")
-        self.assertEqual(status.joint_faults, (LEG[2],))
-        self.assertTrue(any(f"joint fault: {LEG[2]} 3" in event for event in status.events))
 
     def test_bad_release_parameters_name_the_field(self):
         for field, value in (("release_ratio", 0.0), ("release_ratio", 1.5),

@@ -49,12 +49,8 @@ logged (logger `r2_drake.robodyn.kinematics.monitor`); `deviation_ratio` is the 
 the right, per monitored joint (1 = threshold). Unconnected `stiffness`/`torque_limit` take the
 configured values; with `position_measured` unconnected nothing is monitored.
 
-`joint_fault` (optional, per monitored joint): the drives' latched fault codes
-(`r2_drake.layout.current`). A joint whose drive newly reports one is recorded in the
-status (`joint_faults`) and an event; if its bridge is open (every code but 3, the
-sensorless fallback, which still drives) while a goal runs, the goal is interrupted and the
-faulted joints are released to their measured positions (their commands follow the limp
-joint) while the others stop smoothly, the monitor halted as after a deviation.
+`joint_fault` (optional, per monitored joint): the drives' latched fault codes; a new one
+is recorded and, for an open bridge while a goal runs, stops the goal: `fault_stop`.
 """
 
 import dataclasses
@@ -66,7 +62,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
-from r2_drake.layout import DRIVING_FAULTS, FAULT_NAMES
+from r2_drake.robodyn.kinematics.fault_stop import FaultStop
 from r2_drake.robodyn.kinematics.goals import (
     BreadcrumbGoal,
     CartesianGoal,
@@ -137,6 +133,7 @@ class TrajectoryMonitor(LeafSystem):
         self._monitored = monitored
         self._index = np.array([spec.joint_names.index(n) for n in monitored], dtype=int)
         self._release = DeviationRelease(params, monitored, self._index)
+        self._fault_stop = FaultStop(monitored, self._release, self._stop_goal, self._event)
         self._residual_watched = _watched(monitored, params.residual_limbs)
         m, n = len(monitored), len(spec.joint_names)
         self._k_default = require_positive("stiffness", per_joint("stiffness",
@@ -314,7 +311,11 @@ class TrajectoryMonitor(LeafSystem):
         running = (status.active is not None and progress.request_id ==
                    status.request.request_id and progress.state == "running")
         if self._joint_fault_port.HasValue(context):
-            status, stopped = self._check_faults(context, status, t, running)
+            measured = (self._position_measured_port.Eval(context)
+                        if self._position_measured_port.HasValue(context) else None)
+            status, stopped = self._fault_stop.check(
+                status, t, self._joint_fault_port.Eval(context), measured,
+                self._position_command_port.Eval(context)[self._index], running)
             running = running and not stopped
         if running and self._position_measured_port.HasValue(context):
             status = self._check_deviation(context, status, t)
@@ -394,31 +395,6 @@ class TrajectoryMonitor(LeafSystem):
         status, text = self._release.start(status, deviation, t)
         return self._event(status, t, text, logging.WARNING)
 
-    def _check_faults(self, context, status, t, running):
-        """Records newly faulted drives; stops a running goal for an open bridge. Returns
-        the status and whether the goal was stopped."""
-        codes = self._joint_fault_port.Eval(context)
-        new = [i for i in np.flatnonzero(codes != 0.0)
-               if self._monitored[i] not in status.joint_faults]
-        if not new:
-            return status, False
-        text = ", ".join(f"{self._monitored[i]} {int(codes[i])} "
-                         f"({FAULT_NAMES.get(int(codes[i]), 'unknown')})" for i in new)
-        status = dataclasses.replace(status, joint_faults=(
-            *status.joint_faults, *(self._monitored[i] for i in new)))
-        status = self._event(status, t, f"joint fault: {text}", logging.ERROR)
-        open_bridges = [i for i in new if int(codes[i]) not in DRIVING_FAULTS]
-        if not (running and open_bridges and self._position_measured_port.HasValue(context)):
-            return status, False
-        status = self._stop_goal(status, t, "interrupted", f"joint fault: {text}")
-        measured = self._position_measured_port.Eval(context)
-        command = self._position_command_port.Eval(context)[self._index]
-        released = np.array(open_bridges)
-        lag = np.where(measured[released] >= command[released], 1.0, -1.0)
-        status, joints = self._release.release(status, released, measured, lag, t)
-        return self._event(status, t, f"fault stop: releasing {joints} to the measured "
-                                      "position, stopping the others", logging.WARNING), True
-
     # ---- ports ------------------------------------------------------------------------------
     def get_command_input_port(self):
         return self._command_port
@@ -440,6 +416,7 @@ class TrajectoryMonitor(LeafSystem):
 
     def get_contact_residual_input_port(self):
         return self._residual_port
+
     def get_joint_fault_input_port(self):
         return self._joint_fault_port
 

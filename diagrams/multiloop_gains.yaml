@@ -15,40 +15,42 @@
 # speed by position_tolerance, for sensor_time (0.4 ms; integrals leaking over check_window,
 # 20 ms), opens its bridge and latches a joint fault; phase currents more than
 # plausibility_ratio (0.1) x its limit off the winding model for plausibility_time (0.6 ms)
-# make it run sensorless.
+# make it run sensorless. Command watchdog (impedance/position max_extrapolation, 25 ms: a
+# 50 Hz breadcrumb 5 ms overdue): the link is lost, the reference brakes to rest at the
+# group's velocity.hardstop_deceleration.
 leg:
-  impedance: {period: 0.0002, ki: 20.0, integrator_enabled: true, filter_time_constant: 0.002, max_extrapolation: 0.04}
+  impedance: {period: 0.0002, ki: 20.0, integrator_enabled: true, filter_time_constant: 0.002, max_extrapolation: 0.025}
   torque: {period: 0.0002, kp: 80.0, ki: 800.0, rate_feedforward: true, acceleration_feedforward: true}
   velocity: {period: 0.0002, kp: 0.024, ki: 2.4, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 5.0, hardstop_margin: 0.02}
   current: {period: 0.0002, kp: 0.0, ki: 500.0, current_feedback: true, electrical_feedforward: true, sensor_check: true}
 waist:
-  impedance: {period: 0.0002, ki: 20.0, integrator_enabled: true, filter_time_constant: 0.002, max_extrapolation: 0.04}
+  impedance: {period: 0.0002, ki: 20.0, integrator_enabled: true, filter_time_constant: 0.002, max_extrapolation: 0.025}
   torque: {period: 0.0002, kp: 80.0, ki: 800.0, rate_feedforward: true, acceleration_feedforward: true}
   velocity: {period: 0.0002, kp: 0.024, ki: 2.4, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 5.0, hardstop_margin: 0.02}
   current: {period: 0.0002, kp: 0.0, ki: 500.0, current_feedback: true, electrical_feedforward: true, sensor_check: true}
 arm_shoulder:
-  impedance: {period: 0.0002, ki: 10.0, integrator_enabled: false, filter_time_constant: 0.002, max_extrapolation: 0.04}
+  impedance: {period: 0.0002, ki: 10.0, integrator_enabled: false, filter_time_constant: 0.002, max_extrapolation: 0.025}
   torque: {period: 0.0002, kp: 80.0, ki: 800.0, rate_feedforward: true, acceleration_feedforward: true}
   velocity: {period: 0.0002, kp: 0.012, ki: 1.2, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 10.0, hardstop_margin: 0.02}
   current: {period: 0.0002, kp: 0.0, ki: 1000.0, current_feedback: true, electrical_feedforward: true, sensor_check: true}
 arm_elbow:
-  impedance: {period: 0.0002, ki: 10.0, integrator_enabled: false, filter_time_constant: 0.002, max_extrapolation: 0.04}
+  impedance: {period: 0.0002, ki: 10.0, integrator_enabled: false, filter_time_constant: 0.002, max_extrapolation: 0.025}
   torque: {period: 0.0002, kp: 80.0, ki: 800.0, rate_feedforward: true, acceleration_feedforward: true}
   velocity: {period: 0.0002, kp: 0.006, ki: 0.6, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 10.0, hardstop_margin: 0.02}
   current: {period: 0.0002, kp: 0.0, ki: 1600.0, current_feedback: true, electrical_feedforward: true, sensor_check: true}
 neck:
-  position: {period: 0.0002, kp: 40.0, ki: 0.0, velocity_feedforward: true, max_extrapolation: 0.04}
+  position: {period: 0.0002, kp: 40.0, ki: 0.0, velocity_feedforward: true, max_extrapolation: 0.025}
   velocity: {period: 0.0002, kp: 0.004, ki: 0.4, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 10.0, hardstop_margin: 0.02}
   current: {period: 0.0002, kp: 0.0, ki: 3000.0, current_feedback: true, electrical_feedforward: true, sensor_check: true}
 wrist:
-  position: {period: 0.002, kp: 20.0, ki: 0.0, velocity_feedforward: true, max_extrapolation: 0.04}
+  position: {period: 0.002, kp: 20.0, ki: 0.0, velocity_feedforward: true, max_extrapolation: 0.025}
   velocity: {period: 0.002, kp: 0.0003, ki: 0.012, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 15.0, hardstop_margin: 0.02}
   current: {period: 0.002, kp: 0.0, ki: 0.0, current_feedback: false, electrical_feedforward: true}
 finger:
-  position: {period: 0.002, kp: 20.0, ki: 0.0, velocity_feedforward: true, max_extrapolation: 0.04}
+  position: {period: 0.002, kp: 20.0, ki: 0.0, velocity_feedforward: true, max_extrapolation: 0.025}
   velocity: {period: 0.002, kp: 4.5e-5, ki: 0.0018, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 50.0, hardstop_margin: 0.01}
   current: {period: 0.002, kp: 0.0, ki: 0.0, current_feedback: false, electrical_feedforward: true}
 gripper:
-  position: {period: 0.0002, kp: 40.0, ki: 0.0, velocity_feedforward: true, max_extrapolation: 0.04}
+  position: {period: 0.0002, kp: 40.0, ki: 0.0, velocity_feedforward: true, max_extrapolation: 0.025}
   velocity: {period: 0.0002, kp: 0.003, ki: 0.3, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 10.0, hardstop_margin: 0.01}
   current: {period: 0.0002, kp: 0.0, ki: 3000.0, current_feedback: true, electrical_feedforward: true, sensor_check: true}

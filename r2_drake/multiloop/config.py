@@ -82,7 +82,10 @@ class ImpedanceLoopConfig:
     ki: float = 0.0  # N m/(rad s)
     integrator_enabled: bool = False
     filter_time_constant: float = 0.002  # s, first-order smoothing of the torque command
-    max_extrapolation: float = 0.04  # s, breadcrumbs older than this are not extrapolated
+    # s: a moving joint's breadcrumb older than this means its command link is lost (its
+    # reference then brakes to rest at the drive's hardstop_deceleration): one RoboDyn
+    # period (20 ms) and a margin
+    max_extrapolation: float = 0.025
 
 
 @dataclasses.dataclass
@@ -91,7 +94,7 @@ class PositionLoopConfig:
     kp: float = 40.0  # 1/s (joint velocity per joint position error)
     ki: float = 0.0  # 1/s^2
     velocity_feedforward: bool = True  # adds the breadcrumbs' velocity
-    max_extrapolation: float = 0.04  # s
+    max_extrapolation: float = 0.025  # s, as ImpedanceLoopConfig's
 
 
 # Loop-config fields that must be > 0 (every other number must be >= 0).
@@ -146,6 +149,19 @@ class MultiLoopGains:
                         raise ValueError(f"{where}; must be finite and > 0")
                     if not (value >= 0 and math.isfinite(value)):
                         raise ValueError(f"{where}; must be finite and >= 0")
+
+    def check_command_period(self, period: float, source: str) -> None:
+        """ValueError unless every outer loop's max_extrapolation exceeds RoboDyn's `period`
+        (s): a moving joint's breadcrumbs would otherwise be taken as lost (and braked) between
+        two crumbs. `source` names the gains file."""
+        for group in dataclasses.fields(self):
+            gains = getattr(self, group.name)
+            loop = "impedance" if isinstance(gains, SeriesElasticGains) else "position"
+            limit = getattr(gains, loop).max_extrapolation
+            if not limit > period:
+                raise ValueError(f"{source}: {group.name}.{loop}.max_extrapolation = {limit} s; "
+                                 f"must exceed robodyn_period = {period} s (the breadcrumbs' "
+                                 "period; older ones mean a lost command link)")
 
     def for_groups(self, group_names: Sequence[str]) -> list:
         """One group's gains per joint, e.g. `for_groups(["leg"] * 7 + ["waist"])`."""
@@ -261,6 +277,18 @@ def nonnegative(configs: Sequence, field: str, owner: str) -> np.ndarray:
     value = stack(configs, field)
     if not np.all(value >= 0):
         raise ValueError(f"{owner}: {field} = {value}; must be >= 0 for every joint")
+    return value
+
+
+def stop_deceleration(values: Sequence[float] | None, n: int, owner: str) -> np.ndarray:
+    """The joints' deceleration limit [rad/s^2, joint side] for braking a lost command
+    link's reference: `values` (one per joint; the drive's `hardstop_deceleration`, its one
+    braking figure), None: VelocityLoopConfig's default. ValueError unless n finite and > 0."""
+    value = np.full(n, VelocityLoopConfig.hardstop_deceleration) if values is None \
+        else np.array(values, dtype=float)
+    if value.shape != (n,) or not np.all((value > 0) & np.isfinite(value)):
+        raise ValueError(f"{owner}: deceleration = {value}; allowed: {n} values (one per "
+                         "joint), each finite and > 0 [rad/s^2]")
     return value
 
 

@@ -4,7 +4,13 @@ import numpy as np
 
 from r2_drake import layout
 from r2_drake.multiloop.bundle_loop import BundleLoop
-from r2_drake.multiloop.config import ImpedanceLoopConfig, common_period, nonnegative, stack
+from r2_drake.multiloop.config import (
+    ImpedanceLoopConfig,
+    common_period,
+    nonnegative,
+    stack,
+    stop_deceleration,
+)
 from r2_drake.multiloop.kernels import breadcrumb
 from r2_drake.multiloop.kernels import impedance as kernel
 
@@ -36,8 +42,9 @@ class ImpedanceLoop(BundleLoop):
     update. The named outputs are fields of it (not on the 5 kHz path): torque_desired [N m];
     acceleration_desired [rad/s^2] the reference acceleration (TorqueLoop feedforward);
     feedback_torque [N m] the saturated feedback part; feedback_saturated and command_stale
-    1.0 where the torque limit clipped the feedback / the breadcrumbs are too old to
-    extrapolate (see `kernels.breadcrumb.breadcrumb_reference`), else 0.0.
+    1.0 where the torque limit clipped the feedback / the command link is lost and the
+    reference brakes to rest at `deceleration` (rad/s^2 per joint, joint side: the drive's
+    hardstop_deceleration; see `kernels.breadcrumb.breadcrumb_reference`), else 0.0.
 
     Equations (T = period; q_ref, v_ref, a_ref extrapolated from the breadcrumbs):
 
@@ -53,7 +60,7 @@ class ImpedanceLoop(BundleLoop):
     position sample changes torque_desired in the same tick (see `__init__.py`).
     """
 
-    def __init__(self, configs: list[ImpedanceLoopConfig]):
+    def __init__(self, configs: list[ImpedanceLoopConfig], deceleration=None):
         super().__init__(common_period(configs, "ImpedanceLoop"))
         n = len(configs)
         self._n = n
@@ -64,6 +71,7 @@ class ImpedanceLoop(BundleLoop):
             max_extrapolation, enabled * nonnegative(configs, "ki", "ImpedanceLoop"),
             self._period / (self._period + time_constant)])
         self._max_extrapolation = self._params[0].copy()
+        self._deceleration = stop_deceleration(deceleration, n, "ImpedanceLoop")
         self._enabled = enabled.astype(bool)
         self._any_integrator = bool(self._enabled.any())
         self._scratch = np.zeros(8 * n + 3)  # the reference, consumed within one law call
@@ -73,8 +81,9 @@ class ImpedanceLoop(BundleLoop):
             "sensed", layout.sensed(n, series_elastic=True).size)
         self._desired_state_port = self.DeclareVectorInputPort("desired_state", 2 * n)
         self._dynamics_port = self.DeclareVectorInputPort("dynamics", layout.dynamics(n).size)
-        # [breadcrumbs (4n+2), integral of e (n) [rad s], tau at the last tick (n) [N m]]
-        self.DeclareDiscreteState(np.zeros(layout.crumbs_size(n) + 2 * n))
+        # [breadcrumbs (4n+2), integral of e (n) [rad s], tau at the last tick (n) [N m],
+        # the last finite dynamics packet (5n, as the input)]
+        self.DeclareDiscreteState(np.zeros(layout.crumbs_size(n) + 7 * n))
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         tickets = {self.time_ticket(), self.xd_ticket(), self._sensed_port.ticket(),
                    self._desired_state_port.ticket(), self._dynamics_port.ticket()}
@@ -91,7 +100,7 @@ class ImpedanceLoop(BundleLoop):
         """Start the smoothing filter at `torque` (N m) instead of 0: a robot switched on
         holding its posture already commands its feedforward and gravity torques."""
         state = context.get_mutable_discrete_state_vector().get_mutable_value()
-        state[self._crumbs + self._n:] = layout.finite_vector(
+        state[self._crumbs + self._n:self._crumbs + 2 * self._n] = layout.finite_vector(
             torque, self._n, "ImpedanceLoop initial torque", "N m")
 
     def _calc_bundle(self, context, out):
@@ -99,7 +108,7 @@ class ImpedanceLoop(BundleLoop):
         state = context.get_discrete_state_vector().value()
         breadcrumb.breadcrumb_reference(state, self._desired_state_port.Eval(context),
                                         context.get_time(), self._max_extrapolation,
-                                        self._scratch, 0)
+                                        self._deceleration, self._scratch, 0)
         if not kernel.impedance_law(self._params, self._sensed_port.Eval(context), dynamics,
                                     state, self._any_integrator, self._scratch,
                                     out.get_mutable_value()):
@@ -107,7 +116,8 @@ class ImpedanceLoop(BundleLoop):
             raise ValueError(f"ImpedanceLoop: torque_limit input = {limit}; must be >= 0")
 
     def _update(self, context, discrete_state):
-        kernel.impedance_update(self._params, self._bundle_port.Eval(context), self._enabled,
+        kernel.impedance_update(self._params, self._bundle_port.Eval(context),
+                                self._dynamics_port.Eval(context), self._enabled,
                                 self._period, self._any_integrator,
                                 discrete_state.get_mutable_value(0))
 

@@ -11,6 +11,7 @@ from r2_drake.multiloop.config import (
     common_period,
     nonnegative,
     stack,
+    stop_deceleration,
 )
 from r2_drake.multiloop.kernels import breadcrumb
 from r2_drake.multiloop.kernels import position as kernel
@@ -50,7 +51,8 @@ class PositionLoop(BundleLoop):
     fingers, whose "embedded" loops run on the brainstem. Direct feedthrough (`__init__.py`).
     """
 
-    def __init__(self, configs: list[PositionLoopConfig], actuators: ActuatorModel):
+    def __init__(self, configs: list[PositionLoopConfig], actuators: ActuatorModel,
+                 deceleration=None):
         super().__init__(common_period(configs, "PositionLoop"))
         n = check_size(actuators, configs, "PositionLoop")
         ki = nonnegative(configs, "ki", "PositionLoop")
@@ -62,6 +64,7 @@ class PositionLoop(BundleLoop):
             max_extrapolation, nonnegative(configs, "kp", "PositionLoop"), ki, feedforward,
             gear, gear * feedforward])
         self._max_extrapolation = max_extrapolation.copy()
+        self._deceleration = stop_deceleration(deceleration, n, "PositionLoop")
         self._scratch = np.zeros(8 * n + 3)  # the reference, consumed within one law call
 
         self._sensed_port = self.DeclareVectorInputPort(
@@ -82,7 +85,7 @@ class PositionLoop(BundleLoop):
         state = context.get_discrete_state_vector().value()
         breadcrumb.breadcrumb_reference(state, self._desired_state_port.Eval(context),
                                         context.get_time(), self._max_extrapolation,
-                                        self._scratch, 0)
+                                        self._deceleration, self._scratch, 0)
         kernel.position_law(self._params, self._sensed_port.Eval(context), state,
                             self._any_ki, self._scratch, out.get_mutable_value())
 

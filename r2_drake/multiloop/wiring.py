@@ -100,7 +100,8 @@ def add_series_elastic_loops(builder: DiagramBuilder, gains: Sequence[SeriesElas
                              latch: bool = False) -> SeriesElasticLoops:
     """Impedance -> torque -> velocity -> current for the joints of `gains` (one per joint)."""
     impedance = builder.AddNamedSystem(
-        f"{prefix}/impedance_loop", ImpedanceLoop([g.impedance for g in gains]))
+        f"{prefix}/impedance_loop", ImpedanceLoop(
+            [g.impedance for g in gains], [g.velocity.hardstop_deceleration for g in gains]))
     torque = builder.AddNamedSystem(
         f"{prefix}/torque_loop", TorqueLoop([g.torque for g in gains], actuators))
     velocity, current, hold, voltage, bridge_open = _add_inner(
@@ -115,7 +116,9 @@ def add_rigid_loops(builder: DiagramBuilder, gains: Sequence[RigidJointGains],
                     latch: bool = False) -> RigidLoops:
     """Position -> velocity -> current for the joints of `gains` (one rate per call)."""
     position = builder.AddNamedSystem(
-        f"{prefix}/position_loop", PositionLoop([g.position for g in gains], actuators))
+        f"{prefix}/position_loop", PositionLoop(
+            [g.position for g in gains], actuators,
+            [g.velocity.hardstop_deceleration for g in gains]))
     velocity, current, hold, voltage, bridge_open = _add_inner(
         builder, prefix, gains, actuators, latch, series_elastic=False)
     builder.Connect(position.get_bundle_output_port(),

@@ -21,9 +21,12 @@ SIGNALS = {
     "encoder": ("encoder", None),  # motor_position, electrical_angle and counts together
     "phase_current_a": ("phase_currents", "phase_current_a"),
     "phase_current_b": ("phase_currents", "phase_current_b"),
-    "command_link": ("desired_state", None),  # position and velocity commands together
+    "command_link": ("desired_state", None),  # RoboDyn's whole packet: `LINK_VECTORS`
     "bridge": ("bridge", None),  # the power stage between the drive and the winding
 }
+# The command link carries both of RoboDyn's 50 Hz vectors to a drive: the breadcrumbs and
+# the dynamics (stiffness, damping, torque limit, torque feedforward, gravity torque).
+LINK_VECTORS = ("desired_state", "dynamics")
 _ENCODER_KINDS = ("nan", "zero", "stuck", "dropout")  # the counts fail as a whole
 _LINK_KINDS = ("nan", "dropout")  # a corrupted packet; packets lost (the last one stays)
 # open: no current path (as a drive's own open bridge); stuck: at `value` volts whatever the

@@ -116,6 +116,8 @@ def add_brainstem(builder, config: StationConfig, models: RigidModels,
                                          config.robodyn_period)
         connect(chain.loops.current.get_joint_fault_output_port(),
                 monitor.get_joint_fault_input_port())
+        connect(chain.loops.impedance.get_command_stale_output_port(),
+                monitor.get_command_stale_input_port())
         # RoboDyn's 50 Hz signals gathered in C++: one input of the 5 kHz ImpedanceLoop.
         dynamics = add(f"{chain.name}/dynamics", Multiplexer([n_se] * 5))
         for i, port in enumerate((desired_dynamics.get_stiffness_output_port(),
@@ -124,7 +126,9 @@ def add_brainstem(builder, config: StationConfig, models: RigidModels,
                                   inverse_dynamics.get_feedforward_torque_output_port(),
                                   inverse_dynamics.get_gravity_torque_output_port())):
             connect(port, dynamics.get_input_port(i))
-        connect(dynamics.get_output_port(0), chain.loops.impedance.get_dynamics_input_port())
+        connect(with_faults(builder, chain.name, "dynamics", dynamics.get_output_port(0),
+                            layout.dynamics(n_se), chain.joint_names, config),
+                chain.loops.impedance.get_dynamics_input_port())
     return Brainstem(models, commands, monitor, manager, inverse_dynamics, desired_dynamics,
                      torque_limits, gravity_scale, residual)
 

@@ -155,6 +155,7 @@ def add_station(builder: DiagramBuilder, config: StationConfig) -> Station:
     config.check()
     actuation = load_actuation()
     gains = load_multiloop_gains(DIAGRAMS_DIR / config.multiloop_gains)
+    gains.check_command_period(config.robodyn_period, config.multiloop_gains)
     inner = DiagramBuilder()
     side = add_plant_side(inner, config, actuation)
     models = build_models(config, actuation)

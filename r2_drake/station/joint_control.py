@@ -25,7 +25,7 @@ from r2_drake.multiloop.wiring import (
     connect_driver_signals,
 )
 from r2_drake.plant.drive_index import actuator_names
-from r2_drake.plant.fault_injector import SIGNALS, FaultInjector
+from r2_drake.plant.fault_injector import LINK_VECTORS, SIGNALS, FaultInjector
 from r2_drake.station.config import StationConfig
 from r2_drake.station.plant_side import DriverSensors, PlantSide, add_driver_sensors
 
@@ -150,7 +150,8 @@ def with_faults(builder, prefix, key, port, fields, names, config: StationConfig
     channels = []
     for fault in config.faults:
         vector, field = SIGNALS[fault.signal]
-        if vector != key or fault.joint not in names or (kinds and fault.kind not in kinds):
+        vectors = LINK_VECTORS if fault.signal == "command_link" else (vector,)
+        if key not in vectors or fault.joint not in names or (kinds and fault.kind not in kinds):
             continue
         joint = names.index(fault.joint)
         if field is not None and field not in dict(fields.fields):

@@ -19,7 +19,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from r2_drake import cli
 from r2_drake.model import add_r2
 from r2_drake.model.posture import set_link_angles
-from r2_drake.multiloop.config import load_multiloop_gains
+from r2_drake.multiloop import ImpedanceLoop
+from r2_drake.multiloop.config import ImpedanceLoopConfig, load_multiloop_gains
 from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.plant.config import ElectricsConfig, PlantConfig, SensorConfig
 from r2_drake.station import build_station, load_station_config
@@ -120,6 +121,9 @@ STATION_BUILDS = [  # a draw.yaml line changed: refused when the station is buil
     ("robodyn_period: 0.02", "robodyn_period: 0.02\nfaults:\n  - {signal: encoder, "
                                 "joint: r2/bogus, kind: nan}",
      "faults.0..joint = 'r2/bogus' is not a driven joint"),
+    ("robodyn_period: 0.02", "robodyn_period: 0.03",
+     r"multiloop_gains.yaml: leg.impedance.max_extrapolation = 0.025 s; must exceed "
+     r"robodyn_period = 0.03 s"),
 ]
 
 
@@ -200,6 +204,10 @@ class BadInputTest(unittest.TestCase):
             (lambda: StationConfig(robodyn_period=math.inf).check(), "robodyn_period = inf"),
             (lambda: StationConfig(plant=PlantConfig(sensors=SensorConfig(
                 period=math.nan))).check(), "SensorConfig.period = nan"),
+            (lambda: ImpedanceLoop([ImpedanceLoopConfig()] * 2, [5.0, 0.0]),
+             r"ImpedanceLoop: deceleration = \[5. 0.\]; allowed: 2 values"),
+            (lambda: ImpedanceLoop([ImpedanceLoopConfig()] * 2, [5.0]),
+             r"ImpedanceLoop: deceleration = \[5.\]; allowed: 2 values"),
         ]
         for call, expected in cases:
             with self.subTest(expected), self.assertRaisesRegex(ValueError, expected):

@@ -159,7 +159,7 @@ class CacheTest(unittest.TestCase):
         # the estimate and speed the update saw, the implausible ticks, and the sensor
         # checks' ticks, two residuals, two positions and primed flag.
         sizes = {"CurrentLoop": 13 * n, "VelocityLoop": n, "VelocityLoop rigid": n,
-                 "TorqueLoop": 2 * n, "ImpedanceLoop": crumbs + 2 * n,
+                 "TorqueLoop": 2 * n, "ImpedanceLoop": crumbs + 7 * n,
                  "PositionLoop": crumbs + n}
         for name, (loop, _, _) in loops().items():
             with self.subTest(loop=name):

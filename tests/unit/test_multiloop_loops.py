@@ -143,9 +143,9 @@ class TorqueLoopTest(unittest.TestCase):
 
 
 class ImpedanceLoopTest(unittest.TestCase):
-    def make(self, n=2, **config):
+    def make(self, n=2, deceleration=None, **config):
         cfg = ImpedanceLoopConfig(period=T, filter_time_constant=0.0, **config)
-        loop = ImpedanceLoop([cfg] * n)
+        loop = ImpedanceLoop([cfg] * n, deceleration)
         context = loop.CreateDefaultContext()
         fix(loop, context,
             sensed=pack(layout.sensed(n, True), position=np.zeros(n), velocity=np.zeros(n)),
@@ -244,34 +244,56 @@ class ImpedanceLoopTest(unittest.TestCase):
         self.assertAlmostEqual(loop.get_acceleration_desired_output_port().Eval(context)[0], a)
         self.assertAlmostEqual(at(0.03), 1.05 + 3.0 * 0.01 + 0.5 * a * 0.01**2)
         self.assertEqual(loop.get_command_stale_output_port().Eval(context)[0], 0.0)
-        self.assertAlmostEqual(at(0.1), 1.05 + 3.0 * 0.04 + 0.5 * a * 0.04**2)  # held
+        # Lost at age 0.04 s (t = 0.06): from there the reference brakes at the default
+        # 5 rad/s^2 from v_L = 3 + a 0.04 = 5 rad/s.
+        q_lost, v_lost, s = 1.05 + 3.0 * 0.04 + 0.5 * a * 0.04**2, 3.0 + a * 0.04, 0.04
+        self.assertAlmostEqual(at(0.1), q_lost + v_lost * s - 0.5 * 5.0 * s**2)
         self.assertEqual(loop.get_command_stale_output_port().Eval(context)[0], 1.0)
+        self.assertAlmostEqual(loop.get_acceleration_desired_output_port().Eval(context)[0],
+                               -5.0)
 
-    def test_a_joint_whose_crumbs_stop_is_held(self):
+    def test_a_joint_whose_crumbs_stop_brakes_to_rest(self):
         """The command watchdog: joint 0's crumbs stop (its link lost, or corrupted: NaN)
         while joint 1's keep arriving; joint 0 extrapolates its last crumb for
-        max_extrapolation and is then held there with zero velocity, flagged stale; joint 1
+        max_extrapolation, then (flagged stale) its reference brakes at its deceleration
+        (40 rad/s^2: from 2 rad/s to rest in 0.05 s) and is held where it stopped; joint 1
         follows its crumbs."""
         for lost in ([1.04, 2.0], [np.nan, np.nan]):
             with self.subTest(lost=lost):
-                loop, context = self.make(n=2, max_extrapolation=0.04)
+                loop, context = self.make(2, [40.0, 5.0], max_extrapolation=0.04)
                 fix(loop, context, dynamics=pack(
                     layout.dynamics(2), stiffness=[1.0, 1.0], damping=[0.0, 0.0],
                     torque_limit=[1e9, 1e9], torque_feedforward=[0.0, 0.0],
                     gravity_torque=[0.0, 0.0]))
                 tau = loop.get_feedback_torque_output_port()
                 stale = loop.get_command_stale_output_port()
-                for k, t in enumerate((0.0, 0.02, 0.04, 0.06, 0.08, 0.1)):
+                for k, t in enumerate((0.0, 0.02, 0.04, 0.06, 0.08, 0.1, 0.12, 0.14)):
                     q_0 = [1.0, 1.04][k] if k < 2 else lost[0]
                     fix(loop, context, desired_state=[q_0, 1.0 + 0.02 * k,
                                                       2.0 if k < 2 else lost[1], 1.0])
                     context.SetTime(t)
                     held = k >= 4  # joint 0's last crumb (t = 0.02) is over 0.04 s old
-                    expected_0 = 1.04 + 2.0 * min(t - 0.02, 0.04) if k >= 1 else 1.0
+                    braking = min(max(t - 0.06, 0.0), 0.05)  # s since the loss, to rest
+                    expected_0 = 1.04 + 2.0 * min(t - 0.02, 0.04) + 2.0 * braking \
+                        - 0.5 * 40.0 * braking**2 if k >= 1 else 1.0
                     np.testing.assert_allclose(tau.Eval(context), [expected_0, 1.0 + 0.02 * k],
                                                atol=1e-12, err_msg=f"t = {t}")
                     np.testing.assert_array_equal(stale.Eval(context), [float(held), 0.0])
                     step(loop, context)
+
+    def test_a_corrupted_dynamics_packet_keeps_the_last_one(self):
+        """A joint's dynamics with a NaN field (a corrupted packet on its command link) is
+        taken as none: the law runs on the last finite packet; the other joint on its own."""
+        loop, context = self.make(n=2)
+        feedback = loop.get_feedback_torque_output_port()
+        fix(loop, context, desired_state=[0.01, 0.02, 0.0, 0.0])
+        before = feedback.Eval(context).copy()
+        step(loop, context)
+        corrupted = pack(layout.dynamics(2), stiffness=[np.nan, 300.0], damping=[5.0, 5.0],
+                         torque_limit=[10.0, 10.0], torque_feedforward=[1.0, 1.0],
+                         gravity_torque=[2.0, 2.0])
+        fix(loop, context, dynamics=corrupted)
+        np.testing.assert_allclose(feedback.Eval(context), [before[0], 300.0 * 0.02])
 
     def test_a_finished_move_holds_its_target(self):
         """The move's last crumb is at rest (v_cmd = 0): the reference stays on it, with no

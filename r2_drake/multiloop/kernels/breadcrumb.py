@@ -11,7 +11,7 @@ def _finite_crumb(crumb, n, i):
 
 
 @JIT
-def breadcrumb_reference(state, crumb, t, max_extrapolation, out, at):
+def breadcrumb_reference(state, crumb, t, max_extrapolation, deceleration, out, at):
     """The outer loops' reference at time t for the input crumb [q_cmd, v_cmd], written to
     out[at:]: q_ref, v_ref, a_ref, stale (n each), the next state (4 n + 2) and 1.0 if the
     state changes.
@@ -32,13 +32,22 @@ def breadcrumb_reference(state, crumb, t, max_extrapolation, out, at):
     crumb when RoboDyn's own trajectory is smooth (a moving joint's crumb changes with every
     crumb, so t_j is t_crumb). A crumb with v_cmd exactly 0 is RoboDyn holding (a move's end):
     extrapolating the last segment's deceleration from it would pull the reference past the
-    target and, once past max_extrapolation, hold it there flagged stale; so it is held where
-    it is (a mid-move reversal lands on exactly 0.0 only by chance). The drive's command
-    watchdog: a joint whose crumb moves (v_cmd or a not 0) but has not changed for longer
-    than max_extrapolation (a stalled RoboDyn, or its command link lost while the others'
-    still arrive) is held there with zero velocity and acceleration (it must not drive away),
-    which is reported as `stale`. A joint's crumb with a non-finite value (a corrupted
-    packet) is taken as no new crumb for that joint.
+    target and, once past max_extrapolation, brake it there flagged stale; so it is held where
+    it is (a mid-move reversal lands on exactly 0.0 only by chance). A joint's crumb with a
+    non-finite value (a corrupted packet) is taken as no new crumb for that joint.
+
+    The drive's command watchdog (as a real drive: lost packets extrapolated, then a stop):
+    a joint whose crumb moves (v_cmd or a not 0) but has not changed for longer than
+    max_extrapolation (the link's period plus a margin: a stalled RoboDyn, or its command
+    link lost while the others' still arrive) is known to have lost its link. From then on
+    (s = age - max_extrapolation) its reference brakes, from the extrapolation's (q_L, v_L)
+    at the loss, to rest at the joint's `deceleration` D, and stays there (it must not drive
+    away); this is reported as `stale`:
+
+        q_ref = q_L + v_L s - sign(v_L) D s^2 / 2,  v_ref = v_L - sign(v_L) D s,
+        a_ref = -sign(v_L) D                      while s < |v_L| / D; then at rest
+
+    continuous in position and velocity at the loss (no step to zero velocity).
 
     State layout (one discrete-state group of size 4 n + 2):
     [q_cmd (n), v_cmd (n), a (n), t_crumb, primed, t_j (n)].
@@ -93,7 +102,22 @@ def breadcrumb_reference(state, crumb, t, max_extrapolation, out, at):
         age = t - out[stamps + i]
         dt = min(age, max_extrapolation[i])
         is_stale = age > max_extrapolation[i] and (v_c != 0.0 or a_c != 0.0)
-        out[q_ref + i] = q_c + v_c * dt + 0.5 * a_c * dt * dt
-        out[v_ref + i] = 0.0 if is_stale else v_c + a_c * dt
-        out[a_ref + i] = 0.0 if is_stale else a_c
+        q, v, a = q_c + v_c * dt + 0.5 * a_c * dt * dt, v_c + a_c * dt, a_c
+        if is_stale:  # the link is lost: brake from the reference at the loss to rest
+            q, v, a = _brake(q, v, age - max_extrapolation[i], deceleration[i])
+        out[q_ref + i] = q
+        out[v_ref + i] = v
+        out[a_ref + i] = a
         out[stale + i] = 1.0 if is_stale else 0.0
+
+
+@JIT
+def _brake(q_lost, v_lost, s, deceleration):
+    """(q, v, a) s after the loss of a reference at (q_lost, v_lost) braking to rest at
+    `deceleration`: continuous in position and velocity, then held where it stopped."""
+    sign = 1.0 if v_lost > 0.0 else (-1.0 if v_lost < 0.0 else 0.0)
+    stop = abs(v_lost) / deceleration
+    if s >= stop:
+        return q_lost + 0.5 * v_lost * stop, 0.0, 0.0
+    return q_lost + v_lost * s - 0.5 * sign * deceleration * s * s, \
+        v_lost - sign * deceleration * s, -sign * deceleration

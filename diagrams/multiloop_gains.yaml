@@ -15,7 +15,11 @@
 # speed by position_tolerance, for sensor_time (0.4 ms; integrals leaking over check_window,
 # 20 ms), opens its bridge and latches a joint fault; phase currents more than
 # plausibility_ratio (0.1) x its limit off the winding model for plausibility_time (0.6 ms)
-# make it run sensorless. Command watchdog (impedance/position max_extrapolation, 25 ms: a
+# make it run sensorless. Torque plausibility (with sensor_check, series-elastic groups): the
+# spring torque k_s x deflection against k_t N i minus the modelled friction and rotor
+# inertia, low-passed over torque_filter_time (5 ms), off by more than
+# torque_tolerance_ratio (0.2) x k_t N current_limit for torque_check_time (2 ms): fault 7,
+# bridge open. Command watchdog (impedance/position max_extrapolation, 25 ms: a
 # 50 Hz breadcrumb 5 ms overdue): the link is lost, the reference brakes to rest at the
 # group's velocity.hardstop_deceleration.
 leg:

@@ -122,7 +122,8 @@ FAULT_NAMES = {1: "over-current trip", 2: "non-finite input",
                3: "phase currents implausible: sensorless",
                4: "motor speed against motor encoder",
                5: "motor encoder against link position + spring deflection",
-               6: "link speed against link position"}
+               6: "link speed against link position",
+               7: "spring torque against motor current"}
 DRIVING_FAULTS = frozenset({3})  # codes with which the drive still drives (bridge closed)
 
 
@@ -130,14 +131,15 @@ def current(n: int) -> Layout:
     """joint_fault (latched): 0 none, 1 over-current trip, 2 non-finite input, 3 implausible
     phase currents (running sensorless), 4 motor speed against the motor encoder, 5 motor
     encoder against link position plus spring deflection, 6 link speed against link
-    position (all but 3: the bridge open, `bridge_open` 1.0). measured: the current estimate
-    the law used; motor_velocity: the speed it used; d_current: the measured d-axis
-    current; sensor_ticks and the residuals, motor_position, link_position: what the sensor
-    checks compare the next tick with (`kernels.current_law`)."""
+    position, 7 spring torque against the torque the motor current implies (all but 3: the
+    bridge open, `bridge_open` 1.0). measured: the current estimate the law used;
+    motor_velocity: the speed it used; d_current: the measured d-axis current; sensor_ticks
+    and the residuals, motor_position, link_position, torque_residual [N m], torque_ticks:
+    what the sensor checks compare the next tick with (`kernels.current.current_law`)."""
     return _layout(n, "voltage", "voltage_saturated", "error", "predicted", "over_ticks",
                    "joint_fault", "measured", "motor_velocity", "d_current", "sensor_ticks",
                    "motor_residual", "link_residual", "motor_position", "link_position",
-                   "bridge_open")
+                   "bridge_open", "torque_residual", "torque_ticks")
 
 
 def declare_field_outputs(system, bundle_port, layout: Layout, names, prerequisites):

@@ -53,6 +53,14 @@ class CurrentLoopConfig:
     position_tolerance: float = 5.0e-4  # rad, joint side
     check_window: float = 0.02  # s
     sensor_time: float = 0.0004  # s
+    # Torque plausibility (with sensor_check, series-elastic joints): the spring torque k_s x
+    # deflection against the torque the measured current implies at the spring (k_t N i minus
+    # the modelled friction and rotor inertia), low-passed over torque_filter_time; off by
+    # more than torque_tolerance_ratio x the motor's torque at its current limit (k_t N
+    # current_limit) for torque_check_time opens the bridge and latches fault 7.
+    torque_tolerance_ratio: float = 0.2
+    torque_filter_time: float = 0.005  # s
+    torque_check_time: float = 0.002  # s
 
 
 @dataclasses.dataclass
@@ -100,7 +108,8 @@ class PositionLoopConfig:
 # Loop-config fields that must be > 0 (every other number must be >= 0).
 POSITIVE_FIELDS = frozenset({
     "period", "trip_current_ratio", "trip_time", "plausibility_ratio", "plausibility_time",
-    "coulomb_smoothing_velocity", "hardstop_deceleration"})
+    "coulomb_smoothing_velocity", "hardstop_deceleration", "torque_tolerance_ratio",
+    "torque_filter_time", "torque_check_time"})
 
 
 @dataclasses.dataclass

@@ -7,6 +7,7 @@ from r2_drake.multiloop.bundle_loop import BundleLoop
 from r2_drake.multiloop.config import (
     ActuatorModel,
     CurrentLoopConfig,
+    VelocityLoopConfig,
     check_size,
     common_period,
     nonnegative,
@@ -106,7 +107,7 @@ class CurrentLoop(BundleLoop):
     """
 
     def __init__(self, configs: list[CurrentLoopConfig], actuators: ActuatorModel, *,
-                 series_elastic: bool):
+                 series_elastic: bool, coulomb_smoothing=None):
         super().__init__(common_period(configs, "CurrentLoop"))
         n = check_size(actuators, configs, "CurrentLoop")
         sensed = stack(configs, "current_feedback").astype(bool)
@@ -133,7 +134,8 @@ class CurrentLoop(BundleLoop):
             np.exp(-self._period / positive(configs, "check_window", "CurrentLoop")),
             np.maximum(np.round(positive(configs, "sensor_time", "CurrentLoop")
                                 / self._period), 1.0), np.full(n, self._period),
-            1.0 - np.exp(-self._period / positive(configs, "observer_time", "CurrentLoop"))])
+            1.0 - np.exp(-self._period / positive(configs, "observer_time", "CurrentLoop")),
+            *self._torque_check_rows(configs, actuators, series_elastic, coulomb_smoothing)])
         self._series_elastic = series_elastic
         self._current_limit = actuators.current_limit
         self._no_phases = np.zeros(n)  # read in place of the phases when all are sensorless
@@ -150,8 +152,9 @@ class CurrentLoop(BundleLoop):
         # any is sensorless, ticks over the trip current, joint fault, the current estimate
         # [A] and motor speed [rad/s] the update saw, ticks of implausible phases, ticks of
         # implausible sensors, the motor [rad] and link [rad] residuals, the motor encoder
-        # and link positions [rad] of the last tick, primed (n each)]
-        self.DeclareDiscreteState(n * (self._any_sensed + (not self._all_sensed) + 11))
+        # and link positions [rad] of the last tick, primed, the torque check's filtered
+        # residual [N m] and ticks (n each)]
+        self.DeclareDiscreteState(n * (self._any_sensed + (not self._all_sensed) + 13))
         # The bridges' applied voltage (MotorElectrics.applied_voltage): read by the update's
         # plausibility check only; unconnected, the phases are not checked.
         self._applied_voltage_port = self.DeclareVectorInputPort("applied_voltage", n)
@@ -172,6 +175,26 @@ class CurrentLoop(BundleLoop):
         self._current_limited_port = self.DeclareVectorOutputPort(
             "current_limited", n, self._calc_current_limited,
             {self._current_command_port.ticket()})
+
+    def _torque_check_rows(self, configs, actuators, series_elastic, coulomb_smoothing):
+        """Rows 22-30 of the kernel's parameters (`kernels.current.current_law`); k_s = 0
+        (row 22) where the check is off: rigid joints, or sensor_check off."""
+        n, gear = actuators.size, actuators.gear_ratio
+        smoothing = np.full(n, VelocityLoopConfig.coulomb_smoothing_velocity) \
+            if coulomb_smoothing is None else np.asarray(coulomb_smoothing, dtype=float)
+        if smoothing.shape != (n,) or not np.all(smoothing > 0):
+            raise ValueError(f"CurrentLoop: coulomb_smoothing = {smoothing}; allowed: {n} "
+                             "values (one per joint), each > 0 [rad/s, motor side]")
+        on = stack(configs, "sensor_check") * float(series_elastic)
+        motor_torque = actuators.torque_constant * gear
+        return (on * actuators.spring_stiffness, motor_torque, gear * actuators.coulomb_friction,
+                1.0 / smoothing, gear * actuators.viscous_friction,
+                gear * actuators.rotor_inertia / self._period,
+                np.exp(-self._period / positive(configs, "torque_filter_time", "CurrentLoop")),
+                positive(configs, "torque_tolerance_ratio", "CurrentLoop") * motor_torque
+                * actuators.current_limit,
+                np.maximum(np.round(positive(configs, "torque_check_time", "CurrentLoop")
+                                    / self._period), 1.0))
 
     def set_initial_current(self, context, current) -> None:
         """Start with the winding believed at `current` [A] (the sensorless prediction and

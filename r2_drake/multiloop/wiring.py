@@ -79,7 +79,8 @@ def _add_inner(builder, prefix, gains, actuators, latch, series_elastic):
         VelocityLoop([g.velocity for g in gains], actuators, series_elastic=series_elastic))
     current = builder.AddNamedSystem(
         f"{prefix}/current_loop",
-        CurrentLoop([g.current for g in gains], actuators, series_elastic=series_elastic))
+        CurrentLoop([g.current for g in gains], actuators, series_elastic=series_elastic,
+                    coulomb_smoothing=[g.velocity.coulomb_smoothing_velocity for g in gains]))
     builder.Connect(velocity.get_bundle_output_port(), current.get_current_command_input_port())
     holds, signals = [], []
     for field in ("voltage", "bridge_open"):

@@ -33,7 +33,7 @@ class CurrentLoopTest(unittest.TestCase):
         inputs, outputs = ports(loop)
         self.assertEqual(inputs, {"current_command": 8, "phase_currents": 4, "encoder": 6,
                                   "sensed": 8, "applied_voltage": 2})
-        self.assertEqual(outputs, {"bundle": 30, "voltage": 2, "voltage_saturated": 2,
+        self.assertEqual(outputs, {"bundle": 34, "voltage": 2, "voltage_saturated": 2,
                                    "current_limited": 2, "joint_fault": 2, "bridge_open": 2})
         self.assertEqual(loop.layout, layout.current(N))
         self.assertEqual(ports(self.make(series_elastic=False))[0]["sensed"], 6)
@@ -197,6 +197,28 @@ class CurrentLoopTest(unittest.TestCase):
                 np.testing.assert_array_equal(
                     loop.get_bridge_open_output_port().Eval(context), [1.0, 0.0])
                 self.assertEqual(loop.get_voltage_output_port().Eval(context)[0], 0.0)
+
+    def test_spring_torque_against_the_current_opens_the_bridge(self):
+        """Joint 0's deflection says 50 N m while its 0.5 A imply 2.5 N m (k_t N i; at rest,
+        no friction or inertia): off by more than 0.2 x k_t N current_limit (5 N m) once
+        the 5 ms filter has crossed it, for torque_check_time (2 ms): fault 7; joint 1,
+        consistent, drives on. The position checks agree (encoder = N (link +
+        deflection)), so only the torque check sees it."""
+        gear = np.array([100.0, 160.0])
+        deflection = np.array([0.05, 0.5 * 0.1 * 160 * 0.5 / 4000.0])  # joint 1: k d = k_t N i
+        link = np.zeros(2)
+        loop, context = self._checked(gear * (link + deflection), link, deflection,
+                                      np.zeros(2), np.zeros(2))
+        fault = loop.get_joint_fault_output_port()
+        ticks = 0
+        while fault.Eval(context)[0] == 0.0 and ticks < 100:
+            step(loop, context)
+            ticks += 1
+        np.testing.assert_array_equal(fault.Eval(context), [7.0, 0.0])
+        decay = np.exp(-T / 0.005)
+        crossing = int(np.ceil(np.log(1.0 - 5.0 / 47.5) / np.log(decay)))  # ticks
+        # the output after k updates is the (k + 1)-th evaluation of the filter
+        self.assertEqual(ticks + 1, crossing + round(0.002 / T) - 1)
 
     def test_a_wrong_commutation_angle_is_implausible_current_sensing(self):
         """Phases read at a wrong angle show a d-axis current the drive never commands: the

@@ -157,8 +157,9 @@ class CacheTest(unittest.TestCase):
         crumbs = layout.crumbs_size(n)
         # CurrentLoop: I and p (one joint each kind here), the over-current ticks, the fault,
         # the estimate and speed the update saw, the implausible ticks, and the sensor
-        # checks' ticks, two residuals, two positions and primed flag.
-        sizes = {"CurrentLoop": 13 * n, "VelocityLoop": n, "VelocityLoop rigid": n,
+        # checks' ticks, two residuals, two positions and primed flag, the torque check's
+        # residual and ticks.
+        sizes = {"CurrentLoop": 15 * n, "VelocityLoop": n, "VelocityLoop rigid": n,
                  "TorqueLoop": 2 * n, "ImpedanceLoop": crumbs + 7 * n,
                  "PositionLoop": crumbs + n}
         for name, (loop, _, _) in loops().items():
@@ -169,7 +170,7 @@ class CacheTest(unittest.TestCase):
         for feedback in (True, False):  # only I, or only p; then the rest
             loop = CurrentLoop([CurrentLoopConfig(period=T, current_feedback=feedback)] * 2,
                                actuators(), series_elastic=True)
-            self.assertEqual(loop.CreateDefaultContext().get_discrete_state(0).size(), 12 * n)
+            self.assertEqual(loop.CreateDefaultContext().get_discrete_state(0).size(), 14 * n)
 
     def test_feedthrough(self):
         systems = {name: loop for name, (loop, _, _) in loops().items()}

@@ -40,15 +40,17 @@ def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed
     current, 11 trip ticks, 12 plausibility tolerance [A], 13 plausibility ticks, 14 sensor
     check (1/0), 15 gear ratio, 16 speed tolerance [rad, motor], 17 position tolerance [rad,
     joint], 18 the residuals' leak per tick, 19 sensor ticks, 20 period [s], 21 the current
-    observer's gain per tick (`current_update`).
+    observer's gain per tick (`current_update`); the torque check (`_torque_check`, 0 in row
+    22: off): 22 k_s, 23 k_t N, 24 N F_c, 25 1 / w_s, 26 N b, 27 N J_m / T, 28 its filter's
+    decay per tick, 29 its tolerance [N m], 30 its ticks.
     state = [I (n), p (n), over_ticks (n), fault (n), m (n), w (n), implausible (n),
     sensor_ticks (n), motor residual (n), link residual (n), motor position (n), link
-    position (n), primed (n)] (I only where some joint is sensed, p only where some is
-    sensorless); m, w: the current estimate and motor speed the update last saw; the last
-    four: what the sensor checks compare the next tick with. out: `layout.current`. The
-    phase and encoder inputs are read only when any_sensed. Fault 1, 2, 4, 5, 6: the bridge
-    is open (latched); fault 3: the phase sensing is implausible and the joint runs
-    sensorless on m."""
+    position (n), primed (n), torque residual (n), torque ticks (n)] (I only where some
+    joint is sensed, p only where some is sensorless); m, w: the current estimate and motor
+    speed the update last saw; the rest: what the sensor checks compare the next tick with.
+    out: `layout.current`. The phase and encoder inputs are read only when any_sensed. Fault
+    1, 2, 4, 5, 6, 7: the bridge is open (latched); fault 3: the phase sensing is
+    implausible and the joint runs sensorless on m."""
     n = p.shape[1]
     safety = n * ((1 if any_sensed else 0) + (0 if all_sensed else 1))
     for i in range(n):
@@ -87,10 +89,14 @@ def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed
         out[3 * n + i] = 0.0 if all_sensed else p[4, i] * i_hat + p[5, i] * (v - p[7, i] * omega)
         over = state[safety + i] + 1.0 if p[3, i] != 0.0 and magnitude > p[10, i] else 0.0
         code, ticks, r_motor, r_link, theta, position = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        torque_residual, torque_ticks = 0.0, 0.0
         if any_sensed and p[14, i] != 0.0:
             code, ticks, r_motor, r_link, theta, position, ok = _sensor_check(
                 p, sensed, encoder, state, safety, n, i, series_elastic)
             finite = finite and ok
+            if ok and series_elastic and p[22, i] != 0.0:
+                torque_residual, torque_ticks = _torque_check(p, sensed, state, safety, n, i,
+                                                              measured)
         if fault == 0.0 or fault == 3.0:
             if not finite:
                 fault = 2.0
@@ -98,6 +104,8 @@ def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed
                 fault = 1.0
             elif code != 0.0 and ticks >= p[19, i]:
                 fault = code
+            elif torque_ticks >= p[30, i]:
+                fault = 7.0
         out[4 * n + i] = over
         out[5 * n + i] = fault
         out[6 * n + i] = measured
@@ -109,6 +117,8 @@ def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed
         out[12 * n + i] = theta
         out[13 * n + i] = position
         out[14 * n + i] = 0.0
+        out[15 * n + i] = torque_residual
+        out[16 * n + i] = torque_ticks
         if fault != 0.0 and fault != 3.0:  # open bridge: no voltage, integrator and model held
             out[i], out[n + i], out[2 * n + i] = 0.0, 0.0, 0.0
             if not all_sensed:
@@ -118,6 +128,23 @@ def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed
             for field in range(6, 14):
                 out[field * n + i] = 0.0
             out[14 * n + i] = 1.0
+            out[15 * n + i], out[16 * n + i] = 0.0, 0.0
+
+
+@JIT
+def _torque_check(p, sensed, state, safety, n, i, current):
+    """Joint i's spring torque k_s x deflection against the torque its measured q-axis
+    `current` implies at the spring (the motor's equation, joint side: N (k_t i - F_c
+    tanh(w / w_s) - b w - J_m dw/dt), dw the motor speed's change since the last tick),
+    low-passed (p[28] per tick): (the filtered residual [N m], ticks over p[29])."""
+    omega, deflection = sensed[i], sensed[3 * n + i]
+    change = omega - state[safety + 3 * n + i] if state[safety + 10 * n + i] != 0.0 else 0.0
+    implied = (p[23, i] * current - p[24, i] * math.tanh(omega * p[25, i]) - p[26, i] * omega
+               - p[27, i] * change)
+    residual = p[22, i] * deflection - implied
+    filtered = p[28, i] * state[safety + 11 * n + i] + (1.0 - p[28, i]) * residual
+    ticks = state[safety + 12 * n + i] + 1.0 if abs(filtered) > p[29, i] else 0.0
+    return filtered, ticks
 
 
 @JIT
@@ -159,7 +186,7 @@ def current_update(p, bundle, applied, check, any_sensed, all_sensed, period, st
     q error until the phases are no longer believed (so a fault that grows over the
     tolerance is mostly not taken in when the joint goes sensorless), the prediction alone
     after. Unchecked, the estimate is the measurement."""
-    n = bundle.size // 15
+    n = bundle.size // 17
     safety = n * ((1 if any_sensed else 0) + (0 if all_sensed else 1))
     for i in range(n):
         fault = bundle[5 * n + i]
@@ -194,4 +221,6 @@ def current_update(p, bundle, applied, check, any_sensed, all_sensed, period, st
             for k in range(5):  # sensor ticks, the residuals, the positions
                 state[safety + (5 + k) * n + i] = bundle[(9 + k) * n + i]
             state[safety + 10 * n + i] = 1.0
+            state[safety + 11 * n + i] = bundle[15 * n + i]  # the torque check's residual
+            state[safety + 12 * n + i] = bundle[16 * n + i]  # and ticks
 

@@ -4,8 +4,9 @@ Writes DIR/faults.json (`cases`, one per fault, and `totals`, with the targets: 
 0 NaN in the plant, the true current above 1.2 x its limit for at most 1 ms under a sensor
 fault, a lost command link held within 0.1 s with its limb's tip drifting less than 1 cm, a
 bridge fault detected within 2 ms) and DIR/faults.png,
-prints the table; exit status 1 if a target was missed. `--quick`: five faults on the leg
-joint (a NaN deflection, a stuck encoder, a lost phase, a speed spike, a lost command link).
+prints the table; exit status 1 if a target was missed. `--quick`: six faults on the leg
+(a NaN deflection, a stuck encoder, a lost phase, a speed spike, a lost command link, a NaN
+from its load cell).
 """
 
 import dataclasses
@@ -20,7 +21,7 @@ from r2_drake.io.plots import plot_fault_campaign
 def configure(parser) -> None:
     add_out_argument(parser, "faults")
     parser.add_argument("--quick", action="store_true",
-                        help="five faults on the leg joint instead of the whole campaign")
+                        help="six faults on the leg instead of the whole campaign")
 
 
 def run(args) -> int:

@@ -10,6 +10,10 @@ the true current spent above TRIP_BOUND x its limit, the largest true current ov
 limit and true spring torque over the joint's rating, the largest excursion of the limb's
 tip (TIPS) from the twin's, for a command-link loss the tip's drift once held, any NaN in
 the plant's state, and a crash (any exception, recorded, never ending the campaign).
+A load-cell fault is put on the limb's cell (CELLS); no drive reads the cells, so its
+detection is the tap rule's (the one safety-relevant reader: a tap resumes motion), fed
+the cell's force every RoboDyn period as the interact experiment does: a non-finite sample
+is a sensor fault.
 """
 
 import dataclasses
@@ -19,6 +23,7 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from r2_drake.experiments.tap_rule import TapRule, TapRuleParams
 from r2_drake.model.actuation import load_actuation
 from r2_drake.performance.station_cost import bench_config
 from r2_drake.plant.drive_index import drive_index
@@ -28,6 +33,7 @@ from r2_drake.station.supervisor import Supervisor
 
 JOINTS = ("r2/left_leg/joint3", "r2/left_arm/joint1")
 TIPS = ("r2/left_leg/gripper/tip", "r2/left_palm")  # the end of each joint's limb
+CELLS = ("r2/left_leg/ati", "r2/left_arm/forearm/jr3")  # each joint's limb's load cell
 FAULT_START = 0.1  # s
 GOAL_OFFSET = 0.1  # rad, both joints
 GOAL_SECONDS = 0.4  # s
@@ -38,12 +44,14 @@ LINK_HOLD_SECONDS = 0.1  # a lost command link holds the joint within this (s) .
 LINK_DRIFT_M = 0.01  # ... and its limb's tip then drifts less than this (m)
 BRIDGE_TRIP_SECONDS = 0.002  # a bridge fault is detected (the bridge power cut) within this
 SENSOR_SIGNALS = tuple(s for s in SIGNALS if s not in ("command_link", "bridge"))
+# N for a load cell's offset (its spike 10 x, noise std): about a tap's force (20 N peak)
 # A fault's size per signal (offset; a spike is 10 x it, noise its standard deviation).
 SIZES = {"motor_velocity": 50.0, "link_position": 0.01, "link_velocity": 1.0,
          "spring_deflection": 0.002, "encoder": 0.0, "phase_current_a": 2.0,
-         "phase_current_b": 2.0, "command_link": 0.0, "bridge": 48.0}  # bridge: stuck at [V]
+         "phase_current_b": 2.0, "command_link": 0.0, "bridge": 48.0,  # bridge: stuck at [V]
+         "load_cell": 5.0}
 QUICK = (("spring_deflection", "nan"), ("encoder", "stuck"), ("phase_current_a", "zero"),
-         ("motor_velocity", "spike"), ("command_link", "dropout"))
+         ("motor_velocity", "spike"), ("command_link", "dropout"), ("load_cell", "nan"))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -66,8 +74,15 @@ def cases(quick: bool = False) -> list[FaultConfig]:
     pairs = QUICK if quick else [(signal, kind) for signal in SIGNALS
                                  for kind in kinds_for(signal)]
     joints = JOINTS[:1] if quick else JOINTS
-    return [FaultConfig(signal, joint, kind, start=FAULT_START, value=_value(signal, kind))
+    return [FaultConfig(signal, CELLS[JOINTS.index(joint)] if signal == "load_cell" else joint,
+                        kind, start=FAULT_START, value=_value(signal, kind))
             for joint in joints for signal, kind in pairs]
+
+
+def _joint(fault: FaultConfig) -> int:
+    """The index in JOINTS of the joint (or the load cell's limb) a fault is on."""
+    return CELLS.index(fault.joint) if fault.signal == "load_cell" else JOINTS.index(
+        fault.joint)
 
 
 def _value(signal: str, kind: str) -> float:
@@ -85,6 +100,7 @@ class _Run:
     faults: np.ndarray  # (JOINTS, samples) joint_fault codes
     stale: np.ndarray  # (JOINTS, samples) command_stale (the watchdog's hold)
     tips: np.ndarray  # (JOINTS, samples, 3) tip positions in the world [m]
+    cell_forces: np.ndarray  # (CELLS, samples, 3) the load cells' forces as read [N]
     nan: bool
     current_limits: np.ndarray
     torque_ratings: np.ndarray
@@ -97,7 +113,8 @@ def _run(fault: FaultConfig | None) -> _Run:
     plant, step = station.plant, config.plant.multibody.time_step
     logs = {key: LogVectorOutput(station.port(port), builder, step)
             for key, port in (("state", "plant_state"), ("current", "motor_current"),
-                              ("fault", "joint_fault"), ("stale", "command_stale"))}
+                              ("fault", "joint_fault"), ("stale", "command_stale"),
+                              ("cell", "load_cell_wrench"))}
     simulator = station.simulator(builder.Build())
     context = simulator.get_mutable_context()
     Supervisor(station, context).submit_offset_goal(dict.fromkeys(JOINTS, GOAL_OFFSET),
@@ -109,10 +126,13 @@ def _run(fault: FaultConfig | None) -> _Run:
     currents = data["current"][[station.columns("motor_current").index(j) for j in JOINTS]]
     faults = data["fault"][[station.columns("joint_fault").index(j) for j in JOINTS]]
     stale = data["stale"][[station.columns("command_stale").index(j) for j in JOINTS]]
+    cell_columns = station.columns("load_cell_wrench")
+    forces = np.stack([data["cell"][[cell_columns.index(f"{cell}/{axis}")
+                                     for axis in ("fx", "fy", "fz")]].T for cell in CELLS])
     nan = not np.isfinite(state).all()
     return _Run(logs["state"].FindLog(context).sample_times(), currents,
                 drives.column("spring_stiffness")[:, None] * state[drives.spring_q],
-                faults, stale, None if nan else _tips(plant, state), nan,
+                faults, stale, None if nan else _tips(plant, state), forces, nan,
                 drives.column("current_limit"), drives.column("torque_limit"))
 
 
@@ -127,8 +147,19 @@ def _tips(plant, state) -> np.ndarray:
     return tips
 
 
+def _tap_rule_fault(run: _Run, j: int, period: float) -> float:
+    """When the tap rule, fed cell j's force every `period` (s), saw a sensor fault (NaN:
+    never)."""
+    rule = TapRule(TapRuleParams(), period)
+    rule.arm()
+    stride = max(1, round(period / float(run.t[1] - run.t[0])))
+    for k in range(0, run.t.size, stride):
+        rule.update(float(run.t[k]), run.cell_forces[j, k])
+    return rule.sensor_fault_at
+
+
 def run_case(fault: FaultConfig, twin: _Run) -> CaseResult:
-    j = JOINTS.index(fault.joint)
+    j = _joint(fault)
     try:
         run = _run(fault)
     except Exception as error:  # a crash is a result of the campaign, not its end
@@ -138,6 +169,9 @@ def run_case(fault: FaultConfig, twin: _Run) -> CaseResult:
     after = run.t >= fault.start
     link = fault.signal == "command_link"
     flagged = np.flatnonzero(after & ((run.stale[j] != 0.0) if link else (run.faults[j] != 0.0)))
+    if fault.signal == "load_cell":
+        seen = _tap_rule_fault(run, j, bench_config("no_hands").robodyn_period)
+        flagged = np.flatnonzero(run.t >= seen) if math.isfinite(seen) else flagged[:0]
     ratio = np.abs(run.currents[j]) / run.current_limits[j]
     above, longest = 0, 0
     for over in ratio > TRIP_BOUND:

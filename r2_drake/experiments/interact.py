@@ -44,8 +44,9 @@ class InteractScript(Script):
 
     def observe(self, t: float) -> None:
         self._fired = self.rule.update(t, self.robot.read("load_cell_wrench")[self._cell_force])
-        self._log.log_fields("/tap_rule", t, ["impulse", "armed"],
-                             value=[self.rule.last_impulse, float(self.rule.armed)])
+        self._log.log_fields("/tap_rule", t, ["impulse", "armed", "sensor_fault"],
+                             value=[self.rule.last_impulse, float(self.rule.armed),
+                                    float(not math.isnan(self.rule.sensor_fault_at))])
 
     def run(self):
         params, robot = self.params, self.robot

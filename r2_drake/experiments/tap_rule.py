@@ -13,6 +13,12 @@ not a step (a contact that ends, a load that changes for good), whose J can be a
 It is armed by the supervisor (after a deviation replan, once the release is done) and
 fires once per arming; until the buffer holds a full baseline and window after arming it
 stays quiet.
+
+The load cell is what lets the robot move on next to a person, so a sample that is not
+finite (a NaN or infinite reading: a failed cell or its link) is a sensor fault: the rule
+disarms, records when (`sensor_fault_at`) and never fires again, so a failed cell cannot
+resume motion (re-arming does not clear it). A stuck or dropped-out cell reads a constant,
+whose impulse is 0: it never fires either (the robot waits), so it needs no detector here.
 """
 
 import collections
@@ -50,16 +56,23 @@ class TapRule:
         self.fired_at = math.nan  # s, when it last fired
         self.last_impulse = 0.0  # N s, J at the last update
         self.peak_impulse = 0.0  # N s, largest J while armed
+        self.sensor_fault_at = math.nan  # s, the first non-finite sample (then: never fires)
 
     def arm(self) -> None:
         self._samples.clear()
-        self.armed = True
+        self.armed = math.isnan(self.sensor_fault_at)
         self.peak_impulse = 0.0
 
     def update(self, t: float, force) -> bool:
         """Adds the sample at time t; True (once) when armed and the impulse exceeds the
         threshold."""
-        self._samples.append(np.asarray(force, dtype=float)[:3].copy())
+        sample = np.asarray(force, dtype=float)[:3].copy()
+        if not np.isfinite(sample).all():
+            if math.isnan(self.sensor_fault_at):
+                self.sensor_fault_at = t
+            self.armed, self.last_impulse = False, 0.0
+            return False
+        self._samples.append(sample)
         if not self.armed or len(self._samples) < self._samples.maxlen:
             self.last_impulse = 0.0
             return False

@@ -8,6 +8,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from r2_drake.layout import Layout
+from r2_drake.plant.load_cell import LOAD_CELLS
 
 KINDS = ("nan", "zero", "stuck", "dropout", "offset", "gain", "spike", "noise")
 # signal -> (vector, field): the vector is "sensed", "encoder", "phase_currents" or
@@ -23,6 +24,9 @@ SIGNALS = {
     "phase_current_b": ("phase_currents", "phase_current_b"),
     "command_link": ("desired_state", None),  # RoboDyn's whole packet: `LINK_VECTORS`
     "bridge": ("bridge", None),  # the power stage between the drive and the winding
+    # a six-axis load cell (`joint` names the cell, e.g. r2/left_arm/forearm/jr3): all six
+    # channels, between the plant and every reader of `load_cell_wrench`
+    "load_cell": ("load_cell_wrench", None),
 }
 # The command link carries both of RoboDyn's 50 Hz vectors to a drive: the breadcrumbs and
 # the dynamics (stiffness, damping, torque limit, torque feedforward, gravity torque).
@@ -59,6 +63,9 @@ class FaultConfig:
         if self.kind not in kinds:
             raise ValueError(f"{where}.kind = {self.kind!r}; allowed for {self.signal}: "
                              f"{list(kinds)}")
+        if self.signal == "load_cell" and self.joint not in LOAD_CELLS:
+            raise ValueError(f"{where}.joint = {self.joint!r}: a load_cell fault names a load "
+                             f"cell; allowed: {sorted(LOAD_CELLS)}")
         for field in ("start", "duration"):
             value = getattr(self, field)
             if not (math.isfinite(value) and value >= 0):

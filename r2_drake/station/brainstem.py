@@ -116,8 +116,6 @@ def add_brainstem(builder, config: StationConfig, models: RigidModels,
                                          config.robodyn_period)
         connect(chain.loops.current.get_joint_fault_output_port(),
                 monitor.get_joint_fault_input_port())
-        connect(chain.loops.impedance.get_command_stale_output_port(),
-                monitor.get_command_stale_input_port())
         # RoboDyn's 50 Hz signals gathered in C++: one input of the 5 kHz ImpedanceLoop.
         dynamics = add(f"{chain.name}/dynamics", Multiplexer([n_se] * 5))
         for i, port in enumerate((desired_dynamics.get_stiffness_output_port(),

@@ -162,7 +162,7 @@ def add_station(builder: DiagramBuilder, config: StationConfig) -> Station:
     chains, bridge_voltage, bridge_open = add_joint_control(
         inner, side, config, actuation, gains, models.series_elastic_joint_names())
     brainstem = add_brainstem(inner, config, models, chains)
-    columns = export_ports(inner, side, chains, brainstem, bridge_voltage, bridge_open)
+    columns = export_ports(inner, side, chains, brainstem, bridge_voltage, bridge_open, config)
     diagram = builder.AddNamedSystem(config.name, inner.Build())
     return Station(config, diagram, side, tuple(chains), brainstem, columns)
 

@@ -87,7 +87,7 @@ def add_joint_control(builder, side: PlantSide, config: StationConfig,
         builder.Connect(applied.get_output_port(),
                         chain.loops.current.get_applied_voltage_input_port())
     for i, fault in enumerate(config.faults):
-        if fault.joint not in order:
+        if fault.signal != "load_cell" and fault.joint not in order:
             raise ValueError(f"faults[{i}].joint = {fault.joint!r} is not a driven joint of "
                              f"the {config.robot.variant} robot; allowed: {order}")
     electrics = side.electrics

@@ -49,17 +49,20 @@ RoboDyn's joints, `driven` every drive in chain order, `actuators` the plant's a
 
 from pydrake.systems.primitives import MatrixGain, Multiplexer
 
+from r2_drake.layout import Layout
 from r2_drake.plant.contact_force_sensor import ContactForceSensor
 from r2_drake.plant.drive_index import actuator_names
+from r2_drake.plant.fault_injector import FaultInjector
 from r2_drake.plant.load_cell import LOAD_CELLS, LoadCell
 
 WRENCH_AXES = ("tx", "ty", "tz", "fx", "fy", "fz")
 
 
 def export_ports(builder, side, chains, brainstem, bridge_voltage,
-                 bridge_open) -> dict[str, tuple]:
-    """Exports every port of the table from the station's inner `builder`; returns the
-    columns of each vector port by name."""
+                 bridge_open, config) -> dict[str, tuple]:
+    """Exports every port of the table from the station's inner `builder` (the load cells
+    through `config.faults`' load_cell faults); returns the columns of each vector port by
+    name."""
     plant, monitor = side.plant, brainstem.monitor
     manager, inverse_dynamics = brainstem.manager, brainstem.inverse_dynamics
     elastic = tuple(brainstem.models.series_elastic_joint_names())
@@ -112,7 +115,8 @@ def export_ports(builder, side, chains, brainstem, bridge_voltage,
         load_cell = builder.AddNamedSystem("load_cells", LoadCell(plant, cells, side.r2))
         builder.Connect(plant.get_reaction_forces_output_port(),
                         load_cell.get_reaction_forces_input_port())
-        export("load_cell_wrench", load_cell.get_wrench_output_port(),
+        export("load_cell_wrench",
+               _with_cell_faults(builder, load_cell.get_wrench_output_port(), cells, config),
                [f"{cell}/{axis}" for cell in cells for axis in WRENCH_AXES])
     export("plant_state", plant.get_state_output_port(), plant.GetStateNames())
     export("body_poses", plant.get_body_poses_output_port())
@@ -127,3 +131,24 @@ def export_ports(builder, side, chains, brainstem, bridge_voltage,
                ("fx", "fy", "fz", "norm"))
         export("tap_force", side.obstacle.tap.get_force_output_port(), ("fx", "fy", "fz"))
     return columns
+
+
+def _with_cell_faults(builder, wrench, cells, config):
+    """The load cells' `wrench` as its readers see it: through a FaultInjector on the six
+    channels of each cell that a load_cell fault names, else as it is."""
+    channels = []
+    for i, fault in enumerate(config.faults):
+        if fault.signal != "load_cell":
+            continue
+        if fault.joint not in cells:
+            raise ValueError(f"faults[{i}].joint = {fault.joint!r}: the {config.robot.variant} "
+                             f"robot has no such load cell; allowed: {cells}")
+        channels += [(len(WRENCH_AXES) * cells.index(fault.joint) + k, fault)
+                     for k in range(len(WRENCH_AXES))]
+    if not channels:
+        return wrench
+    injector = builder.AddNamedSystem("load_cells/faults", FaultInjector(
+        Layout((("wrench", len(WRENCH_AXES) * len(cells)),)), channels,
+        period=config.plant.multibody.time_step, seed=config.plant.sensors.seed))
+    builder.Connect(wrench, injector.get_healthy_input_port())
+    return injector.get_faulted_output_port()

@@ -22,11 +22,11 @@ class QuickCampaignTest(unittest.TestCase):
             report = json.loads((Path(out) / "faults.json").read_text())
             self.assertGreater((Path(out) / "faults.png").stat().st_size, 1000)
         cases = {(c["signal"], c["kind"]): c for c in report["cases"]}
-        self.assertEqual(len(cases), 5)
+        self.assertEqual(len(cases), 6)
         for case in cases.values():
             self.assertEqual(set(case), FIELDS)
         totals = report["totals"]
-        self.assertEqual(totals["cases"], 5)
+        self.assertEqual(totals["cases"], 6)
         self.assertEqual((totals["crashes"], totals["nan_in_plant"]), (0, 0))
         self.assertEqual(report["passed"], result.returncode == 0)
         nan = cases["spring_deflection", "nan"]  # the drive sees it at the fault's first tick
@@ -36,6 +36,10 @@ class QuickCampaignTest(unittest.TestCase):
         self.assertTrue(link["detected"])
         self.assertLess(link["detection_time_s"], 0.1)
         self.assertLess(link["tip_drift_m"], 0.01)
+        cell = cases["load_cell", "nan"]  # the tap rule refuses it at its first sample
+        self.assertTrue(cell["detected"])
+        self.assertLess(cell["detection_time_s"], 0.02)
+        self.assertEqual(cell["joint"], "r2/left_leg/ati")
 
 
 if __name__ == "__main__":

@@ -166,6 +166,22 @@ class TapRuleTest(unittest.TestCase):
         self.assertEqual(self._feed(rule, step), [])
         self.assertGreater(rule.peak_impulse, 0.4)  # the step's J is as large: rejected
 
+    def test_a_non_finite_load_cell_is_a_sensor_fault_and_never_fires(self):
+        """A NaN or infinite sample (a failed cell, e.g. a load_cell fault) disarms the rule
+        for good: the pulse after it does not resume motion, nor does re-arming."""
+        base = np.array([-60.0, 50.0, 0.0])
+        pulse = [base] * 30 + [base + [0, 0, 20 * math.sin(math.pi * k / 5)] for k in
+                               range(6)] + [base] * 20
+        for bad in (np.nan, np.inf):
+            with self.subTest(bad=bad):
+                rule = TapRule(TapRuleParams(), 0.02)
+                rule.arm()
+                self.assertEqual(self._feed(rule, [base] * 5 + [base + [bad, 0, 0]]), [])
+                self.assertAlmostEqual(rule.sensor_fault_at, 0.1)
+                rule.arm()
+                self.assertFalse(rule.armed)
+                self.assertEqual(self._feed(rule, pulse, t0=0.12), [])
+
     def test_bad_params_name_the_field(self):
         with self.assertRaisesRegex(ValueError, "tap_rule.threshold"):
             TapRule(TapRuleParams(threshold=-1.0), 0.02)

@@ -29,10 +29,10 @@ class OneTick(unittest.TestCase):
     def setUpClass(cls):
         cls.spec = TrajectoryManager(build_r2_rigid_models("legs")).command_spec()
 
-    def check(self, error, others=None, residual=None, faults=None, stale=None, **overrides):
+    def check(self, error, others=None, residual=None, faults=None, **overrides):
         """One tick with LEG[3] `error` past its command (others: the measured positions of
         the rest) and, if given, the `contact_residual` input (N m, LEG order) and the
-        drives' `joint_fault` codes and `command_stale` flags."""
+        drives' `joint_fault` codes."""
         monitor = TrajectoryMonitor(self.spec, params(**overrides))
         simulator = Simulator(monitor)
         context = simulator.get_mutable_context()
@@ -51,7 +51,5 @@ class OneTick(unittest.TestCase):
             monitor.get_contact_residual_input_port().FixValue(context, residual)
         if faults is not None:
             monitor.get_joint_fault_input_port().FixValue(context, faults)
-        if stale is not None:
-            monitor.get_command_stale_input_port().FixValue(context, stale)
         simulator.AdvanceTo(DT)  # one tick (t = 0)
         return monitor, monitor.status(context), goal_id

@@ -1,6 +1,5 @@
-"""TrajectoryMonitor: the drives' joint faults and lost command links (`fault_stop`): an open
-bridge stops the goal and releases that joint; the sensorless fallback is reported and drives
-on; a lost link stops the goal, releasing nothing, and is reported again once back."""
+"""TrajectoryMonitor: the drives' joint faults (`fault_stop`): an open bridge stops the goal
+and releases that joint; the sensorless fallback is reported and drives on."""
 
 import unittest
 
@@ -33,22 +32,6 @@ class TestJointFaults(OneTick):
         self.assertEqual(status.goal(goal_id).state, "active")
         self.assertEqual(status.joint_faults, (LEG[2],))
         self.assertTrue(any(f"joint fault: {LEG[2]} 3" in event for event in status.events))
-
-    def test_a_lost_command_link_stops_the_goal_releasing_nothing(self):
-        stale = np.zeros(7)
-        stale[3] = 1.0
-        monitor, status, goal_id = self.check(0.0, None, stale=stale)
-        self.assertEqual(status.goal(goal_id).state, "interrupted")
-        self.assertIn(f"command link lost: ['{LEG[3]}']", status.goal(goal_id).message)
-        self.assertEqual(status.request.kind, "release")
-        self.assertEqual(status.request.release_indices, ())
-        self.assertTrue(status.halted)
-        self.assertEqual(status.lost_links, (LEG[3],))
-
-    def test_no_lost_link_leaves_the_goal_running(self):
-        _, status, goal_id = self.check(0.0, None, stale=np.zeros(7))
-        self.assertEqual(status.goal(goal_id).state, "active")
-        self.assertEqual(status.lost_links, ())
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""The TrajectoryMonitor's joint-fault and lost-link stop (issue 10), not a system.
+"""The TrajectoryMonitor's joint-fault stop (issue 10), not a system.
 
 The drives latch a fault code per joint (`r2_drake.layout.current`; the monitor's
 `joint_fault` input, monitored order). A joint whose drive newly reports one is recorded in
@@ -8,14 +8,6 @@ the goal is interrupted and the faulted joints are released to their measured po
 (their commands follow the limp joint, which no longer holds any torque) while the others
 stop smoothly: the same `release` request as a deviation (`DeviationRelease.release`), the
 monitor halted as after one.
-
-A drive whose command link is lost (the monitor's `command_stale` input: its breadcrumbs
-stopped, so its own reference brakes to rest) is treated the same way while a goal runs:
-RoboDyn can no longer move that joint, and planning the others (and their inverse dynamics)
-around a command the joint does not follow would drive them off; so the goal stops, the
-lost joint's command is released to where it is and the others stop. The joint is recorded
-in `lost_links` while its link stays lost (a link that comes back and is lost again stops
-again).
 
 `FaultStop` holds no state of its own: the recorded joints are on `MonitorStatus`; the
 monitor passes in its goal-stopping and event bookkeeping.
@@ -61,33 +53,9 @@ class FaultStop:
         open_bridges = [i for i in new if int(codes[i]) not in DRIVING_FAULTS]
         if not (running and open_bridges and measured is not None):
             return status, False
-        return self._stop(status, t, np.array(open_bridges), measured, command,
-                          f"joint fault: {text}")
-
-    def check_links(self, status: MonitorStatus, t: float, stale, measured, command,
-                    running: bool) -> tuple[MonitorStatus, bool]:
-        """Records drives whose link is newly lost (`stale`, monitored order) or back;
-        stops a `running` goal for a lost one, as `check` does."""
-        lost = tuple(self._monitored[i] for i in np.flatnonzero(stale != 0.0))
-        new = [self._monitored.index(name) for name in lost if name not in status.lost_links]
-        back = [name for name in status.lost_links if name not in lost]
-        if back:
-            status = self._event(status, t, f"command link back: {back}", logging.WARNING)
-        status = dataclasses.replace(status, lost_links=lost)
-        if not new:
-            return status, False
-        text = f"command link lost: {[self._monitored[i] for i in new]}"
-        status = self._event(status, t, text, logging.ERROR)
-        if not (running and measured is not None):
-            return status, False
-        return self._stop(status, t, np.array([], dtype=int), measured, command, text)
-
-    def _stop(self, status, t, released, measured, command, text):
-        """Interrupts the goal; releases the monitored joints `released` to their measured
-        positions, stopping the others."""
-        status = self._stop_goal(status, t, "interrupted", text)
+        status = self._stop_goal(status, t, "interrupted", f"joint fault: {text}")
+        released = np.array(open_bridges)
         lag = np.where(measured[released] >= command[released], 1.0, -1.0)
         status, joints = self._release.release(status, released, measured, lag, t)
-        text = (f"releasing {joints} to the measured position, stopping the others" if joints
-                else "stopping every joint")
-        return self._event(status, t, f"fault stop: {text}", logging.WARNING), True
+        return self._event(status, t, f"fault stop: releasing {joints} to the measured "
+                                      "position, stopping the others", logging.WARNING), True

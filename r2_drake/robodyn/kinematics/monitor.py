@@ -12,7 +12,6 @@
     - torque_limit (optional)
     - contact_residual (optional)
     - joint_fault (optional)
-    - command_stale (optional)
     output_ports:
     - trajectory_request
     - monitor_status
@@ -51,9 +50,7 @@ the right, per monitored joint (1 = threshold). Unconnected `stiffness`/`torque_
 configured values; with `position_measured` unconnected nothing is monitored.
 
 `joint_fault` (optional, per monitored joint): the drives' latched fault codes; a new one
-is recorded and, for an open bridge while a goal runs, stops the goal; `command_stale`
-(optional, per monitored joint: 1.0 where the drive's command link is lost) likewise:
-`fault_stop`.
+is recorded and, for an open bridge while a goal runs, stops the goal: `fault_stop`.
 """
 
 import dataclasses
@@ -155,7 +152,6 @@ class TrajectoryMonitor(LeafSystem):
         self._torque_limit_port = self.DeclareVectorInputPort("torque_limit", m)
         self._residual_port = self.DeclareVectorInputPort("contact_residual", m)
         self._joint_fault_port = self.DeclareVectorInputPort("joint_fault", m)
-        self._command_stale_port = self.DeclareVectorInputPort("command_stale", m)
         self.DeclarePeriodicUnrestrictedUpdateEvent(params.period, 0.0, self._update)
         state = {self.abstract_state_ticket(self._status)}
         self._request_port = self.DeclareAbstractOutputPort(
@@ -314,15 +310,13 @@ class TrajectoryMonitor(LeafSystem):
         status = self._follow(status, progress, t)
         running = (status.active is not None and progress.request_id ==
                    status.request.request_id and progress.state == "running")
-        measured = (self._position_measured_port.Eval(context)
-                    if self._position_measured_port.HasValue(context) else None)
-        for port, check in ((self._joint_fault_port, self._fault_stop.check),
-                            (self._command_stale_port, self._fault_stop.check_links)):
-            if port.HasValue(context):
-                status, stopped = check(status, t, port.Eval(context), measured,
-                                        self._position_command_port.Eval(context)[self._index],
-                                        running)
-                running = running and not stopped
+        if self._joint_fault_port.HasValue(context):
+            measured = (self._position_measured_port.Eval(context)
+                        if self._position_measured_port.HasValue(context) else None)
+            status, stopped = self._fault_stop.check(
+                status, t, self._joint_fault_port.Eval(context), measured,
+                self._position_command_port.Eval(context)[self._index], running)
+            running = running and not stopped
         if running and self._position_measured_port.HasValue(context):
             status = self._check_deviation(context, status, t)
         elif status.release_request is not None and \
@@ -425,9 +419,6 @@ class TrajectoryMonitor(LeafSystem):
 
     def get_joint_fault_input_port(self):
         return self._joint_fault_port
-
-    def get_command_stale_input_port(self):
-        return self._command_stale_port
 
     def get_trajectory_request_output_port(self):
         return self._request_port

@@ -73,7 +73,6 @@ class MonitorStatus:
         default_factory=lambda: np.zeros(0))  # |e| k scale / torque_limit per monitored joint
     last_command_id: int = 0
     joint_faults: tuple[str, ...] = ()  # monitored joints whose drive reported a fault
-    lost_links: tuple[str, ...] = ()  # monitored joints whose drive reports its link lost
 
     def goal(self, goal_id: int) -> GoalRecord:
         return self.goals[goal_id - 1]

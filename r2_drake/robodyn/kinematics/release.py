@@ -135,8 +135,6 @@ class DeviationRelease:
         `release_tolerance` further out (a `release_update` request)."""
         last = status.request
         mine = [self._monitored_of[j] for j in last.release_indices]
-        if not mine:  # a stop without a released joint: nothing to follow
-            return status
         out = status.release_direction
         moved = np.maximum((measured[mine] - last.release_positions) * out, 0.0)
         if np.max(moved) <= self._params.release_tolerance:

@@ -1,11 +1,17 @@
 """FaultInjector: sensor faults on one of the drivers' sensor vectors, between the plant's
-sensors and the controllers (so the loops see only what a real drive would)."""
+sensors and the controllers (so the loops see only what a real drive would).
+
+The faults are a parameter of the injector's context (`set_faults`), so a running
+simulation can have faults injected and cleared (`Supervisor.inject_fault`); which channels
+of the vector a fault takes is the injector's `rule` (`drive_channels` for the drives'
+vectors)."""
 
 import dataclasses
 import math
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import AbstractParameterIndex, LeafSystem
 
 from r2_drake.layout import Layout
 from r2_drake.plant.load_cell import LOAD_CELLS
@@ -77,6 +83,25 @@ class FaultConfig:
         return t >= self.start and (self.duration == 0.0 or t < self.start + self.duration)
 
 
+def drive_channels(key: str, fields: Layout, names, kinds=None):
+    """The rule of the injector on the drives' vector `key` ("sensed", "encoder", ...) with
+    `fields`, one entry per joint of `names` in each field: a fault (of `kinds`, None: any)
+    takes its joint's entry of its signal's field (every field: an encoder, a command link).
+    ValueError for a spring signal on a rigid joint."""
+    def rule(fault: FaultConfig) -> list[int]:
+        vector, field = SIGNALS[fault.signal]
+        vectors = LINK_VECTORS if fault.signal == "command_link" else (vector,)
+        if key not in vectors or fault.joint not in names or (kinds and fault.kind not in kinds):
+            return []
+        if field is not None and field not in dict(fields.fields):
+            raise ValueError(f"fault {fault.signal} on {fault.joint}: a rigid joint has no "
+                             "spring")
+        joint = list(names).index(fault.joint)
+        return [fields.slice(name).start + joint
+                for name in ([field] if field else [f for f, _ in fields.fields])]
+    return rule
+
+
 class FaultInjector(LeafSystem):
     """Passes a sensor vector through, faulting the channels its faults name.
 
@@ -88,39 +113,71 @@ class FaultInjector(LeafSystem):
         output_ports:
         - faulted
 
-    Both ports have the vector's `layout`. Per fault, while active (start <= t < start +
+    Both ports have the vector's `size`; `rule(fault)` gives the indices a fault takes
+    ([]: not on this vector), `names` the joints (or cells) it carries, for messages. Per
+    fault, while active (start <= t < start +
     duration): nan, zero: the channel reads NaN / 0; stuck, dropout: the last sample before
     start (a stuck bridge: `value` volts); open: 1.0 (the bridge-open flag); offset: +
     value; gain: x value; spike: + value at the first tick only; noise: + value x a seeded
-    standard normal draw per tick. Only built where a config names faults
-    (it is one more Python call per vector and evaluation).
+    standard normal draw per tick. Only built where a config names faults or asks for
+    `fault_injection` (it is one more Python call per vector and evaluation).
     """
 
-    def __init__(self, fields: Layout, channels: list[tuple[int, FaultConfig]], *,
-                 period: float, seed: int = 0):
+    def __init__(self, size: int, rule, names, faults=(), *, period: float, seed: int = 0):
         super().__init__()
-        self._channels = channels  # (index in the vector, fault)
+        self._rule, self.names = rule, tuple(names)
         self._period, self._seed = period, seed
-        self._healthy_port = self.DeclareVectorInputPort("healthy", fields.size)
-        self._held_index = self.DeclareDiscreteState(fields.size)  # the last healthy sample
+        self._healthy_port = self.DeclareVectorInputPort("healthy", size)
+        # ((index in the vector, fault), ...): the faults now, changed by set_faults
+        self._channels_index = self.DeclareAbstractParameter(
+            AbstractValue.Make(self._channels(faults)))
+        self._held_index = self.DeclareDiscreteState(size)  # the last healthy sample
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._hold)
         self._faulted_port = self.DeclareVectorOutputPort(
-            "faulted", fields.size, self._calc_faulted,
-            {self.time_ticket(), self.xd_ticket(), self._healthy_port.ticket()})
+            "faulted", size, self._calc_faulted,
+            {self.time_ticket(), self.xd_ticket(), self._healthy_port.ticket(),
+             self.abstract_parameter_ticket(AbstractParameterIndex(self._channels_index))})
+
+    def _channels(self, faults) -> tuple:
+        return tuple((index, fault) for fault in faults for index in self._rule(fault))
+
+    def accepts(self, fault: FaultConfig) -> bool:
+        """The fault takes channels of this vector."""
+        return bool(self._rule(fault))
+
+    def faults(self, context) -> tuple[FaultConfig, ...]:
+        """The faults in `context` (this system's), each once."""
+        faults = []
+        for _, fault in self._channels_of(context):
+            if fault not in faults:
+                faults.append(fault)
+        return tuple(faults)
+
+    def set_faults(self, context, faults) -> None:
+        """Replaces the faults in `context` (this system's) with `faults`."""
+        context.get_mutable_abstract_parameter(self._channels_index).set_value(
+            self._channels(faults))
+
+    def _channels_of(self, context) -> tuple:
+        return context.get_abstract_parameter(self._channels_index).get_value()
 
     def _hold(self, context, discrete_state):
+        """Every entry follows the healthy sample, except those of an active fault (a stuck
+        or dropped-out entry keeps the last sample before its start)."""
         healthy = self._healthy_port.Eval(context)
         held = discrete_state.get_mutable_vector(self._held_index).get_mutable_value()
-        for index, fault in self._channels:
-            if context.get_time() < fault.start:
-                held[index] = healthy[index]
+        follow = np.ones(held.size, dtype=bool)
+        for index, fault in self._channels_of(context):
+            if fault.active(context.get_time()):
+                follow[index] = False
+        held[follow] = healthy[follow]
 
     def _calc_faulted(self, context, out):
         t = context.get_time()
         y = np.array(self._healthy_port.Eval(context))
         held = context.get_discrete_state(self._held_index).value()
         tick = round(t / self._period)
-        for index, fault in self._channels:
+        for index, fault in self._channels_of(context):
             if not fault.active(t):
                 continue
             kind = fault.kind

@@ -74,6 +74,10 @@ class StationConfig:
     obstacle: ObstacleConfig | None = None  # a person's forearm and tap (interact); None: none
     # Sensor faults injected between the plant's sensors and the drives (plant/fault_injector)
     faults: list[FaultConfig] = dataclasses.field(default_factory=list)
+    # true: a FaultInjector on every drive signal and the load cells, so that faults can be
+    # injected while the simulation runs (Supervisor.inject_fault); each is one more Python
+    # call per vector and tick, so off unless wanted
+    fault_injection: bool = False
 
     def check(self) -> None:
         """ValueError naming the field for values the schema cannot rule out by type."""

@@ -25,7 +25,7 @@ from r2_drake.multiloop.wiring import (
     connect_driver_signals,
 )
 from r2_drake.plant.drive_index import actuator_names
-from r2_drake.plant.fault_injector import LINK_VECTORS, SIGNALS, FaultInjector
+from r2_drake.plant.fault_injector import FaultInjector, drive_channels
 from r2_drake.station.config import StationConfig
 from r2_drake.station.plant_side import DriverSensors, PlantSide, add_driver_sensors
 
@@ -145,24 +145,13 @@ def _chain(builder, side, config, actuation, gains, prefix, names, *, series_ela
 def with_faults(builder, prefix, key, port, fields, names, config: StationConfig,
                 kinds=None):
     """`port` as the drives see it: through a FaultInjector where config.faults (of `kinds`,
-    None: any) name one of its channels (a faulted encoder: all three of its fields), else as
-    it is."""
-    channels = []
-    for fault in config.faults:
-        vector, field = SIGNALS[fault.signal]
-        vectors = LINK_VECTORS if fault.signal == "command_link" else (vector,)
-        if key not in vectors or fault.joint not in names or (kinds and fault.kind not in kinds):
-            continue
-        joint = names.index(fault.joint)
-        if field is not None and field not in dict(fields.fields):
-            raise ValueError(f"fault {fault.signal} on {fault.joint}: a rigid joint has no "
-                             "spring")
-        for name in [field] if field else [f for f, _ in fields.fields]:
-            channels.append((fields.slice(name).start + joint, fault))
-    if not channels:
+    None: any) name one of its channels (a faulted encoder: all three of its fields) or
+    config.fault_injection asks for one everywhere, else as it is."""
+    rule = drive_channels(key, fields, names, kinds)
+    if not (config.fault_injection or any(rule(fault) for fault in config.faults)):
         return port
     injector = builder.AddNamedSystem(f"{prefix}/{key}_faults", FaultInjector(
-        fields, channels, period=config.plant.multibody.time_step,
+        fields.size, rule, names, config.faults, period=config.plant.multibody.time_step,
         seed=config.plant.sensors.seed))
     builder.Connect(port, injector.get_healthy_input_port())
     return injector.get_faulted_output_port()

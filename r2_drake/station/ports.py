@@ -49,7 +49,6 @@ RoboDyn's joints, `driven` every drive in chain order, `actuators` the plant's a
 
 from pydrake.systems.primitives import MatrixGain, Multiplexer
 
-from r2_drake.layout import Layout
 from r2_drake.plant.contact_force_sensor import ContactForceSensor
 from r2_drake.plant.drive_index import actuator_names
 from r2_drake.plant.fault_injector import FaultInjector
@@ -136,19 +135,21 @@ def export_ports(builder, side, chains, brainstem, bridge_voltage,
 def _with_cell_faults(builder, wrench, cells, config):
     """The load cells' `wrench` as its readers see it: through a FaultInjector on the six
     channels of each cell that a load_cell fault names, else as it is."""
-    channels = []
     for i, fault in enumerate(config.faults):
-        if fault.signal != "load_cell":
-            continue
-        if fault.joint not in cells:
+        if fault.signal == "load_cell" and fault.joint not in cells:
             raise ValueError(f"faults[{i}].joint = {fault.joint!r}: the {config.robot.variant} "
                              f"robot has no such load cell; allowed: {cells}")
-        channels += [(len(WRENCH_AXES) * cells.index(fault.joint) + k, fault)
-                     for k in range(len(WRENCH_AXES))]
-    if not channels:
+    axes = len(WRENCH_AXES)
+
+    def rule(fault):
+        if fault.signal != "load_cell" or fault.joint not in cells:
+            return []
+        return [axes * cells.index(fault.joint) + k for k in range(axes)]
+
+    if not (config.fault_injection or any(rule(fault) for fault in config.faults)):
         return wrench
     injector = builder.AddNamedSystem("load_cells/faults", FaultInjector(
-        Layout((("wrench", len(WRENCH_AXES) * len(cells)),)), channels,
+        axes * len(cells), rule, cells, config.faults,
         period=config.plant.multibody.time_step, seed=config.plant.sensors.seed))
     builder.Connect(wrench, injector.get_healthy_input_port())
     return injector.get_faulted_output_port()

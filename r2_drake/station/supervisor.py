@@ -14,6 +14,7 @@ from pydrake.math import RigidTransform
 from r2_drake.robodyn.kinematics.inverse_kinematics import InverseKinematics
 from r2_drake.robodyn.kinematics.records import GoalRecord, MonitorStatus
 from r2_drake.station.builder import Station
+from r2_drake.station.fault_api import StationFaults
 
 
 class Supervisor:
@@ -27,6 +28,7 @@ class Supervisor:
         self._plant, self._r2 = station.plant, station.side.r2
         self._plant_context = self._plant.GetMyMutableContextFromRoot(root_context)
         self._welds = station.side.welds
+        self._faults = StationFaults(station, root_context)
 
     @property
     def time(self) -> float:
@@ -149,3 +151,23 @@ class Supervisor:
     def held(self) -> dict[str, str | None]:
         """What each gripper holds."""
         return self._welds.held(self._plant, self._plant_context)
+
+    # --- faults (issue 10) ----------------------------------------------------------------
+    def inject_fault(self, signal: str, joint: str, kind: str, start: float | None = None,
+                     duration: float = 0.0, value: float = 0.0):
+        """Injects a fault into the running simulation, as a `faults:` entry would
+        (`FaultConfig`: signal, joint (a load cell for load_cell), kind, start [s, default
+        now, not before now], duration [s, 0: until cleared], value); returns it. Refused
+        (ValueError naming the field, the value and what is allowed) when bad, or when no
+        injector carries it: build the station with `fault_injection: true`."""
+        return self._faults.inject(signal, joint, kind, self.time if start is None else start,
+                                   duration, value, self.time)
+
+    def clear_faults(self) -> None:
+        """Removes every fault (the config's and injected ones) from now on; faults the
+        drives latched stay latched."""
+        self._faults.clear()
+
+    def faults(self):
+        """The faults now in the station, config's and injected (`FaultConfig`s)."""
+        return self._faults.active()

@@ -6,6 +6,7 @@ station YAML, a Python call) and the text its error must contain.
 """
 
 import contextlib
+import dataclasses
 import io
 import math
 import tempfile
@@ -22,6 +23,7 @@ from r2_drake.model.posture import set_link_angles
 from r2_drake.multiloop import ImpedanceLoop
 from r2_drake.multiloop.config import ImpedanceLoopConfig, load_multiloop_gains
 from r2_drake.paths import DIAGRAMS_DIR
+from r2_drake.performance.station_cost import bench_config
 from r2_drake.plant.config import ElectricsConfig, PlantConfig, SensorConfig
 from r2_drake.station import build_station, load_station_config
 from r2_drake.station.config import RobotConfig, StationConfig
@@ -127,6 +129,35 @@ STATION_BUILDS = [  # a draw.yaml line changed: refused when the station is buil
 ]
 
 
+FAULT_JOINT = "r2/left_leg/joint3"
+FAULT_API = [  # Supervisor.inject_fault(*args, **kwargs) on a running legs station
+    (("bogus", FAULT_JOINT, "nan"), {}, "inject_fault.signal = 'bogus'; allowed: ["),
+    ((3, FAULT_JOINT, "nan"), {}, "inject_fault.signal = 3; allowed: a string"),
+    (("encoder", FAULT_JOINT, None), {}, "inject_fault.kind = None; allowed: a string"),
+    (("encoder", FAULT_JOINT, "melt"), {},
+     "inject_fault.kind = 'melt'; allowed for encoder: ['nan', 'zero', 'stuck', 'dropout']"),
+    (("bridge", FAULT_JOINT, "nan"), {}, "inject_fault.kind = 'nan'; allowed for bridge: "
+                                         "['open', 'stuck']"),
+    (("encoder", "r2/bogus", "nan"), {},
+     "inject_fault.joint = 'r2/bogus'; allowed for encoder: ['r2/"),
+    (("load_cell", FAULT_JOINT, "nan"), {}, "inject_fault.joint = 'r2/left_leg/joint3': a "
+                                            "load_cell fault names a load cell; allowed:"),
+    (("load_cell", "r2/left_arm/forearm/jr3", "nan"), {},
+     "inject_fault.joint = 'r2/left_arm/forearm/jr3'; allowed for load_cell: "
+     "['r2/left_leg/ati', 'r2/right_leg/ati']"),
+    (("encoder", FAULT_JOINT, "nan"), {"start": -1.0},
+     "inject_fault.start = -1.0; must be finite and >= 0"),
+    (("encoder", FAULT_JOINT, "nan"), {"start": "soon"},
+     "inject_fault.start = 'soon'; allowed: a number"),
+    (("encoder", FAULT_JOINT, "nan"), {"duration": math.nan},
+     "inject_fault.duration = nan; must be finite and >= 0"),
+    (("phase_current_a", FAULT_JOINT, "offset"), {"value": "big"},
+     "inject_fault.value = 'big'; allowed: a number"),
+    (("phase_current_a", FAULT_JOINT, "offset"), {"value": math.inf},
+     "inject_fault.value = inf; must be finite"),
+]
+
+
 class BadInputTest(unittest.TestCase):
     def setUp(self):
         self._tmp = tempfile.TemporaryDirectory()
@@ -225,6 +256,16 @@ class BadInputTest(unittest.TestCase):
                 ({"r2/left_leg/joint9": 0.0}, "'r2/left_leg/joint9' is not a joint")):
             with self.subTest(angles), self.assertRaisesRegex(ValueError, expected):
                 set_link_angles(plant, context, angles)
+
+    def test_fault_api(self):
+        config = dataclasses.replace(bench_config("legs"), fault_injection=True)
+        diagram, station = build_station(config)
+        robot = Supervisor(station, station.simulator(diagram).get_mutable_context())
+        for args, kwargs, expected in FAULT_API:
+            with self.subTest(args=args, kwargs=kwargs), self.assertRaises(ValueError) as caught:
+                robot.inject_fault(*args, **kwargs)
+            self.assertIn(expected, str(caught.exception))
+        self.assertEqual(robot.faults(), [])  # nothing refused was injected
 
     def test_cartesian_goal_needs_a_rotation(self):
         diagram, station = build_station(load_station_config("interact.yaml"))

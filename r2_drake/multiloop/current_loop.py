@@ -3,17 +3,18 @@
 import numpy as np
 
 from r2_drake import layout
-from r2_drake.multiloop import kernels
 from r2_drake.multiloop.bundle_loop import BundleLoop
 from r2_drake.multiloop.config import (
     ActuatorModel,
     CurrentLoopConfig,
+    VelocityLoopConfig,
     check_size,
     common_period,
     nonnegative,
     positive,
     stack,
 )
+from r2_drake.multiloop.kernels import current as kernel
 
 
 class CurrentLoop(BundleLoop):
@@ -106,7 +107,7 @@ class CurrentLoop(BundleLoop):
     """
 
     def __init__(self, configs: list[CurrentLoopConfig], actuators: ActuatorModel, *,
-                 series_elastic: bool):
+                 series_elastic: bool, coulomb_smoothing=None):
         super().__init__(common_period(configs, "CurrentLoop"))
         n = check_size(actuators, configs, "CurrentLoop")
         sensed = stack(configs, "current_feedback").astype(bool)
@@ -116,7 +117,7 @@ class CurrentLoop(BundleLoop):
         resistance = actuators.resistance
         decay = np.exp(-resistance * self._period / actuators.inductance)  # a
         gain = (1.0 - decay) / resistance  # (1 - a) / R [A/V]
-        self._params = np.array([  # rows of kernels.current_law
+        self._params = np.array([  # rows of kernels.current.current_law
             actuators.current_limit, nonnegative(configs, "kp", "CurrentLoop"),
             nonnegative(configs, "ki", "CurrentLoop"), sensed.astype(float), decay, gain,
             feedforward / gain, actuators.back_emf_constant,
@@ -133,7 +134,8 @@ class CurrentLoop(BundleLoop):
             np.exp(-self._period / positive(configs, "check_window", "CurrentLoop")),
             np.maximum(np.round(positive(configs, "sensor_time", "CurrentLoop")
                                 / self._period), 1.0), np.full(n, self._period),
-            1.0 - np.exp(-self._period / positive(configs, "observer_time", "CurrentLoop"))])
+            1.0 - np.exp(-self._period / positive(configs, "observer_time", "CurrentLoop")),
+            *self._torque_check_rows(configs, actuators, series_elastic, coulomb_smoothing)])
         self._series_elastic = series_elastic
         self._current_limit = actuators.current_limit
         self._no_phases = np.zeros(n)  # read in place of the phases when all are sensorless
@@ -150,11 +152,15 @@ class CurrentLoop(BundleLoop):
         # any is sensorless, ticks over the trip current, joint fault, the current estimate
         # [A] and motor speed [rad/s] the update saw, ticks of implausible phases, ticks of
         # implausible sensors, the motor [rad] and link [rad] residuals, the motor encoder
-        # and link positions [rad] of the last tick, primed (n each)]
-        self.DeclareDiscreteState(n * (self._any_sensed + (not self._all_sensed) + 11))
+        # and link positions [rad] of the last tick, primed, the torque check's filtered
+        # residual [N m] and ticks (n each)]
+        self.DeclareDiscreteState(n * (self._any_sensed + (not self._all_sensed) + 13))
         # The bridges' applied voltage (MotorElectrics.applied_voltage): read by the update's
         # plausibility check only; unconnected, the phases are not checked.
         self._applied_voltage_port = self.DeclareVectorInputPort("applied_voltage", n)
+        # Whether it is connected: decided at the first update (a diagram's connections are
+        # fixed once it is built), not asked of the port at every 5 kHz tick.
+        self._check = None
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         inputs = [self._current_command_port, self._sensed_port]
         if self._any_sensed:  # no feedthrough from the phases of sensorless drives
@@ -169,6 +175,26 @@ class CurrentLoop(BundleLoop):
         self._current_limited_port = self.DeclareVectorOutputPort(
             "current_limited", n, self._calc_current_limited,
             {self._current_command_port.ticket()})
+
+    def _torque_check_rows(self, configs, actuators, series_elastic, coulomb_smoothing):
+        """Rows 22-30 of the kernel's parameters (`kernels.current.current_law`); k_s = 0
+        (row 22) where the check is off: rigid joints, or sensor_check off."""
+        n, gear = actuators.size, actuators.gear_ratio
+        smoothing = np.full(n, VelocityLoopConfig.coulomb_smoothing_velocity) \
+            if coulomb_smoothing is None else np.asarray(coulomb_smoothing, dtype=float)
+        if smoothing.shape != (n,) or not np.all(smoothing > 0):
+            raise ValueError(f"CurrentLoop: coulomb_smoothing = {smoothing}; allowed: {n} "
+                             "values (one per joint), each > 0 [rad/s, motor side]")
+        on = stack(configs, "sensor_check") * float(series_elastic)
+        motor_torque = actuators.torque_constant * gear
+        return (on * actuators.spring_stiffness, motor_torque, gear * actuators.coulomb_friction,
+                1.0 / smoothing, gear * actuators.viscous_friction,
+                gear * actuators.rotor_inertia / self._period,
+                np.exp(-self._period / positive(configs, "torque_filter_time", "CurrentLoop")),
+                positive(configs, "torque_tolerance_ratio", "CurrentLoop") * motor_torque
+                * actuators.current_limit,
+                np.maximum(np.round(positive(configs, "torque_check_time", "CurrentLoop")
+                                    / self._period), 1.0))
 
     def set_initial_current(self, context, current) -> None:
         """Start with the winding believed at `current` [A] (the sensorless prediction and
@@ -192,22 +218,24 @@ class CurrentLoop(BundleLoop):
             encoder = self._encoder_port.Eval(context)
         else:
             phase_a = phase_b = encoder = self._no_phases
-        kernels.current_law(self._params, self._current_command_port.Eval(context),
-                            self._sensed_port.Eval(context), phase_a, phase_b, encoder,
-                            context.get_discrete_state_vector().value(), self._any_sensed,
-                            self._all_sensed, self._series_elastic, out.get_mutable_value())
+        kernel.current_law(self._params, self._current_command_port.Eval(context),
+                           self._sensed_port.Eval(context), phase_a, phase_b, encoder,
+                           context.get_discrete_state_vector().value(), self._any_sensed,
+                           self._all_sensed, self._series_elastic, out.get_mutable_value())
 
     def _calc_current_limited(self, context, out):
         desired = self._current_command_port.Eval(context)[:self._current_limit.size]
         out.SetFromVector((np.abs(desired) > self._current_limit).astype(float))
 
     def _update(self, context, discrete_state):
-        check = self._any_sensed and self._applied_voltage_port.HasValue(context)
-        kernels.current_update(self._params, self._bundle_port.Eval(context),
-                               self._applied_voltage_port.Eval(context) if check
-                               else self._no_phases, check, self._any_sensed,
-                               self._all_sensed, self._period,
-                               discrete_state.get_mutable_value(0))
+        if self._check is None:
+            self._check = self._any_sensed and self._applied_voltage_port.HasValue(context)
+        check = self._check
+        kernel.current_update(self._params, self._bundle_port.Eval(context),
+                              self._applied_voltage_port.Eval(context) if check
+                              else self._no_phases, check, self._any_sensed,
+                              self._all_sensed, self._period,
+                              discrete_state.get_mutable_value(0))
 
     def get_applied_voltage_input_port(self):
         return self._applied_voltage_port

@@ -124,7 +124,9 @@ def add_brainstem(builder, config: StationConfig, models: RigidModels,
                                   inverse_dynamics.get_feedforward_torque_output_port(),
                                   inverse_dynamics.get_gravity_torque_output_port())):
             connect(port, dynamics.get_input_port(i))
-        connect(dynamics.get_output_port(0), chain.loops.impedance.get_dynamics_input_port())
+        connect(with_faults(builder, chain.name, "dynamics", dynamics.get_output_port(0),
+                            layout.dynamics(n_se), chain.joint_names, config),
+                chain.loops.impedance.get_dynamics_input_port())
     return Brainstem(models, commands, monitor, manager, inverse_dynamics, desired_dynamics,
                      torque_limits, gravity_scale, residual)
 

@@ -155,13 +155,14 @@ def add_station(builder: DiagramBuilder, config: StationConfig) -> Station:
     config.check()
     actuation = load_actuation()
     gains = load_multiloop_gains(DIAGRAMS_DIR / config.multiloop_gains)
+    gains.check_command_period(config.robodyn_period, config.multiloop_gains)
     inner = DiagramBuilder()
     side = add_plant_side(inner, config, actuation)
     models = build_models(config, actuation)
     chains, bridge_voltage, bridge_open = add_joint_control(
         inner, side, config, actuation, gains, models.series_elastic_joint_names())
     brainstem = add_brainstem(inner, config, models, chains)
-    columns = export_ports(inner, side, chains, brainstem, bridge_voltage, bridge_open)
+    columns = export_ports(inner, side, chains, brainstem, bridge_voltage, bridge_open, config)
     diagram = builder.AddNamedSystem(config.name, inner.Build())
     return Station(config, diagram, side, tuple(chains), brainstem, columns)
 

@@ -10,7 +10,7 @@ stop smoothly: the same `release` request as a deviation (`DeviationRelease.rele
 monitor halted as after one.
 
 `FaultStop` holds no state of its own: the recorded joints are on `MonitorStatus`; the
-monitor passes in its goal-stopping and event bookkeeping.
+monitor passes in its goal-stopping (`goal_queue`) and event bookkeeping.
 """
 
 import dataclasses

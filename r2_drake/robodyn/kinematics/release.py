@@ -17,7 +17,8 @@ target; never back in, so command and joint cannot chase each other), and the co
 to rest where the joint actually is rather than pulling it back into the obstacle.
 
 `DeviationRelease` holds the bookkeeping on `MonitorStatus` (release_request, _started,
-_updates, _direction); the monitor owns the goal records, events and logging.
+_updates, _direction); the goal records are `goal_queue`'s, the events and logging the
+monitor's.
 """
 
 import dataclasses

@@ -38,14 +38,11 @@ inverse_dynamics:
   gravity_root: r2/robot_base
 desired_dynamics:
   min_damping: [2.0]        # N m s/rad
-  # N m s/rad. The effective inertia M_jj of a base-leg joint is the whole robot's (up to
-  # 23 kg m^2), but neighbouring joints with near-parallel axes form internal modes of only a
-  # link's inertia; damping sized on M_jj (about 630 N m s/rad at zeta 1.2 once the stiffness
-  # is capped at 3000: 2 zeta sqrt(k m)) is more than the 5 kHz
-  # torque loop can render on those modes and the leg chatters (45-70 Hz) against its limit.
-  # Capped, equation (3) lowers the stiffness to keep zeta. Measured holding 1 s: cap 100
-  # still rings at 68 Hz (torque std 25 N m), cap 60 is steady (0.04 N m, <= 2 mrad rms).
-  max_damping: [60.0]
+  # No damping cap: the leg drives render the damping sized on M_jj (up to about 630 N m
+  # s/rad here once the stiffness is capped: 2 zeta sqrt(k m)) since their velocity loop runs
+  # at 2000 rad/s (diagrams/multiloop_gains.yaml; models/README.md, "Multi-Loop gains"). At
+  # 400 rad/s it chattered at 45-70 Hz and needed a cap of 60, which equation (3) turned into
+  # a base-leg stiffness of only 39-107 N m/rad (a 2 mm grasp).
   # N m/rad: half the leg spring's 6000. An SEA rendering a stiffness above its spring's is
   # not passive (it chatters against the torque limit); the paper's "stability safety check".
   max_stiffness: [3000.0]

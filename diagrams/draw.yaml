@@ -46,18 +46,12 @@ dynamics_targets:
   gravity_scale: 1.0        # gravity compensation on
 desired_dynamics:
   min_damping: [2.0]        # N m s/rad
-  # N m s/rad. Damping sized on M_jj (300 N m s/rad on left joint0 at wn 20, 630 on the right
-  # leg's joint0) is more than the 5 kHz loops render on the legs' internal modes: both legs
-  # oscillate at 60-80 Hz holding still, feedback at the 30 N m limit (measured at the drawing
-  # posture, 1 s holds: d_max 100 and 75 oscillate, 60 and 50 hold at 0.1-0.6 mrad rms with no
-  # saturation). Over the whole rectangle 50 is not enough: near the corner (+100, +70) mm
-  # joint0 and joint2 oscillate in opposition at 100 Hz, feedback at the 30 N m limit, pen on
-  # the board or 5 mm off it; 40 holds everywhere (largest drawing feedback 2 % of the
-  # limit). Equation (3) then lowers the stiffness to keep zeta (left joint0 k about 45 N m/rad
-  # instead of 2500).
-  max_damping: [40.0]
+  # No damping cap: the damping sized on M_jj (about 300 N m s/rad on left joint0 at wn 20)
+  # is rendered since the leg drives' velocity loop runs at 2000 rad/s
+  # (diagrams/multiloop_gains.yaml); at 400 rad/s both legs oscillated at 60-100 Hz and a cap
+  # of 40 held them, at the cost of a left joint0 stiffness of about 45 N m/rad (eq. 3).
   # N m/rad: half the leg spring's 6000. An SEA rendering a stiffness above its spring's is
-  # not passive; binds on no leg joint once the damping cap does.
+  # not passive (the paper's "stability safety check").
   max_stiffness: [3000.0]
 trajectory_manager:
   generator: trapezoid

@@ -4,7 +4,7 @@
 #   current:  deadbeat feedforward (its R a / (1 - a) on i_hat is the proportional action),
 #             kp = 0 (more would over-correct), ki = R w_c with w_c = 2000 rad/s
 #   velocity: kp = J_m w_v, ki = kp w_v / 4 with w_v = 400 rad/s (150 rad/s at 500 Hz);
-#             the legs 2000 rad/s, with their impedance filter at 5 ms: what it takes to render
+#             the legs 2000 rad/s, with their impedance filter at 10 ms: what it takes to render
 #             the damping sized on their whole-robot inertias (models/README.md)
 #   torque:   kp = 80 1/s (below the SEA's motor-side resonance x velocity bandwidth), ki = 10 kp
 # Wrists and fingers run at 500 Hz on the brainstem without current sensing (sensorless).
@@ -25,7 +25,7 @@
 # 50 Hz breadcrumb 5 ms overdue): the link is lost, the reference brakes to rest at the
 # group's velocity.hardstop_deceleration.
 leg:
-  impedance: {period: 0.0002, ki: 20.0, integrator_enabled: true, filter_time_constant: 0.005, max_extrapolation: 0.025}
+  impedance: {period: 0.0002, ki: 20.0, integrator_enabled: true, filter_time_constant: 0.01, max_extrapolation: 0.025}
   torque: {period: 0.0002, kp: 80.0, ki: 800.0, rate_feedforward: true, acceleration_feedforward: true}
   velocity: {period: 0.0002, kp: 0.12, ki: 60.0, friction_feedforward: true, inertia_feedforward: true, coulomb_smoothing_velocity: 2.0, hardstop_deceleration: 5.0, hardstop_margin: 0.02}
   current: {period: 0.0002, kp: 0.0, ki: 500.0, current_feedback: true, electrical_feedforward: true, sensor_check: true}

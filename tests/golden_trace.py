@@ -62,7 +62,8 @@ CASES = (
 
 
 def run(case: Case) -> dict[str, np.ndarray]:
-    """Simulate `case`; returns the sample times and each of SIGNALS as (samples, n)."""
+    """Simulate `case`; returns the sample times, each of SIGNALS as (samples, n) and the
+    drives' latched `joint_fault` codes at the end (not recorded: a fault-free run has none)."""
     config = bench_config(case.variant)
     config = dataclasses.replace(
         config, plant=dataclasses.replace(config.plant, sensors=case.sensors))
@@ -81,6 +82,8 @@ def run(case: Case) -> dict[str, np.ndarray]:
     logs = {key: sink.FindLog(context) for key, sink in sinks.items()}
     result = {"t": logs["state"].sample_times().copy()}
     result.update({key: log.data().T.copy() for key, log in logs.items()})
+    result["joint_fault"] = station.port("joint_fault").Eval(
+        station.diagram.GetMyContextFromRoot(context)).copy()
     return result
 
 
@@ -88,7 +91,7 @@ def record() -> None:
     DATA_DIR.mkdir(exist_ok=True)
     for case in CASES:
         trace = run(case)
-        np.savez_compressed(case.path, **trace)
+        np.savez_compressed(case.path, t=trace["t"], **{k: trace[k] for k in SIGNALS})
         print(f"{case.path}: {trace['t'].size} samples, "
               + ", ".join(f"{k} {trace[k].shape[1]}" for k in SIGNALS))
 

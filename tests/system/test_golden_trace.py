@@ -14,11 +14,21 @@ RTOL = 1e-9
 
 
 class GoldenTraceTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.traces = {case.variant: run(case) for case in CASES}
+
+    def test_no_drive_faults(self):
+        """Both moves are fault-free: no drive may trip or fall back to sensorless."""
+        for case in CASES:
+            with self.subTest(variant=case.variant):
+                np.testing.assert_array_equal(self.traces[case.variant]["joint_fault"], 0.0)
+
     def test_every_sample_matches(self):
         for case in CASES:
             with self.subTest(variant=case.variant):
                 golden = np.load(case.path)
-                trace = run(case)
+                trace = self.traces[case.variant]
                 np.testing.assert_array_equal(trace["t"], golden["t"])
                 for key in SIGNALS:
                     self.assertEqual(trace[key].shape, golden[key].shape, key)

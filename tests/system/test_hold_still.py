@@ -7,7 +7,7 @@ joints 1, 3, 5 of both legs, which the monitor lets finish) used to throw them i
 limit cycle at the feedback limit that never ended: the damping sized on M_jj (650 N m s/rad
 on a hanging hip) acts through the torque loop's rate feedforward, and the legs' 400 rad/s
 velocity loop lagged it (left joint0 12.8 N m std, 63 % of the samples saturated). With the
-legs' velocity loop at 2000 rad/s and their impedance filter at 5 ms (multiloop_gains.yaml;
+legs' velocity loop at 2000 rad/s and their impedance filter at 10 ms (multiloop_gains.yaml;
 models/README.md, "Multi-Loop gains") the largest leg feedback std after the move is about
 0.01 N m."""
 

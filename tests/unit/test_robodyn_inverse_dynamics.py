@@ -32,10 +32,17 @@ def reference_plant(variant, base, gravity, X_WB=None):
     return plant
 
 
+def held(q, v, a, period=InverseDynamicsParams.period):
+    """The command (q, v, a) at the middle of its hold: q + v T/2 + a T^2/8, v + a T/2."""
+    lead = 0.5 * period
+    return q + lead * v + 0.5 * lead * lead * a, v + lead * a
+
+
 def reference(plant, names, series_elastic, q, v, a):
-    """Drake's inverse dynamics, gravity forces and mass matrix at (q, v, a) by joint name;
-    joints without springs at zero v and a. Returns the series-elastic rows (and, for the
-    mass matrix, the series-elastic block)."""
+    """Drake's inverse dynamics, gravity forces and mass matrix by joint name, at the middle
+    of the hold of the command (q, v, a) (`held`); joints without springs at zero v and a.
+    Returns the series-elastic rows (and, for the mass matrix, the series-elastic block)."""
+    q, v = held(q, v, a)
     context = plant.CreateDefaultContext()
     vdot = np.zeros(plant.num_velocities())
     for name, qi, vi, ai in zip(names, q, v, a, strict=True):
@@ -153,7 +160,12 @@ class TestAgainstDrake(InverseDynamicsCase):
         v2[rigid] += 3.0
         a2[rigid] -= 5.0
         self.fix(system, context, q, v2, a2, np.ones(len(se)))
-        np.testing.assert_array_equal(self.outputs(system, context), before)
+        changed = self.outputs(system, context).copy()
+        # They count only through where the hold's middle puts them: the same outputs as the
+        # first command with the rigid joints moved there.
+        q_moved = q + held(q, v2, a2)[0] - held(q, v, a)[0]
+        self.fix(system, context, q_moved, v, a, np.ones(len(se)))
+        assert_close(self, changed, self.outputs(system, context), "rigid joints' v, a")
         q2 = q.copy()
         q2[names.index("r2/left_arm/wrist/pitch")] += 0.5
         self.fix(system, context, q2, v, a, np.ones(len(se)))
@@ -217,7 +229,7 @@ class TestBaseSwitch(InverseDynamicsCase):
         gravity = context.get_discrete_state_vector().get_value()[3:6]
         R = reference_plant("legs", "r2/robot_base", None)
         ctx = R.CreateDefaultContext()
-        for name, qi in zip(names, q, strict=True):
+        for name, qi in zip(names, held(q, v, a)[0], strict=True):
             R.GetJointByName(name).set_angle(ctx, qi)
         R_tip_base = R.CalcRelativeRotationMatrix(
             ctx, R.GetFrameByName("r2/left_leg/gripper/tip"), R.world_frame()).matrix()

@@ -20,6 +20,7 @@ Paper III-B. On the rigid model rooted at the current base (`RigidModels`), from
 q, v, a of the kinematic components:
 
     feedforward_torque = [M(q) a + C(q, v) v + J_c(q)^T W_c]_j   gravity off
+    (q, v at the middle of the 50 Hz hold: `_held_commands`)
     gravity_torque     = s_j [-tau_g(q; g_B)]_j        gravity only, g expressed in the base
     effective_inertia  = M(q)_jj
     mass_matrix        = M(q)_SS                       S: the series-elastic joints
@@ -133,6 +134,7 @@ class InverseDynamics(LeafSystem):
                     raise ValueError(f"contact_frame = {params.contact_frame!r}: not a frame "
                                      "of RoboDyn's rigid model")
         self._weight_step = params.base_blend_rate * params.period
+        self._period = params.period
         n = len(models.joint_names())
         self._n_se = n_se = len(models.series_elastic_joint_names())
         base = models.bases().index(params.initial_base)
@@ -260,8 +262,19 @@ class InverseDynamics(LeafSystem):
         return -rooted.plant.CalcGravityGeneralizedForces(rooted.context)[
             rooted.v_series_elastic]
 
-    def _calc_dynamics(self, context, value):
+    def _held_commands(self, context):
+        """The commands at the middle of the period the drives hold these torques for.
+
+        The 5 kHz drives extrapolate the breadcrumb through the period (q + v dt + a dt^2 / 2)
+        but hold the feedforward and gravity torques computed here for all of it; evaluated at
+        the breadcrumb's own instant they would lag the reference by half a period on average
+        (10 ms at 50 Hz). Evaluated at dt = T / 2 their hold is centred on the reference."""
         q, v, a = self._commands(context)
+        lead = 0.5 * self._period
+        return q + lead * v + 0.5 * lead * lead * a, v + lead * a, a
+
+    def _calc_dynamics(self, context, value):
+        q, v, a = self._held_commands(context)
         state = context.get_discrete_state(self._state).get_value()
         weight = state[_WEIGHT]
         wrench = self._contact_wrench(context)
@@ -301,8 +314,9 @@ class InverseDynamics(LeafSystem):
         discrete_state.set_value(self._state, state)
 
     def _gravity_in(self, new: int, old: int, gravity_old, context) -> np.ndarray:
-        """g in the new base frame: R_new,old g_old on the old base's model at commanded q."""
-        q, _, _ = self._commands(context)
+        """g in the new base frame: R_new,old g_old on the old base's model at the held q,
+        the pose the dynamics are evaluated at."""
+        q, _, _ = self._held_commands(context)
         rooted = self._models.rooted(old)
         rooted.plant.SetPositions(rooted.context, self._positions(rooted, q))
         R_new_old = rooted.plant.CalcRelativeRotationMatrix(

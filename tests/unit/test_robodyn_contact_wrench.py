@@ -15,6 +15,7 @@ from tests.unit.test_robodyn_inverse_dynamics import (
     G_STANCHION,
     InverseDynamicsCase,
     assert_close,
+    held,
     reference_plant,
 )
 
@@ -44,6 +45,7 @@ class TestContactWrench(InverseDynamicsCase):
             free = self.outputs(system, context)[0]
             system.get_contact_wrench_input_port().FixValue(context, wrench)
             pressed = self.outputs(system, context)[0]
+            q, v = held(q, v, a)  # the feedforward is evaluated at the middle of its hold
             for name, qi, vi in zip(names, q, v, strict=True):
                 joint = plant.GetJointByName(name)
                 joint.set_angle(ref_context, qi)

@@ -47,9 +47,9 @@ trajectory_monitor:
   # under 0.05 x the limit in this run's sweep before the touch and 0.12 x over a free 0.9 rad
   # shoulder move (models/README.md, "Interact experiment").
   residual_ratio: 0.5
-  # It watches the arms and the waist: the hanging legs limit-cycle at their feedback limit
-  # after any leg move (+-15 N m at 72 Hz, a station defect of its own: no leg max_damping
-  # cap here), which the 50 Hz samples alias into residuals of 3-4 x the limit.
+  # It watches the arms and the waist, the limbs this experiment moves near the person.
+  # (It left the legs out while they limit-cycled after any leg move, 72 Hz at +-15 N m;
+  # that ended with the legs' 2000 rad/s velocity loop, multiloop_gains.yaml.)
   residual_limbs: [r2/waist, r2/left_arm, r2/right_arm]
 obstacle:                   # the person's forearm (r2_drake.model.obstacle.ObstacleConfig)
   name: person_forearm

@@ -22,6 +22,7 @@ plant:
 targets:
   current_rise_time: 0.001        # s
   current_overshoot_pct: 10.0     # %
+  friction_feedforward_error_ratio: 0.5   # velocity rms error with / without friction ff
 settle: 0.3
 current_step_fraction: 0.25
 current_window: 0.01
@@ -32,7 +33,7 @@ natural_frequency: 1.5
 hold_damping_ratio: 0.7
 step_damping_ratio: 0.4
 sweep_start: 2.0
-sweep_stop: 250.0
+sweep_stop: 500.0
 sweep_duration: 2.0
 sweep_amplitude_fraction: 0.05
 stiffness_deflection: 0.05

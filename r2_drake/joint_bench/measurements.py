@@ -149,6 +149,9 @@ def velocity_tracking(bench: Bench) -> Outcome:
         metrics[f"velocity_rms_error_{label}_friction_ff"] = analysis.rms(error[measured])
         traces["motor velocity [rad/s]"][f"{label} friction ff"] = (t, speed)
         traces["tracking error [rad/s]"][f"{label} friction ff"] = (t, error)
+    metrics["friction_feedforward_error_ratio"] = (
+        metrics["velocity_rms_error_with_friction_ff"]
+        / metrics["velocity_rms_error_without_friction_ff"])
     return Outcome(metrics, traces)
 
 

@@ -11,6 +11,7 @@ import json
 import time
 from pathlib import Path
 
+from r2_drake.io.summary import Metric
 from r2_drake.joint_bench import measurements
 from r2_drake.joint_bench.config import JointBenchConfig, load_bench_config
 from r2_drake.joint_bench.stand import stand_joint
@@ -32,6 +33,7 @@ RIGID_ONLY = ("position",)
 METRICS = (
     "current_rise_time_s", "current_overshoot_pct", "current_sensorless_rms_error_pct",
     "velocity_rms_error_with_friction_ff", "velocity_rms_error_without_friction_ff",
+    "friction_feedforward_error_ratio",
     "torque_bandwidth_hz", "stiffness_error_pct", "damping_ratio_error_pct",
     "max_feedback_torque_ratio", "hardstop_overshoot_rad", "sample_to_voltage_ticks",
 )
@@ -106,6 +108,20 @@ def to_json(result: BenchResult) -> dict:
             "wall_time_s": result.wall_time, "real_time_factor": result.real_time_factor}
 
 
+# metric -> the BenchTargets field it must stay at or below
+TARGETED = {"current_rise_time_s": "current_rise_time",
+            "current_overshoot_pct": "current_overshoot_pct",
+            "friction_feedforward_error_ratio": "friction_feedforward_error_ratio"}
+
+
+def summary_metrics(result: BenchResult) -> dict:
+    """The metrics the run produced, those with a target as `Metric.at_most` (summary.json's
+    verdict: the command exits 1 on a miss, like every experiment)."""
+    return {name: (Metric.at_most(value, result.targets[TARGETED[name]])
+                   if name in TARGETED else value)
+            for name, value in result.metrics.items() if value is not None}
+
+
 def _plain(value):
     if value is None or isinstance(value, bool | int | str):
         return value
@@ -135,4 +151,8 @@ def table(result: BenchResult) -> str:
     head = (f"joint bench: {result.joint} (group {result.group}, "
             f"{'series-elastic' if result.series_elastic else 'rigid'}, "
             f"link inertia {result.link_inertia:.4g} kg m^2)")
-    return "\n".join([head, *(f"  {k.ljust(width)}  {v}" for k, v in rows)])
+    missed = [f"{name} {result.metrics[name]:.4g} > {result.targets[field]:g}"
+              for name, field in TARGETED.items() if result.metrics[name] is not None
+              and not result.metrics[name] <= result.targets[field]]
+    verdict = "targets missed: " + "; ".join(missed) if missed else "all targets met"
+    return "\n".join([head, *(f"  {k.ljust(width)}  {v}" for k, v in rows), verdict])

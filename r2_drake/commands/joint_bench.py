@@ -8,7 +8,7 @@ a target was missed (the files are written either way).
 from pathlib import Path
 
 from r2_drake.commands.common import add_out_argument
-from r2_drake.io.summary import read_summary, write_summary
+from r2_drake.io.summary import summary_record, write_summary
 from r2_drake.joint_bench.config import DEFAULT_BENCH_FILE, load_bench_config
 from r2_drake.joint_bench.run import TESTS, run_joint_bench, summary_metrics, table, write_outputs
 
@@ -29,10 +29,9 @@ def run(args) -> int:
     tests = None if args.tests is None else [t for t in args.tests.split(",") if t]
     result = run_joint_bench(args.joint, config=load_bench_config(args.config), tests=tests)
     paths = write_outputs(result, args.out)
-    summary = write_summary(Path(args.out) / "summary.json",
-                            {**summary_metrics(result),
-                             "real_time_factor": result.real_time_factor},
-                            info={"joint": args.joint, "tests": tests})
+    metrics = {**summary_metrics(result), "real_time_factor": result.real_time_factor}
+    paths.append(write_summary(Path(args.out) / "summary.json", metrics,
+                               info={"joint": args.joint, "tests": tests}))
     print(table(result))
-    print("wrote " + ", ".join(str(p) for p in [*paths, summary]))
-    return 1 if read_summary(summary)["passed"] is False else 0
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 1 if summary_record(metrics)["passed"] is False else 0

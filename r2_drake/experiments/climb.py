@@ -14,9 +14,9 @@ The floating robot, offloaded at its ARGOS support, starts with its left gripper
    the gripper (true pose plus bias and noise, `sensor_frames` frames averaged, the
    calibrated bias removed) and a Cartesian correction is sent, until the correction is
    below `servo_tolerance`;
-4. lower onto the sensed grasp point (servoing there again, measured, did not converge
-   below 1.5-2 mm: each correction changes the soft leg's tracking error by ~40 % of it,
-   and costs seconds of settling); once the tip has settled, if it is within
+4. lower onto the sensed grasp point (no servoing there: it was tried while the legs were
+   damping-capped and soft, and did not converge below 1.5-2 mm; the stiff legs now reach
+   the point within 1 mm); once the tip has settled, if it is within
    `capture_radius` of the true grasp point, close the gripper and soften R (wn 0.5, zeta
    1.5): the closing jaws draw the tip onto the rail (`r2_drake.model.grasp`), the grip
    locks once it is seated;

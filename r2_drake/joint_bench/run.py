@@ -37,6 +37,10 @@ METRICS = (
     "torque_bandwidth_hz", "stiffness_error_pct", "damping_ratio_error_pct",
     "max_feedback_torque_ratio", "hardstop_overshoot_rad", "sample_to_voltage_ticks",
 )
+# Metrics with a target: each must stay at or below the `BenchTargets` field of its name
+# (the friction target is issue 11's, for the series-elastic groups only).
+TARGETED = ("current_rise_time", "current_overshoot_pct", "friction_feedforward_error_ratio")
+_TARGET_OF = {"current_rise_time_s": "current_rise_time"}  # metric names with a unit suffix
 
 
 @dataclasses.dataclass(frozen=True)
@@ -108,17 +112,16 @@ def to_json(result: BenchResult) -> dict:
             "wall_time_s": result.wall_time, "real_time_factor": result.real_time_factor}
 
 
-# metric -> the BenchTargets field it must stay at or below
-TARGETED = {"current_rise_time_s": "current_rise_time",
-            "current_overshoot_pct": "current_overshoot_pct",
-            "friction_feedforward_error_ratio": "friction_feedforward_error_ratio"}
-
-
 def summary_metrics(result: BenchResult) -> dict:
     """The metrics the run produced, those with a target as `Metric.at_most` (summary.json's
     verdict: the command exits 1 on a miss, like every experiment)."""
-    return {name: (Metric.at_most(value, result.targets[TARGETED[name]])
-                   if name in TARGETED else value)
+    def metric(name, value):
+        field = _TARGET_OF.get(name, name)
+        applies = field in TARGETED and (
+            result.series_elastic or field != "friction_feedforward_error_ratio")
+        return Metric.at_most(value, result.targets[field]) if applies else value
+
+    return {name: metric(name, value)
             for name, value in result.metrics.items() if value is not None}
 
 
@@ -151,8 +154,8 @@ def table(result: BenchResult) -> str:
     head = (f"joint bench: {result.joint} (group {result.group}, "
             f"{'series-elastic' if result.series_elastic else 'rigid'}, "
             f"link inertia {result.link_inertia:.4g} kg m^2)")
-    missed = [f"{name} {result.metrics[name]:.4g} > {result.targets[field]:g}"
-              for name, field in TARGETED.items() if result.metrics[name] is not None
-              and not result.metrics[name] <= result.targets[field]]
+    missed = [f"{name} {m.value:.4g} (target {m.target})"
+              for name, m in summary_metrics(result).items()
+              if isinstance(m, Metric) and not m.passed]
     verdict = "targets missed: " + "; ".join(missed) if missed else "all targets met"
     return "\n".join([head, *(f"  {k.ljust(width)}  {v}" for k, v in rows), verdict])

@@ -7,7 +7,6 @@ config text, sample number): re-running an unchanged spec finds the runs it alre
 """
 
 import copy
-import dataclasses
 import hashlib
 import itertools
 import json
@@ -20,20 +19,8 @@ from pydrake.common.yaml import yaml_load
 
 from r2_drake.config_paths import set_path
 from r2_drake.sweep.spec import EXPERIMENTS, SweepSpec, base_config_path
+from r2_drake.sweep.task import CONFIG_NAME, RunTask
 from r2_drake.yaml_config import load_checked
-
-CONFIG_NAME = "config.yaml"  # each run's config, in its directory
-
-
-@dataclasses.dataclass(frozen=True)
-class RunTask:
-    run_id: str
-    index: int  # in the plan: the row order of the results
-    values: dict  # swept path -> value, plus "sample" (k) when the spec has random samples
-    experiment: str
-    argv: list[str]  # the experiment's arguments but --config and --out
-    config_text: str  # the run's config YAML
-    timeout: float  # s, 0: none
 
 
 def _samples(spec: SweepSpec) -> list[dict]:

@@ -14,7 +14,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from r2_drake.sweep.plan import CONFIG_NAME, RunTask
+from r2_drake.sweep.task import CONFIG_NAME, RunTask
 
 RECORD_NAME = "run.json"
 TAIL_COLUMNS = ("passed", "wall_s", "worker", "error")

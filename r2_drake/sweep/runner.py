@@ -19,11 +19,12 @@ import time
 import uuid
 from pathlib import Path
 
-from r2_drake.sweep.plan import RunTask, plan_runs
+from r2_drake.sweep.plan import plan_runs
 from r2_drake.sweep.plots import plot_sweep
 from r2_drake.sweep.report import write_report
 from r2_drake.sweep.results import TAIL_COLUMNS, read_record, rows, store_run, write_tables
 from r2_drake.sweep.spec import load_sweep_spec
+from r2_drake.sweep.task import RunTask
 from r2_drake.sweep.worker import execute_run
 
 _VERSIONS = ("r2_drake", "drake", "numpy", "dask", "distributed", "pyarrow")

@@ -13,7 +13,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from r2_drake.sweep.plan import CONFIG_NAME, RunTask
+from r2_drake.sweep.task import CONFIG_NAME, RunTask
 
 _TAIL = 40  # lines of the run's stderr kept in its result
 

@@ -18,7 +18,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from r2_drake import cli
 from r2_drake.joint_bench import measurements
 from r2_drake.joint_bench.config import load_bench_config
-from r2_drake.joint_bench.run import METRICS, run_joint_bench
+from r2_drake.joint_bench.run import METRICS, run_joint_bench, summary_metrics
 from r2_drake.joint_bench.stand import rest_angles, stand_joint
 from r2_drake.model import add_r2
 from r2_drake.model.actuation import load_actuation
@@ -114,9 +114,16 @@ class SeriesElasticBench:
             "CurrentLoop over-drives the first tick of a step: its feedforward must be the "
             "voltage that, held over one period, takes the RL winding to i_cmd")
 
+    FRICTION_TARGET_MET = True
+
     def test_friction_feedforward_halves_the_velocity_error(self):
-        self.assertLessEqual(self.m["friction_feedforward_error_ratio"],
-                             CONFIG.targets.friction_feedforward_error_ratio)
+        ratio = self.m["friction_feedforward_error_ratio"]
+        self.assertAlmostEqual(ratio, self.m["velocity_rms_error_with_friction_ff"]
+                               / self.m["velocity_rms_error_without_friction_ff"])
+        met = ratio <= CONFIG.targets.friction_feedforward_error_ratio
+        self.assertEqual(met, self.FRICTION_TARGET_MET, f"ratio {ratio:.3f}")
+        self.assertIs(summary_metrics(self.result)["friction_feedforward_error_ratio"].passed,
+                      met)  # what summary.json reports
 
     def test_stiffness_and_damping_ratio(self):
         self.assertLessEqual(self.m["stiffness_error_pct"], 2.0)
@@ -141,20 +148,20 @@ class SeriesElasticBench:
 
 class LegJointBenchTest(SeriesElasticBench, unittest.TestCase):
     JOINT = LEG
-
     # A known miss, kept as issue 11's target: the legs' 2000 rad/s velocity loop rejects the
     # motor's friction by itself (0.145 -> 0.023 rad/s rms without the feedforward), so the
-    # feedforward leaves 0.020 (ratio 0.90 against 0.5); models/README.md, "Multi-Loop gains".
-    # `r2-sim joint-bench` reports it and exits 1. Unexpectedly met, the suite fails: then
-    # drop this marker.
-    @unittest.expectedFailure
-    def test_friction_feedforward_halves_the_velocity_error(self):
-        super().test_friction_feedforward_halves_the_velocity_error()
+    # feedforward leaves 0.020 (ratio 0.90 against 0.5): what is left is the one-tick delay
+    # and the sensor noise the loop passes (models/README.md, "Multi-Loop gains"). Met again,
+    # this test fails: then set it back to True and update the docs.
+    FRICTION_TARGET_MET = False
 
-    def test_the_bench_reports_the_friction_ratio(self):
-        self.assertAlmostEqual(self.m["friction_feedforward_error_ratio"],
-                               self.m["velocity_rms_error_with_friction_ff"]
-                               / self.m["velocity_rms_error_without_friction_ff"])
+    def test_a_missed_target_makes_the_command_exit_1(self):
+        with tempfile.TemporaryDirectory() as out:
+            code = cli.main(["joint-bench", "--joint", LEG, "--out", out, "--tests", "velocity"])
+            summary = json.loads((Path(out) / "summary.json").read_text())
+        self.assertEqual(code, 1)
+        self.assertIs(summary["passed"], False)
+        self.assertIs(summary["metrics"]["friction_feedforward_error_ratio"]["passed"], False)
 
 
 class ArmJointBenchTest(SeriesElasticBench, unittest.TestCase):
@@ -172,8 +179,8 @@ class StartAtRestTest(unittest.TestCase):
         for joint in (SHOULDER, WAIST):
             m = run_joint_bench(joint, config=BENCH, actuation=ACTUATION,
                                 tests=["velocity", "current"]).metrics
-            self.assertLessEqual(m["velocity_rms_error_with_friction_ff"],
-                                 0.5 * m["velocity_rms_error_without_friction_ff"], joint)
+            self.assertLessEqual(m["friction_feedforward_error_ratio"],
+                                 CONFIG.targets.friction_feedforward_error_ratio, joint)
             # The step's own sample excluded: the sensorless loop's real error (14 % with it).
             self.assertLess(m["current_sensorless_rms_error_pct"], 1.0, joint)
 

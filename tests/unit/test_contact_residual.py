@@ -34,7 +34,9 @@ class ContactResidualTest(unittest.TestCase):
     def test_zero_until_a_tick_has_held_the_signals(self):
         np.testing.assert_array_equal(self.residual(), [0.0, 0.0])
 
-    def test_interval_means_against_the_measured_acceleration(self):
+    def test_held_model_and_interval_means_against_the_measured_acceleration(self):
+        # The model torque is the one held over the interval (sent at its start, evaluated by
+        # Inverse Dynamics at its middle), not the mean with the next packet's.
         i, s, c = self.inputs, self.system, self.context
         self.simulator.AdvanceTo(0.5 * T)  # the tick at t = 0 holds the inputs of setUp
         tau, ff, a_cmd = np.array([9.0, 0.0]), np.array([2.0, 1.5]), np.array([3.0, 1.0])
@@ -43,8 +45,7 @@ class ContactResidualTest(unittest.TestCase):
         s.get_acceleration_command_input_port().FixValue(c, a_cmd)
         self.velocity.FixValue(c, [0.3, 0.1])  # a = [-10, 5] rad/s^2 over the interval
         a = np.array([-10.0, 5.0])
-        expected = (0.5 * (ff + i["ff"]) + i["g"]
-                    + i["M"] @ (a - 0.5 * (a_cmd + i["a"])))
+        expected = i["ff"] + i["g"] + i["M"] @ (a - 0.5 * (a_cmd + i["a"]))
         np.testing.assert_allclose(self.residual(), 0.5 * (tau + i["tau"]) - expected,
                                    rtol=1e-12)
 

@@ -23,14 +23,17 @@ Over the tick interval [t_k - T, t_k] (the discrete momentum balance of the link
 mean of x at the interval's two ends), for the series-elastic joints S together:
 
     a          = (v(t_k) - v(t_k - T)) / T              the links' mean acceleration, measured
-    expected   = <tau_ff + tau_g> + M_SS (a - <a_cmd>)
+    expected   = [tau_ff + tau_g](t_k - T) + M_SS (a - <a_cmd>)
     residual   = <tau_measured> - expected               ~ minus the external joint torque
 
 tau_ff, tau_g and M_SS are InverseDynamics' feedforward, gravity torque and the series-elastic
 block of its mass matrix M(q) (the model's expected torque for the commanded motion), a_cmd
-the manager's acceleration; the M_SS term corrects it for the acceleration the links really
-had. The whole block, not its diagonal: when one joint lags its command, the others' springs
-carry the coupling M_ij (a_j - a_cmd_j) too (a 0.9 rad shoulder move in 2 s on the interact
+the manager's acceleration. The torques are the ones sent at the interval's start, which the
+drives held over it: Inverse Dynamics evaluates them at the middle of that hold, so they
+already stand for the interval (the mean of both ends would be half a period ahead). The
+M_SS term corrects the model for the acceleration the links really had. The whole block,
+not its diagonal: when one joint lags its command, the others' springs carry the coupling
+M_ij (a_j - a_cmd_j) too (a 0.9 rad shoulder move in 2 s on the interact
 station left 18 N m of it on the waist with the diagonal alone, no contact). The means match
 the torques to the mean acceleration: at the start of a motion the feedback ramps within a
 tick, and its end sample alone would read as a contact. The output is direct feedthrough of
@@ -77,7 +80,8 @@ class ContactResidual(LeafSystem):
             return
         now, before = self._now(context).reshape(4, n), held[:4 * n].reshape(4, n)
         a = (now[0] - before[0]) / self._period
-        tau, model, a_cmd = 0.5 * (now[1:] + before[1:])
+        tau, a_cmd = 0.5 * (now[[1, 3]] + before[[1, 3]])
+        model = before[2]  # held over the interval, centred on it
         mass = self._mass.Eval(context).reshape(n, n)
         out.SetFromVector(tau - model - mass @ (a - a_cmd))
 

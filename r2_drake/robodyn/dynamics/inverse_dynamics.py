@@ -20,7 +20,6 @@ Paper III-B. On the rigid model rooted at the current base (`RigidModels`), from
 q, v, a of the kinematic components:
 
     feedforward_torque = [M(q) a + C(q, v) v + J_c(q)^T W_c]_j   gravity off
-    (q, v at the middle of the 50 Hz hold: `_held_commands`)
     gravity_torque     = s_j [-tau_g(q; g_B)]_j        gravity only, g expressed in the base
     effective_inertia  = M(q)_jj
     mass_matrix        = M(q)_SS                       S: the series-elastic joints
@@ -31,8 +30,15 @@ Drake's position and velocity kinematics of the plant's context (computed once, 
 dynamics pass Drake's CalcInverseDynamics (zero applied forces), CalcGravityGeneralizedForces
 and CalcMassMatrix on it (`mass_matrix`, row-major n_se x n_se, is its series-elastic block,
 for ContactResidual: the coupling between the joints). Joints without springs take part only
-through their mass: their commanded q places their bodies, their v and a are taken as zero,
-they have no output.
+through their mass: their commanded q places their bodies, their v and a are not used, they
+have no output.
+
+Every output is evaluated at the commands' middle of the 50 Hz hold (`_held_commands`:
+q + v T/2 + a T^2/8, v + a T/2, for every joint, so a moving joint without a spring places
+its bodies there too): the drives hold these values for a whole period while they extrapolate the
+breadcrumb through it, so the hold is centred on the reference. (The legs' 10 ms impedance
+filter then delays the torque command by about its time constant again; the arms' 2 ms
+filter hardly.)
 
 Contact wrench (a model-based force feedforward, for a tool pressing on a surface):
 W_c = [torque; force] is the spatial force the robot is to exert on its environment at the

@@ -1,6 +1,6 @@
 """Sweep throughput with 1 and 2 LocalCluster workers (issue 12's target: 2 workers >= 1.8 x
 1 worker on this 2-core machine): the same sweep of short joint-bench runs (the limits test,
-about 10 s each, process start-up included) run twice, runs per minute printed for each, the
+about 8 s each, process start-up included) run twice, runs per minute printed for each, the
 cluster's start-up included (as a user sees it).
 
     .venv/bin/python sims/bench_sweep.py [--runs 8] [--tests limits]

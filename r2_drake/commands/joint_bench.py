@@ -8,9 +8,9 @@ a target was missed (the files are written either way).
 from pathlib import Path
 
 from r2_drake.commands.common import add_out_argument
-from r2_drake.io.summary import summary_record, write_summary
+from r2_drake.io.summary import format_table, summary_record, write_summary
 from r2_drake.joint_bench.config import DEFAULT_BENCH_FILE, load_bench_config
-from r2_drake.joint_bench.run import TESTS, run_joint_bench, summary_metrics, table, write_outputs
+from r2_drake.joint_bench.run import TESTS, heading, run_joint_bench, summary_metrics, write_outputs
 
 
 def configure(parser) -> None:
@@ -32,6 +32,6 @@ def run(args) -> int:
     metrics = {**summary_metrics(result), "real_time_factor": result.real_time_factor}
     paths.append(write_summary(Path(args.out) / "summary.json", metrics,
                                info={"joint": args.joint, "tests": tests}))
-    print(table(result))
+    print(format_table(metrics, title=heading(result)))
     print("wrote " + ", ".join(str(p) for p in paths))
     return 1 if summary_record(metrics)["passed"] is False else 0

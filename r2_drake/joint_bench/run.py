@@ -1,4 +1,5 @@
-"""Running the joint bench: the applicable tests of one joint, the JSON, the plots, a table.
+"""Running the joint bench: the applicable tests of one joint, the JSON, the plots, the table
+title (the table itself is `r2_drake.io.summary.format_table` of `summary_metrics`).
 
 `run_joint_bench(joint, config=...)` -> `BenchResult`; `write_outputs(result, out_dir)`
 writes `joint_bench.json` and one PNG per test. Series-elastic joints run every test but
@@ -37,10 +38,11 @@ METRICS = (
     "torque_bandwidth_hz", "stiffness_error_pct", "damping_ratio_error_pct",
     "max_feedback_torque_ratio", "hardstop_overshoot_rad", "sample_to_voltage_ticks",
 )
-# Metrics with a target: each must stay at or below the `BenchTargets` field of its name
-# (the friction target is issue 11's, for the series-elastic groups only).
-TARGETED = ("current_rise_time", "current_overshoot_pct", "friction_feedforward_error_ratio")
-_TARGET_OF = {"current_rise_time_s": "current_rise_time"}  # metric names with a unit suffix
+# Metric -> the `BenchTargets` field it must stay at or below.
+TARGETS = {"current_rise_time_s": "current_rise_time",
+           "current_overshoot_pct": "current_overshoot_pct",
+           "friction_feedforward_error_ratio": "friction_feedforward_error_ratio"}
+SERIES_ELASTIC_TARGETS = ("friction_feedforward_error_ratio",)  # issue 11's, for those groups
 
 
 @dataclasses.dataclass(frozen=True)
@@ -115,13 +117,10 @@ def to_json(result: BenchResult) -> dict:
 def summary_metrics(result: BenchResult) -> dict:
     """The metrics the run produced, those with a target as `Metric.at_most` (summary.json's
     verdict: the command exits 1 on a miss, like every experiment)."""
-    def metric(name, value):
-        field = _TARGET_OF.get(name, name)
-        applies = field in TARGETED and (
-            result.series_elastic or field != "friction_feedforward_error_ratio")
-        return Metric.at_most(value, result.targets[field]) if applies else value
-
-    return {name: metric(name, value)
+    targets = {name: field for name, field in TARGETS.items()
+               if result.series_elastic or name not in SERIES_ELASTIC_TARGETS}
+    return {name: Metric.at_most(value, result.targets[targets[name]])
+            if name in targets else value
             for name, value in result.metrics.items() if value is not None}
 
 
@@ -145,17 +144,8 @@ def write_outputs(result: BenchResult, out_dir) -> list[Path]:
     return paths
 
 
-def table(result: BenchResult) -> str:
-    """The metrics as an aligned two-column table."""
-    rows = [(k, "-" if v is None else f"{v:.4g}" if isinstance(v, float) else str(v))
-            for k, v in result.metrics.items()]
-    rows += [("real_time_factor", f"{result.real_time_factor:.3f}")]
-    width = max(len(k) for k, _ in rows)
-    head = (f"joint bench: {result.joint} (group {result.group}, "
+def heading(result: BenchResult) -> str:
+    """The title line of the metrics table: the joint and its stand."""
+    return (f"joint bench: {result.joint} (group {result.group}, "
             f"{'series-elastic' if result.series_elastic else 'rigid'}, "
             f"link inertia {result.link_inertia:.4g} kg m^2)")
-    missed = [f"{name} {m.value:.4g} (target {m.target})"
-              for name, m in summary_metrics(result).items()
-              if isinstance(m, Metric) and not m.passed]
-    verdict = "targets missed: " + "; ".join(missed) if missed else "all targets met"
-    return "\n".join([head, *(f"  {k.ljust(width)}  {v}" for k, v in rows), verdict])

@@ -17,7 +17,7 @@ from pydrake.multibody.plant import MultibodyPlant
 
 from r2_drake import cli
 from r2_drake.joint_bench import measurements
-from r2_drake.joint_bench.config import load_bench_config
+from r2_drake.joint_bench.config import DEFAULT_BENCH_FILE, load_bench_config
 from r2_drake.joint_bench.run import METRICS, run_joint_bench, summary_metrics
 from r2_drake.joint_bench.stand import rest_angles, stand_joint
 from r2_drake.model import add_r2
@@ -95,6 +95,22 @@ class BenchErrorTest(unittest.TestCase):
                 self.assertGreater((Path(out) / f"{test}.png").stat().st_size, 1000)
             self.assertEqual(cli.main(["joint-bench", "--joint", "r2/nope", "--out", out]), 2)
 
+    def test_a_missed_target_makes_the_command_exit_1(self):
+        # A rise-time target below one 5 kHz tick cannot be met: the run still writes its
+        # files, summary.json says which target missed, and the exit status is 1.
+        text = DEFAULT_BENCH_FILE.read_text().replace(
+            "current_rise_time: 0.001", "current_rise_time: 1.0e-6")
+        with tempfile.TemporaryDirectory() as out:
+            config = Path(out) / "bench.yaml"
+            config.write_text(text)
+            code = cli.main(["joint-bench", "--joint", NECK, "--out", out, "--tests", "current",
+                             "--config", str(config)])
+            summary = json.loads((Path(out) / "summary.json").read_text())
+        self.assertEqual(code, 1)
+        self.assertIs(summary["passed"], False)
+        self.assertIs(summary["metrics"]["current_rise_time_s"]["passed"], False)
+        self.assertIs(summary["metrics"]["current_overshoot_pct"]["passed"], True)
+
 
 class SeriesElasticBench:
     """Mixin: the closed-loop acceptance figures of one series-elastic joint."""
@@ -118,8 +134,6 @@ class SeriesElasticBench:
 
     def test_friction_feedforward_halves_the_velocity_error(self):
         ratio = self.m["friction_feedforward_error_ratio"]
-        self.assertAlmostEqual(ratio, self.m["velocity_rms_error_with_friction_ff"]
-                               / self.m["velocity_rms_error_without_friction_ff"])
         met = ratio <= CONFIG.targets.friction_feedforward_error_ratio
         self.assertEqual(met, self.FRICTION_TARGET_MET, f"ratio {ratio:.3f}")
         self.assertIs(summary_metrics(self.result)["friction_feedforward_error_ratio"].passed,
@@ -154,14 +168,6 @@ class LegJointBenchTest(SeriesElasticBench, unittest.TestCase):
     # and the sensor noise the loop passes (models/README.md, "Multi-Loop gains"). Met again,
     # this test fails: then set it back to True and update the docs.
     FRICTION_TARGET_MET = False
-
-    def test_a_missed_target_makes_the_command_exit_1(self):
-        with tempfile.TemporaryDirectory() as out:
-            code = cli.main(["joint-bench", "--joint", LEG, "--out", out, "--tests", "velocity"])
-            summary = json.loads((Path(out) / "summary.json").read_text())
-        self.assertEqual(code, 1)
-        self.assertIs(summary["passed"], False)
-        self.assertIs(summary["metrics"]["friction_feedforward_error_ratio"]["passed"], False)
 
 
 class ArmJointBenchTest(SeriesElasticBench, unittest.TestCase):

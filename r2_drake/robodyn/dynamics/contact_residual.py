@@ -78,10 +78,12 @@ class ContactResidual(LeafSystem):
         if not held[4 * n]:
             out.SetFromVector(np.zeros(n))
             return
-        now, before = self._now(context).reshape(4, n), held[:4 * n].reshape(4, n)
-        a = (now[0] - before[0]) / self._period
-        tau, a_cmd = 0.5 * (now[[1, 3]] + before[[1, 3]])
-        model = before[2]  # held over the interval, centred on it
+        # The model torque is the one held over the interval (centred on it): the ports'
+        # present feedforward and gravity are not needed here.
+        v_before, tau_before, model, a_cmd_before = held[:4 * n].reshape(4, n)
+        a = (self._velocity.Eval(context) - v_before) / self._period
+        tau = 0.5 * (self._torque.Eval(context) + tau_before)
+        a_cmd = 0.5 * (self._acceleration.Eval(context) + a_cmd_before)
         mass = self._mass.Eval(context).reshape(n, n)
         out.SetFromVector(tau - model - mass @ (a - a_cmd))
 

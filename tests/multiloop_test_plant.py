@@ -1,12 +1,13 @@
 """A one-motor joint for closing the Multi-Loop loops in tests (not the R2 joint bench).
 
-Discrete at the controller period, it holds the bridge voltage over each period (the single
-latch at the end of the Multi-Loop chain) and integrates with `substeps` semi-implicit Euler
-steps. State x = [i_q, motor angle, motor velocity, link angle, link velocity]; outputs are
-functions of the state only (no feedthrough from `voltage`): the separate signals below, and
-packed in the Multi-Loop's layouts (`r2_drake/layout.py`) what the loops read:
-`sensed` (`layout.sensed`, series-elastic or not as the params), `encoder` (`layout.encoder`;
-counts are not modelled and stay 0) and `phase_currents` (`layout.phase_currents`).
+Discrete at the controller period (an unrestricted update, as the loops'), it holds the
+bridge voltage over each period (the single latch at the end of the Multi-Loop chain) and
+integrates with `substeps` semi-implicit Euler steps. State x = [i_q, motor angle, motor
+velocity, link angle, link velocity]; outputs are functions of the state only (no
+feedthrough from `voltage`): the separate signals below, and packed in the Multi-Loop's
+layouts (`r2_drake/layout.py`) what the loops read: `sensed` (`layout.sensed`,
+series-elastic or not as the params), `encoder` (`layout.encoder`; counts are not modelled
+and stay 0) and `phase_currents` (`layout.phase_currents`).
 """
 
 import dataclasses
@@ -45,7 +46,9 @@ class JointTestPlant(LeafSystem):
         self._p = params
         self._voltage_port = self.DeclareVectorInputPort("voltage", 1)
         self._state_index = self.DeclareDiscreteState(5)
-        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
+        # Unrestricted, like the loops' updates and a discrete MultibodyPlant's step: all
+        # of a tick's run from the same sample.
+        self.DeclarePeriodicUnrestrictedUpdateEvent(params.period, 0.0, self._update)
         ticket = {self.xd_ticket()}
         n = params.gear_ratio
         outputs = {
@@ -85,7 +88,7 @@ class JointTestPlant(LeafSystem):
     def _theta_e(self, x):
         return self._p.pole_pairs * x[1]
 
-    def _update(self, context, discrete_state):
+    def _update(self, context, state):
         p = self._p
         i, theta, omega, q, v = context.get_discrete_state(self._state_index).value()
         voltage = self._voltage_port.Eval(context)[0]
@@ -108,4 +111,4 @@ class JointTestPlant(LeafSystem):
                               + p.load_torque / p.gear_ratio) / inertia
                 theta += h * omega
                 q, v = theta / p.gear_ratio, omega / p.gear_ratio
-        discrete_state.get_mutable_vector(self._state_index).SetFromVector([i, theta, omega, q, v])
+        state.get_mutable_discrete_state(self._state_index).SetFromVector([i, theta, omega, q, v])

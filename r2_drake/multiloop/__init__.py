@@ -36,11 +36,15 @@ in discrete state, Drake's simultaneous discrete updates would add a tick per lo
    `voltage` at a tick pulls the VelocityLoop, TorqueLoop and ImpedanceLoop outputs through
    the diagram's dependency graph: impedance -> torque -> velocity -> current is one
    algebraic chain evaluated from that tick's sensor sample, in firmware order.
-2. Every loop updates ITS OWN state in its own periodic discrete update at its configured
-   period. Drake computes all updates of a tick from the same pre-update context, so each
-   loop's update sees exactly the inputs its output used at that tick; each integrator is
-   stepped once per its own period (no double counting, no system integrates another's
-   state).
+2. Every loop updates ITS OWN state in its own periodic update at its configured
+   period. It is an UNRESTRICTED update (`BundleLoop._declare_update`), as is a discrete
+   plant's step (MultibodyPlant with sampled output ports, MotorElectrics): Drake computes
+   all of a tick's unrestricted updates from the same pre-update context, so each loop's
+   update sees exactly the inputs its output used at that tick; each integrator is stepped
+   once per its own period (no double counting, no system integrates another's state). A
+   discrete update would run after the plant's step and see the stepped plant beside the
+   other loops' old states: a mix no tick's law ever saw (on the legs it wound the current
+   integral the wrong way, by the damping times the link acceleration).
 3. The voltage is latched exactly ONCE, at the end of the chain: either the plant is
    discrete with the CurrentLoop's period (its step samples `voltage` at the tick and holds
    it), or a `ZeroOrderHold(current_loop.period)` sits between `voltage` and a continuous or

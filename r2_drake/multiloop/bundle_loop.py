@@ -21,7 +21,19 @@ class BundleLoop(LeafSystem):
             "bundle", fields.size, self._calc_bundle, prerequisites)
         return declare_field_outputs(self, self._bundle_port, fields, named, prerequisites)
 
+    def _declare_update(self) -> None:
+        """The loop's state update `_update(context, state)`, every period: an UNRESTRICTED
+        update, like the discrete plant's step, so that all of them run from the same
+        pre-update context (the sample the voltage was computed from; a discrete update would
+        see the stepped plant beside the other loops' old states). Also a forced event, so a
+        caller can apply one tick by hand (`CalcForcedUnrestrictedUpdate`)."""
+        self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._update)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._update)
+
     def _calc_bundle(self, context, out) -> None:
+        raise NotImplementedError
+
+    def _update(self, context, state) -> None:
         raise NotImplementedError
 
     @property

@@ -58,17 +58,17 @@ class CurrentLoop(BundleLoop):
         v_ff  = R (i_cmd - a i_hat) / (1 - a) + k_e omega     deadbeat: i[k+1] = i_cmd
         e     = i_cmd - i_hat        (0 for sensorless joints: feedforward only)
         v     = clip(v_ff + kp e + ki I, +-bus_voltage)
-        I    += T e                  at each tick, except while v is saturated and e pushes it
-                                     further (anti-windup)
+        I    += T (c - i_hat)        at each tick, c the last tick's i_cmd, except while v is
+                                     saturated and that pushes it further (anti-windup)
         p    <- a i_hat + (1 - a)(v - k_e omega) / R       the model's current at the next tick
 
     The feedforward is the held voltage that takes the believed winding from i_hat to i_cmd
     in one tick, so a step does not overshoot when the belief is right; its a R / (1 - a) on
     i_hat already is a deadbeat proportional feedback, which kp only adds to (the gains file
-    uses kp = 0). The integral removes what the model misses (a wrong R or L): it is stepped
-    with e as the update sees it, and with the plant stepping first at the tick
-    (MotorElectrics and a discrete MultibodyPlant use unrestricted updates) that is
-    i_cmd[k] - i[k+1], the error the held voltage left, zero on a step with a right belief.
+    uses kp = 0). The integral removes what the model misses (a wrong R or L): it steps with
+    i_cmd[k-1] - i[k], the error the last held voltage left (the state keeps the command),
+    zero on a step with a right belief. (Stepping with e = i_cmd[k] - i[k] would integrate
+    every command step as well.)
     With the feedforward off (electrical_feedforward false) the loop is a plain PI.
     Sensorless joints ("can also be used without direct current sensing") run the same model
     on their own prediction p, which includes the bus-voltage clipping. The phase inputs are not
@@ -153,15 +153,15 @@ class CurrentLoop(BundleLoop):
         # [A] and motor speed [rad/s] the update saw, ticks of implausible phases, ticks of
         # implausible sensors, the motor [rad] and link [rad] residuals, the motor encoder
         # and link positions [rad] of the last tick, primed, the torque check's filtered
-        # residual [N m] and ticks (n each)]
-        self.DeclareDiscreteState(n * (self._any_sensed + (not self._all_sensed) + 13))
+        # residual [N m] and ticks, the command i_cmd the law held [A] (n each)]
+        self.DeclareDiscreteState(n * (self._any_sensed + (not self._all_sensed) + 14))
         # The bridges' applied voltage (MotorElectrics.applied_voltage): read by the update's
         # plausibility check only; unconnected, the phases are not checked.
         self._applied_voltage_port = self.DeclareVectorInputPort("applied_voltage", n)
         # Whether it is connected: decided at the first update (a diagram's connections are
         # fixed once it is built), not asked of the port at every 5 kHz tick.
         self._check = None
-        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        self._declare_update()
         inputs = [self._current_command_port, self._sensed_port]
         if self._any_sensed:  # no feedthrough from the phases of sensorless drives
             inputs += [self._phase_currents_port, self._encoder_port]
@@ -209,6 +209,7 @@ class CurrentLoop(BundleLoop):
             state[start:start + n] = current
         state[safety + 2 * n:safety + 3 * n] = current
         state[safety + 3 * n:safety + 4 * n] = 0.0
+        state[safety + 13 * n:safety + 14 * n] = current
 
     def _calc_bundle(self, context, out):
         if self._any_sensed:
@@ -227,7 +228,7 @@ class CurrentLoop(BundleLoop):
         desired = self._current_command_port.Eval(context)[:self._current_limit.size]
         out.SetFromVector((np.abs(desired) > self._current_limit).astype(float))
 
-    def _update(self, context, discrete_state):
+    def _update(self, context, state):
         if self._check is None:
             self._check = self._any_sensed and self._applied_voltage_port.HasValue(context)
         check = self._check
@@ -235,7 +236,7 @@ class CurrentLoop(BundleLoop):
                               self._applied_voltage_port.Eval(context) if check
                               else self._no_phases, check, self._any_sensed,
                               self._all_sensed, self._period,
-                              discrete_state.get_mutable_value(0))
+                              state.get_mutable_discrete_state().get_mutable_value(0))
 
     def get_applied_voltage_input_port(self):
         return self._applied_voltage_port

@@ -84,7 +84,7 @@ class ImpedanceLoop(BundleLoop):
         # [breadcrumbs (4n+2), integral of e (n) [rad s], tau at the last tick (n) [N m],
         # the last finite dynamics packet (5n, as the input)]
         self.DeclareDiscreteState(np.zeros(layout.crumbs_size(n) + 7 * n))
-        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        self._declare_update()
         tickets = {self.time_ticket(), self.xd_ticket(), self._sensed_port.ticket(),
                    self._desired_state_port.ticket(), self._dynamics_port.ticket()}
         ports = self._declare_bundle(layout.impedance(n), tickets, (
@@ -115,11 +115,11 @@ class ImpedanceLoop(BundleLoop):
             limit = layout.dynamics(self._n).get(dynamics, "torque_limit")
             raise ValueError(f"ImpedanceLoop: torque_limit input = {limit}; must be >= 0")
 
-    def _update(self, context, discrete_state):
+    def _update(self, context, state):
         kernel.impedance_update(self._params, self._bundle_port.Eval(context),
                                 self._dynamics_port.Eval(context), self._enabled,
                                 self._period, self._any_integrator,
-                                discrete_state.get_mutable_value(0))
+                                state.get_mutable_discrete_state().get_mutable_value(0))
 
     def get_sensed_input_port(self):
         return self._sensed_port

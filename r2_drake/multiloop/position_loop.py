@@ -72,7 +72,7 @@ class PositionLoop(BundleLoop):
         self._desired_state_port = self.DeclareVectorInputPort("desired_state", 2 * n)
         # [breadcrumbs (4n+2), integral of e (n) [rad s]]
         self.DeclareDiscreteState(np.zeros(layout.crumbs_size(n) + n))
-        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        self._declare_update()
         tickets = {self.time_ticket(), self.xd_ticket(), self._sensed_port.ticket(),
                    self._desired_state_port.ticket()}
         ports = self._declare_bundle(layout.position(n), tickets, (
@@ -89,9 +89,9 @@ class PositionLoop(BundleLoop):
         kernel.position_law(self._params, self._sensed_port.Eval(context), state,
                             self._any_ki, self._scratch, out.get_mutable_value())
 
-    def _update(self, context, discrete_state):
+    def _update(self, context, state):
         kernel.position_update(self._bundle_port.Eval(context), self._period,
-                               discrete_state.get_mutable_value(0))
+                               state.get_mutable_discrete_state().get_mutable_value(0))
 
     def get_sensed_input_port(self):
         return self._sensed_port

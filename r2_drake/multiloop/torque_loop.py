@@ -79,7 +79,7 @@ class TorqueLoop(BundleLoop):
         self._sensed_port = self.DeclareVectorInputPort("sensed", self._sensed.size)
         # [integral of e (n) [N m s], tau_des at the last tick (n) [N m]]
         self.DeclareDiscreteState(2 * n)
-        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        self._declare_update()
         tickets = {self.xd_ticket(), self._torque_command_port.ticket(),
                    self._sensed_port.ticket()}
         ports = self._declare_bundle(layout.torque(n), tickets, (
@@ -106,9 +106,9 @@ class TorqueLoop(BundleLoop):
                           self._sensed_port.Eval(context),
                           context.get_discrete_state_vector().value(), out.get_mutable_value())
 
-    def _update(self, context, discrete_state):
+    def _update(self, context, state):
         kernel.torque_update(self._bundle_port.Eval(context), self._period,
-                             discrete_state.get_mutable_value(0))
+                             state.get_mutable_discrete_state().get_mutable_value(0))
 
     def get_torque_command_input_port(self):
         return self._torque_command_port

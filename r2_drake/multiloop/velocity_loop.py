@@ -92,7 +92,7 @@ class VelocityLoop(BundleLoop):
         self._sensed_port = self.DeclareVectorInputPort(
             "sensed", layout.sensed(n, series_elastic).size)
         self.DeclareDiscreteState(n)  # integral of e [rad, motor]
-        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        self._declare_update()
         tickets = {self.xd_ticket(), self._velocity_command_port.ticket(),
                    self._encoder_port.ticket(), self._sensed_port.ticket()}
         ports = self._declare_bundle(layout.velocity(n), tickets, (
@@ -120,9 +120,10 @@ class VelocityLoop(BundleLoop):
         kernel.velocity_law(self._params, command, self._sensed_port.Eval(context),
                             context.get_discrete_state_vector().value(), tanh_ref, bundle)
 
-    def _update(self, context, discrete_state):
+    def _update(self, context, state):
         kernel.velocity_update(self._bundle_port.Eval(context), self._current_limit,
-                               self._period, discrete_state.get_mutable_value(0))
+                               self._period,
+                               state.get_mutable_discrete_state().get_mutable_value(0))
 
     def get_velocity_command_input_port(self):
         return self._velocity_command_port

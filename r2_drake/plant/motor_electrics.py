@@ -64,11 +64,11 @@ class MotorElectrics(LeafSystem):
     Update order: a discrete MultibodyPlant (sampled output ports, Drake's default) steps in
     a periodic UNRESTRICTED update, which Drake applies before the tick's discrete updates;
     the current is stepped the same way, so plant and winding both advance from the same
-    (x_k, i_k, V_k) and the torque impulse matches the current's own update. Discrete
-    systems (the Multi-Loop integrators, a ZeroOrderHold) updating at t_k then see
-    (x_k+1, i_k+1). Latency: `actuation` depends on this tick's bridge_voltage (direct
-    feedthrough), so the voltage computed from the sample at t_k acts over [t_k, t_k+1);
-    `motor_current` is state only.
+    (x_k, i_k, V_k) and the torque impulse matches the current's own update; the Multi-Loop
+    loops update the same way, from that sample. Discrete systems (a ZeroOrderHold, RoboDyn)
+    updating at t_k then see (x_k+1, i_k+1). Latency: `actuation` depends on this tick's
+    bridge_voltage (direct feedthrough), so the voltage computed from the sample at t_k acts
+    over [t_k, t_k+1); `motor_current` is state only.
     """
 
     def __init__(self, plant, *, actuation: ActuationConfig, config: ElectricsConfig):

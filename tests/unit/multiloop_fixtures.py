@@ -37,9 +37,17 @@ def fix(system, context, **inputs):
         system.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
 
 
+def updated(system, context):
+    """The discrete state one tick's update leaves (the loops' forced unrestricted update,
+    the same callback the simulator runs every period); `context` is not changed."""
+    state = context.Clone().get_mutable_state()
+    system.CalcForcedUnrestrictedUpdate(context, state)
+    return state.get_discrete_state()
+
+
 def step(system, context):
-    """Apply one periodic discrete update in place (what the simulator does at a tick)."""
-    context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context))
+    """Apply one tick's update in place (what the simulator does at a tick)."""
+    context.SetDiscreteState(updated(system, context))
 
 
 def ports(system):

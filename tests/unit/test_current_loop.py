@@ -250,6 +250,9 @@ class CurrentLoopTest(unittest.TestCase):
         fix(loop, context, current_command=pack(self.COMMAND, current_desired=[1.0, 30.0]),
             encoder=pack(ENCODER, electrical_angle=theta),
             sensed=pack(SENSED, motor_velocity=[10.0, -20.0]))
+        # The command the drives held before tick 0 (what the integral compares the
+        # current with): joint 1's 9.9 A leaves a 12.9 A residual at tick 0.
+        loop.set_initial_current(context, [0.8, 9.9])
         measure([0.8, -3.0])
         # Tick 0 (I = 0): R (i - a i_hat)/(1 - a) + k_e w + kp e, e = i - i_hat; joint 1
         # limited to 10 A.
@@ -264,16 +267,21 @@ class CurrentLoopTest(unittest.TestCase):
         np.testing.assert_array_equal(loop.get_current_limited_output_port().Eval(context),
                                       [0.0, 1.0])
         step(loop, context)
-        # Tick 1: integral = T e, except on joint 1 (saturated with e = +13 A pushing the
-        # same way: not integrated, so its ki term stays 0).
+        # Tick 1: the integral steps with the residual the last held voltage left, the last
+        # command minus this current: 0 on joint 0; joint 1's 12.9 A pushes the saturated
+        # voltage further, so it is not integrated (anti-windup). I stays 0.
         measure([0.8, 9.9])
-        v1 = [gain[0] * (1.0 - a * 0.8) + 1.0 + 2.0 * 0.2 + 100.0 * T * 0.2,
-              gain[1] * (10.0 - a * 9.9) - 1.0 + 1.0 * 0.1]
-        self.assertAlmostEqual(v1[0], 2.854833, places=6)
+        v1 = [v0[0], gain[1] * (10.0 - a * 9.9) - 1.0 + 1.0 * 0.1]
         self.assertAlmostEqual(v1[1], 10.050833, places=6)
         np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context), v1, atol=1e-9)
         np.testing.assert_array_equal(loop.get_voltage_saturated_output_port().Eval(context),
                                       [0.0, 0.0])
+        step(loop, context)
+        # Tick 2: tick 0's commands (1 A, 10 A limited) against tick 1's currents: I = T x
+        # (0.2, 0.1).
+        v2 = [v1[0] + 100.0 * T * 0.2, v1[1] + 50.0 * T * 0.1]
+        self.assertAlmostEqual(v2[0], 2.854833, places=6)
+        np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context), v2, atol=1e-9)
 
     def test_without_feedforward_a_plain_pi(self):
         loop = self.make(electrical_feedforward=False)
@@ -283,6 +291,7 @@ class CurrentLoopTest(unittest.TestCase):
             phase_currents=pack(self.PHASES, phase_current_a=i_a, phase_current_b=i_b),
             encoder=pack(ENCODER, electrical_angle=[0.0, 0.0]),
             sensed=pack(SENSED, motor_velocity=[10.0, -20.0]))
+        loop.set_initial_current(context, [1.0, 10.0])  # the command held before tick 0
         # kp e + ki I only, e = i_cmd - i_hat.
         np.testing.assert_allclose(loop.get_voltage_output_port().Eval(context),
                                    [2.0 * 0.2, 1.0 * 1.0], atol=1e-12)

@@ -28,7 +28,7 @@ from r2_drake.multiloop.kernels import impedance as impedance_kernel
 from r2_drake.multiloop.kernels import position as position_kernel
 from r2_drake.multiloop.kernels import torque as torque_kernel
 from r2_drake.multiloop.kernels import velocity as velocity_kernel
-from tests.unit.multiloop_fixtures import N, T, actuators
+from tests.unit.multiloop_fixtures import N, T, actuators, updated
 
 # Field scales that reach the limits of `actuators()` (current 5/10 A, speed 200/160 rad/s...).
 SCALES = {"current_desired": 8.0, "motor_velocity": 150.0, "motor_velocity_desired": 250.0,
@@ -124,8 +124,8 @@ class CacheTest(unittest.TestCase):
                     expected = outputs(loop, fresh)
                     for output, value in outputs(loop, context).items():
                         np.testing.assert_array_equal(value, expected[output], f"{k} {output}")
-                    update = loop.EvalUniquePeriodicDiscreteUpdate(context)
-                    reference = loop.EvalUniquePeriodicDiscreteUpdate(fresh)
+                    update = updated(loop, context)
+                    reference = updated(loop, fresh)
                     for i in range(update.num_groups()):
                         np.testing.assert_array_equal(update.get_vector(i).value(),
                                                       reference.get_vector(i).value(), f"{k}")
@@ -142,7 +142,7 @@ class CacheTest(unittest.TestCase):
                 with mock.patch.object(module, law, wraps=getattr(module, law)) as calls:
                     for tick in range(1, 4):
                         values = outputs(loop, context)
-                        update = loop.EvalUniquePeriodicDiscreteUpdate(context)
+                        update = updated(loop, context)
                         self.assertEqual(calls.call_count, tick)
                         bundle = values.pop("bundle")
                         for output, value in values.items():
@@ -158,8 +158,8 @@ class CacheTest(unittest.TestCase):
         # CurrentLoop: I and p (one joint each kind here), the over-current ticks, the fault,
         # the estimate and speed the update saw, the implausible ticks, and the sensor
         # checks' ticks, two residuals, two positions and primed flag, the torque check's
-        # residual and ticks.
-        sizes = {"CurrentLoop": 15 * n, "VelocityLoop": n, "VelocityLoop rigid": n,
+        # residual and ticks, the command the law held.
+        sizes = {"CurrentLoop": 16 * n, "VelocityLoop": n, "VelocityLoop rigid": n,
                  "TorqueLoop": 2 * n, "ImpedanceLoop": crumbs + 7 * n,
                  "PositionLoop": crumbs + n}
         for name, (loop, _, _) in loops().items():
@@ -170,7 +170,7 @@ class CacheTest(unittest.TestCase):
         for feedback in (True, False):  # only I, or only p; then the rest
             loop = CurrentLoop([CurrentLoopConfig(period=T, current_feedback=feedback)] * 2,
                                actuators(), series_elastic=True)
-            self.assertEqual(loop.CreateDefaultContext().get_discrete_state(0).size(), 14 * n)
+            self.assertEqual(loop.CreateDefaultContext().get_discrete_state(0).size(), 15 * n)
 
     def test_feedthrough(self):
         systems = {name: loop for name, (loop, _, _) in loops().items()}
@@ -242,7 +242,7 @@ class CacheTest(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "torque_limit"):
             loop.get_torque_desired_output_port().Eval(context)
         with self.assertRaisesRegex(ValueError, "torque_limit"):
-            loop.EvalUniquePeriodicDiscreteUpdate(context)
+            updated(loop, context)
 
 
 if __name__ == "__main__":

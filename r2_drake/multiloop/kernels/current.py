@@ -45,9 +45,10 @@ def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed
     decay per tick, 29 its tolerance [N m], 30 its ticks.
     state = [I (n), p (n), over_ticks (n), fault (n), m (n), w (n), implausible (n),
     sensor_ticks (n), motor residual (n), link residual (n), motor position (n), link
-    position (n), primed (n), torque residual (n), torque ticks (n)] (I only where some
-    joint is sensed, p only where some is sensorless); m, w: the current estimate and motor
-    speed the update last saw; the rest: what the sensor checks compare the next tick with.
+    position (n), primed (n), torque residual (n), torque ticks (n), command (n)] (I only
+    where some joint is sensed, p only where some is sensorless); m, w: the current estimate
+    and motor speed the update last saw; command: the i_cmd the law last held; the rest: what
+    the sensor checks compare the next tick with.
     out: `layout.current`. The phase and encoder inputs are read only when any_sensed. Fault
     1, 2, 4, 5, 6, 7: the bridge is open (latched); fault 3: the phase sensing is
     implausible and the joint runs sensorless on m."""
@@ -191,10 +192,13 @@ def current_update(p, bundle, applied, check, any_sensed, all_sensed, period, st
     for i in range(n):
         fault = bundle[5 * n + i]
         is_open = fault != 0.0 and fault != 3.0
-        if any_sensed and not is_open:
-            v, error = bundle[i], bundle[2 * n + i]
-            winding = bundle[n + i] != 0.0 and error * v > 0.0
-            state[i] = state[i] + (0.0 if winding else period * error)
+        if any_sensed and not is_open and p[3, i] != 0.0 and fault != 3.0:
+            # the error the last tick's held voltage left: its command against this current
+            v, measured = bundle[i], bundle[6 * n + i]
+            residual = state[safety + 13 * n + i] - measured
+            winding = bundle[n + i] != 0.0 and residual * v > 0.0
+            state[i] = state[i] + (0.0 if winding else period * residual)
+            state[safety + 13 * n + i] = bundle[2 * n + i] + measured  # this tick's command
         if not all_sensed:
             state[(n if any_sensed else 0) + i] = bundle[3 * n + i]
         state[safety + i] = bundle[4 * n + i]

@@ -62,8 +62,9 @@ CASES = (
 
 
 def run(case: Case) -> dict[str, np.ndarray]:
-    """Simulate `case`; returns the sample times, each of SIGNALS as (samples, n) and the
-    drives' latched `joint_fault` codes at the end (not recorded: a fault-free run has none)."""
+    """Simulate `case`; returns the sample times, each of SIGNALS as (samples, n), the
+    drives' latched `joint_fault` codes at the end (not recorded: a fault-free run has none)
+    and the actuator names of the motor_current columns."""
     config = bench_config(case.variant)
     config = dataclasses.replace(
         config, plant=dataclasses.replace(config.plant, sensors=case.sensors))
@@ -84,6 +85,7 @@ def run(case: Case) -> dict[str, np.ndarray]:
     result.update({key: log.data().T.copy() for key, log in logs.items()})
     result["joint_fault"] = station.port("joint_fault").Eval(
         station.diagram.GetMyContextFromRoot(context)).copy()
+    result["actuators"] = station.columns("motor_current")
     return result
 
 

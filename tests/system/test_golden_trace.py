@@ -8,6 +8,7 @@ import unittest
 
 import numpy as np
 
+from r2_drake.model.actuation import load_actuation
 from tests.golden_trace import CASES, SIGNALS, run
 
 RTOL = 1e-9
@@ -23,6 +24,22 @@ class GoldenTraceTest(unittest.TestCase):
         for case in CASES:
             with self.subTest(variant=case.variant):
                 np.testing.assert_array_equal(self.traces[case.variant]["joint_fault"], 0.0)
+
+    def test_windings_within_their_current_limit(self):
+        """The loop clips its command at the limit and the deadbeat winding follows within the
+        tick, so no true current exceeds it (when the loops' updates saw the stepped plant,
+        the legs' hard move drove 24.6 A through a 20 A leg winding)."""
+        actuation = load_actuation()
+        for case in CASES:
+            with self.subTest(variant=case.variant):
+                trace = self.traces[case.variant]
+                limits = np.array([actuation.group_of(name).current_limit
+                                   for name in trace["actuators"]])
+                peaks = np.abs(trace["motor_current"]).max(axis=0)
+                over = {name: float(peak) for name, peak, limit
+                        in zip(trace["actuators"], peaks, limits, strict=True)
+                        if peak > 1.001 * limit}
+                self.assertEqual(over, {}, "true winding current over its limit [A]")
 
     def test_every_sample_matches(self):
         for case in CASES:

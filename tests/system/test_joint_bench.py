@@ -163,8 +163,8 @@ class SeriesElasticBench:
 class LegJointBenchTest(SeriesElasticBench, unittest.TestCase):
     JOINT = LEG
     # A known miss, kept as issue 11's target: the legs' 2000 rad/s velocity loop rejects the
-    # motor's friction by itself (0.145 -> 0.023 rad/s rms without the feedforward), so the
-    # feedforward leaves 0.020 (ratio 0.90 against 0.5): what is left is the one-tick delay
+    # motor's friction by itself (0.139 -> 0.017 rad/s rms without the feedforward), so the
+    # feedforward leaves 0.016 (ratio 0.94 against 0.5): what is left is the one-tick delay
     # and the sensor noise the loop passes (models/README.md, "Multi-Loop gains"). Met again,
     # this test fails: then set it back to True and update the docs.
     FRICTION_TARGET_MET = False

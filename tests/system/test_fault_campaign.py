@@ -36,6 +36,12 @@ class QuickCampaignTest(unittest.TestCase):
         self.assertTrue(link["detected"])
         self.assertLess(link["detection_time_s"], 0.1)
         self.assertLess(link["tip_drift_m"], 0.01)
+        # A zeroed phase: the drive goes sensorless (fault 3) and, on its winding model stepped
+        # over its own voltage, holds the true current at its limit (1.075 x when the update
+        # timing was mixed; 2.04 x with the model a tick stale).
+        phase = cases["phase_current_a", "zero"]
+        self.assertTrue(phase["detected"])
+        self.assertLess(phase["max_current_over_limit"], 1.01)
         cell = cases["load_cell", "nan"]  # the tap rule refuses it at its first sample
         self.assertTrue(cell["detected"])
         self.assertLess(cell["detection_time_s"], 0.02)

@@ -100,7 +100,7 @@ class CurrentLoopTest(unittest.TestCase):
 
     def test_implausible_phases_switch_to_sensorless(self):
         """The update predicts the winding current from its estimate and the applied
-        voltage (the update at a tick sees the current the held voltage has produced);
+        voltage (the current at a tick is what the voltage held over the last one produced);
         phases that disagree by more than 0.1 x the limit for 3 ticks (0.6 ms) are no longer
         believed: the joint runs on the model (fault 3), still driving."""
         loop, context, winding = self._primed()

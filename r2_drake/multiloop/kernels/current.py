@@ -185,8 +185,9 @@ def current_update(p, bundle, applied, check, any_sensed, all_sensed, period, st
     winding model's prediction (q only) from the last estimate and the applied voltage
     (`applied`); the estimate is then an observer: the prediction corrected by p[21] x the
     q error until the phases are no longer believed (so a fault that grows over the
-    tolerance is mostly not taken in when the joint goes sensorless), the prediction alone
-    after. Unchecked, the estimate is the measurement."""
+    tolerance is mostly not taken in when the joint goes sensorless). Sensorless (fault 3)
+    the state holds the model stepped over the tick's own voltage: the current at the next
+    tick, which that tick's law reads. Unchecked, the estimate is the measurement."""
     n = bundle.size // 17
     safety = n * ((1 if any_sensed else 0) + (0 if all_sensed else 1))
     for i in range(n):
@@ -204,17 +205,20 @@ def current_update(p, bundle, applied, check, any_sensed, all_sensed, period, st
         state[safety + i] = bundle[4 * n + i]
         estimate, implausible = bundle[6 * n + i], 0.0
         if check and p[3, i] != 0.0 and not is_open:
-            predicted = p[4, i] * state[safety + 2 * n + i] + p[5, i] * (
-                applied[i] - p[7, i] * state[safety + 3 * n + i])
-            q_error, d_error = bundle[6 * n + i] - predicted, bundle[8 * n + i]
-            estimate = predicted
-            if fault != 3.0:
+            if fault != 3.0:  # the phases are still believed: check them
+                predicted = p[4, i] * state[safety + 2 * n + i] + p[5, i] * (
+                    applied[i] - p[7, i] * state[safety + 3 * n + i])
+                q_error, d_error = bundle[6 * n + i] - predicted, bundle[8 * n + i]
+                estimate = predicted
                 if math.sqrt(q_error * q_error + d_error * d_error) > p[12, i]:
                     implausible = state[safety + 4 * n + i] + 1.0
                 if implausible >= p[13, i]:
                     fault = 3.0
                 else:  # the observer leans toward the measurement
                     estimate = predicted + p[21, i] * q_error
+            if fault == 3.0:  # sensorless from the next tick: it reads the winding model
+                # stepped over this tick's voltage, the current it will hold then
+                estimate = p[4, i] * estimate + p[5, i] * (bundle[i] - p[7, i] * bundle[7 * n + i])
         state[safety + n + i] = fault
         if is_open:  # the bridge is open: nothing more to estimate
             continue

@@ -3,7 +3,7 @@ and each loop's whole result to the next (shared by the plant side and the Multi
 
 At 5 kHz each Python crossing (a callback, an input `Eval`) costs about 2 us, so every loop
 computes its law once, in one output port, and writes one vector: its commands first (what
-the next loop reads), then its flags, then what its own discrete update needs. The next loop
+the next loop reads), then its flags, then what its own update needs. The next loop
 reads that port directly and picks its fields by offset; the update reads the same (cached)
 port. Each layout below is the contract between the system that writes it and those that
 read it; `Layout.pack` builds one (tests, sources), `Layout.get` reads a field.

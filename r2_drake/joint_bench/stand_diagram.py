@@ -18,7 +18,7 @@ In velocity mode a series-elastic joint's measured spring torque is fed forward 
 compensation in impedance mode is `StandGravity` (exact). A signal is a (ticks, size)
 array sampled at the plant period (held in between) or a constant vector. The plant is
 discrete at the electrics period; a loop running slower (wrists, fingers at 500 Hz) gets a
-ZeroOrderHold on its voltage, which adds one plant step of delay.
+`VoltageLatch` on its voltage, which adds one plant step of delay.
 """
 
 import dataclasses
@@ -34,7 +34,6 @@ from pydrake.systems.primitives import (
     MatrixGain,
     Multiplexer,
     TrajectorySource,
-    ZeroOrderHold,
 )
 from pydrake.trajectories import PiecewisePolynomial
 
@@ -43,6 +42,7 @@ from r2_drake.joint_bench.stand import StandJoint, add_stand
 from r2_drake.joint_bench.stand_gravity import StandGravity
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.multiloop import ActuatorModel, CurrentLoop, VelocityLoop
+from r2_drake.multiloop.voltage_latch import VoltageLatch
 from r2_drake.multiloop.wiring import (
     add_rigid_loops,
     add_series_elastic_loops,
@@ -69,7 +69,7 @@ class InnerLoops:
 
     velocity: VelocityLoop | None
     current: CurrentLoop
-    latch: ZeroOrderHold | None
+    latch: VoltageLatch | None
     voltage: object  # OutputPort: the (held) voltage
     load_feedforward: bool  # the measured spring torque's current is added to the command
 
@@ -238,7 +238,7 @@ class StandDiagram:
         builder.Connect(current.get_bundle_output_port(), select.get_input_port())
         voltage, hold = select.get_output_port(), None
         if latch:
-            hold = builder.AddSystem(ZeroOrderHold(current.period, 1))
+            hold = builder.AddSystem(VoltageLatch(current.period, 1))
             builder.Connect(voltage, hold.get_input_port())
             voltage = hold.get_output_port()
         return InnerLoops(velocity=velocity, current=current, latch=hold, voltage=voltage,
@@ -310,7 +310,7 @@ class StandDiagram:
             if loop is not None:
                 loop.set_initial_torque(loop.GetMyMutableContextFromRoot(root), holding)
         if loops.latch is not None:  # the bridge voltage that holds the current at rest
-            loops.latch.SetVectorState(loops.latch.GetMyMutableContextFromRoot(root),
+            loops.latch.set_held(loops.latch.GetMyMutableContextFromRoot(root),
                                        group.resistance * current)
 
     def plant_context(self):

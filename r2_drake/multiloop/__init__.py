@@ -47,8 +47,9 @@ in discrete state, Drake's simultaneous discrete updates would add a tick per lo
    integral the wrong way, by the damping times the link acceleration).
 3. The voltage is latched exactly ONCE, at the end of the chain: either the plant is
    discrete with the CurrentLoop's period (its step samples `voltage` at the tick and holds
-   it), or a `ZeroOrderHold(current_loop.period)` sits between `voltage` and a continuous or
-   faster-stepping plant. Sample at t_k, voltage applied over [t_k, t_k+1): one tick.
+   it), or a `VoltageLatch(current_loop.period)` (a zero-order hold sampling in the loops'
+   phase) sits between `voltage` and a continuous or faster-stepping plant. Sample at t_k,
+   voltage applied over [t_k, t_k+1): one tick.
 
 Each loop computes its law ONCE per evaluation, in its bundle output (a compiled kernel,
 `kernels/`), whose prerequisites are the loop's input ports, its discrete state and (outer
@@ -60,8 +61,8 @@ loops read whole vectors, never one signal per port.
 Contract for the plant side: sensor outputs (encoder position, motor velocity, spring
 deflection, link position/velocity, phase currents via `phase_currents.phase_currents_from_q`,
 electrical angle = pole_pairs * motor angle) must be direct functions of the plant state at
-the tick (quantisation and noise are fine); a sensor that latches its own sample in a
-discrete update at the same tick would add a tick of delay. The plant's outputs must not
+the tick (quantisation and noise are fine); a sensor that latched its own sample in the
+loops' (unrestricted) phase would add a tick of delay. The plant's outputs must not
 feed through from `voltage` (no algebraic loop). `tests/unit/test_multiloop_chain.py` checks the
 one-tick latency.
 """

@@ -26,7 +26,8 @@ class BundleLoop(LeafSystem):
         update, like the discrete plant's step, so that all of them run from the same
         pre-update context (the sample the voltage was computed from; a discrete update would
         see the stepped plant beside the other loops' old states). Also a forced event, so a
-        caller can apply one tick by hand (`CalcForcedUnrestrictedUpdate`)."""
+        caller can apply one tick by hand (`CalcForcedUnrestrictedUpdate`; a diagram's
+        `ExecuteForcedEvents` would step every loop once)."""
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)
 

@@ -100,10 +100,11 @@ class CurrentLoop(BundleLoop):
     others.
 
     Firmware order: the bundle is a direct-feedthrough function of this tick's inputs and the
-    state (I, p) left by the previous tick, so the whole Multi-Loop chain is one
-    algebraic evaluation per tick. The voltage must be latched ONCE downstream: a discrete
-    plant stepping at `period` samples it, or put a ZeroOrderHold(period) in front of a
-    continuous (or faster-stepping) plant. See `r2_drake/multiloop/__init__.py`.
+    state (I, p, the held command, the checks') left by the previous tick, so the whole
+    Multi-Loop chain is one algebraic evaluation per tick. The voltage must be latched ONCE
+    downstream: a discrete plant stepping at `period` samples it, or put a
+    `VoltageLatch(period)` in front of a continuous (or faster-stepping) plant. See
+    `r2_drake/multiloop/__init__.py`.
     """
 
     def __init__(self, configs: list[CurrentLoopConfig], actuators: ActuatorModel, *,
@@ -209,7 +210,8 @@ class CurrentLoop(BundleLoop):
             state[start:start + n] = current
         state[safety + 2 * n:safety + 3 * n] = current
         state[safety + 3 * n:safety + 4 * n] = 0.0
-        state[safety + 13 * n:safety + 14 * n] = current
+        state[safety + 13 * n:safety + 14 * n] = np.clip(current, -self._current_limit,
+                                                         self._current_limit)  # its command
 
     def _calc_bundle(self, context, out):
         if self._any_sensed:

@@ -5,16 +5,16 @@ wires position -> velocity -> current; each loop's bundle output feeds the next 
 input directly. `connect_driver_signals` connects the drivers' sensor vectors (`layout.sensed`,
 the encoder's, the phase currents'); the caller connects RoboDyn's inputs, `voltage` (a C++
 selection of the CurrentLoop bundle's voltage field) and `bridge_open` (its bridge_open
-field). With `latch=True` a ZeroOrderHold at the CurrentLoop's period holds both (for
-continuous or faster-stepping plants); leave it False when the plant is discrete at that
-period (its step is the latch).
+field). With `latch=True` a `VoltageLatch` (a zero-order hold sampling in the loops' update
+phase) at the CurrentLoop's period holds both (for continuous or faster-stepping plants);
+leave it False when the plant is discrete at that period (its step is the latch).
 """
 
 import dataclasses
 from collections.abc import Sequence
 
-from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
-from pydrake.systems.primitives import MatrixGain, ZeroOrderHold
+from pydrake.systems.framework import DiagramBuilder, OutputPort
+from pydrake.systems.primitives import MatrixGain
 
 from r2_drake.multiloop.config import ActuatorModel, RigidJointGains, SeriesElasticGains
 from r2_drake.multiloop.current_loop import CurrentLoop
@@ -22,6 +22,7 @@ from r2_drake.multiloop.impedance_loop import ImpedanceLoop
 from r2_drake.multiloop.position_loop import PositionLoop
 from r2_drake.multiloop.torque_loop import TorqueLoop
 from r2_drake.multiloop.velocity_loop import VelocityLoop
+from r2_drake.multiloop.voltage_latch import VoltageLatch
 
 
 @dataclasses.dataclass(frozen=True)
@@ -33,7 +34,7 @@ class SeriesElasticLoops:
     torque: TorqueLoop
     velocity: VelocityLoop
     current: CurrentLoop
-    latch: LeafSystem | None
+    latch: VoltageLatch | None
     voltage: OutputPort  # [V] the bridge voltages (latched when latch)
     bridge_open: OutputPort  # 1.0 where the drive opened its bridge (latched when latch)
 
@@ -50,7 +51,7 @@ class RigidLoops:
     position: PositionLoop
     velocity: VelocityLoop
     current: CurrentLoop
-    latch: LeafSystem | None
+    latch: VoltageLatch | None
     voltage: OutputPort
     bridge_open: OutputPort
 
@@ -90,7 +91,7 @@ def _add_inner(builder, prefix, gains, actuators, latch, series_elastic):
         signals.append(select.get_output_port())
         if latch:
             holds.append(builder.AddNamedSystem(f"{prefix}/{field}_hold",
-                                                ZeroOrderHold(current.period, actuators.size)))
+                                                VoltageLatch(current.period, actuators.size)))
             builder.Connect(signals[-1], holds[-1].get_input_port())
             signals[-1] = holds[-1].get_output_port()
     return velocity, current, holds[0] if holds else None, *signals

@@ -29,6 +29,10 @@ def check_multibody(config: MultibodyPlantConfig, where: str = "plant.multibody"
     if not (config.time_step > 0 and math.isfinite(config.time_step)):
         raise ValueError(f"{where}.time_step = {config.time_step}; must be finite and > 0 (s, "
                          "the plant is discrete)")
+    if not config.use_sampled_output_ports:
+        raise ValueError(f"{where}.use_sampled_output_ports = False; allowed: True (the plant "
+                         "then steps in an unrestricted update, in the same phase as the "
+                         "Multi-Loop loops and the windings: r2_drake/multiloop/__init__.py)")
     for field, allowed in (("contact_model", CONTACT_MODELS),
                            ("discrete_contact_approximation", DISCRETE_CONTACT_APPROXIMATIONS)):
         if getattr(config, field) not in allowed:

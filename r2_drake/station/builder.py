@@ -132,7 +132,7 @@ class Station:
             for loop in (loops.current, loops.velocity):
                 loop.set_initial_current(loop.GetMyMutableContextFromRoot(root_context), current)
             if loops.latch is not None:  # the held bridge voltage that keeps that current
-                loops.latch.SetVectorState(loops.latch.GetMyMutableContextFromRoot(root_context),
+                loops.latch.set_held(loops.latch.GetMyMutableContextFromRoot(root_context),
                                            drives.resistance * current)
             currents.update(zip(chain.joint_names, current, strict=True))
         electrics = self.side.electrics

@@ -217,7 +217,8 @@ def current_update(p, bundle, applied, check, any_sensed, all_sensed, period, st
                 else:  # the observer leans toward the measurement
                     estimate = predicted + p[21, i] * q_error
             if fault == 3.0:  # sensorless from the next tick: it reads the winding model
-                # stepped over this tick's voltage, the current it will hold then
+                # stepped over this tick's commanded voltage, the current it will hold then
+                # (a bridge that does not apply it is left to the phase-magnitude trip)
                 estimate = p[4, i] * estimate + p[5, i] * (bundle[i] - p[7, i] * bundle[7 * n + i])
         state[safety + n + i] = fault
         if is_open:  # the bridge is open: nothing more to estimate

@@ -277,7 +277,9 @@ def latency(bench: Bench) -> Outcome:
     at tick k_p. From the logs (state and voltage at the same tick): k1 = first tick whose
     plant state differs, k2 = first tick whose bridge voltage differs; latency = k2 - k1 + 1
     plant ticks, so the firmware order (the voltage computed from the sample at t_k is
-    applied over [t_k, t_k+1)) gives 1, a latch per loop would give 4.
+    applied over [t_k, t_k+1)) gives 1, a latch per loop would give 4. A drive slower than the
+    plant (500 Hz) samples every period / T ticks: the impulse, applied at a sample instant,
+    acts only after that sample and waits for the next one, 1 + period / T.
     """
     c, stand = bench.config, bench.stand
     angle = stand.start_angle()

@@ -217,10 +217,16 @@ class StartAtRestTest(unittest.TestCase):
         plant.Finalize()
         names = actuator_names(plant)
         self.assertEqual(len(names), 58)
+        gains, step = load_multiloop_gains(), BENCH.plant.electrics.period
         for name in names:
-            m = run_joint_bench(name, config=BENCH, actuation=ACTUATION,
-                                tests=["latency"]).metrics
-            self.assertEqual(m["sample_to_voltage_ticks"], 1, name)
+            result = run_joint_bench(name, config=BENCH, actuation=ACTUATION,
+                                     tests=["latency"])
+            # A drive at the plant's rate reacts at the next tick; a slower one (the 500 Hz
+            # wrists and fingers) at its next sample: the test's disturbance, applied at a
+            # sample instant, acts after that sample, so a whole period later.
+            period = gains.for_groups([result.group])[0].current.period
+            expected = 1 + (0 if np.isclose(period, step) else round(period / step))
+            self.assertEqual(result.metrics["sample_to_voltage_ticks"], expected, name)
 
 
 class RigidJointBenchTest(unittest.TestCase):

@@ -164,7 +164,7 @@ class LegJointBenchTest(SeriesElasticBench, unittest.TestCase):
     JOINT = LEG
     # A known miss, kept as issue 11's target: the legs' 2000 rad/s velocity loop rejects the
     # motor's friction by itself (0.139 -> 0.017 rad/s rms without the feedforward), so the
-    # feedforward leaves 0.016 (ratio 0.94 against 0.5): what is left is the one-tick delay
+    # feedforward leaves 0.016 (ratio 0.93 against 0.5): what is left is the one-tick delay
     # and the sensor noise the loop passes (models/README.md, "Multi-Loop gains"). Met again,
     # this test fails: then set it back to True and update the docs.
     FRICTION_TARGET_MET = False

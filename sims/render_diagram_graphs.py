@@ -16,7 +16,8 @@ CONFIGS = ("climb.yaml", "draw.yaml", "interact.yaml")
 
 def main() -> None:
     for name in CONFIGS:
-        diagram, _ = build_station(load_station_config(name))
+        _, station = build_station(load_station_config(name))
+        diagram = station.diagram  # the station itself, not the root that holds it
         path = DIAGRAMS_DIR / name.replace(".yaml", ".dot")
         path.write_text(diagram.GetGraphvizString(max_depth=1), encoding="utf-8")
         print(f"wrote {path} ({len(diagram.GetSystems())} systems)")

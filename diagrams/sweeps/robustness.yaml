@@ -1,6 +1,7 @@
 # Monte Carlo robustness of a one-step climb (reach, visual servo, grasp, base switch): 20
 # seeded runs with the plant's friction off the controllers' belief by up to +-30 %, a
-# sensor-noise seed each, at the joint bench's sensor noise levels (diagrams/joint_bench.yaml),
+# sensor-noise seed each (the drives' sensors and the end-effector camera's frames), at the
+# joint bench's sensor noise levels (diagrams/joint_bench.yaml),
 # and a payload of 0 to 10 kg on the pelvis (a tool bag; in the plant only, unknown to the
 # controllers: r2_drake/model/payload.py). The grasp-error distribution is the
 # grasp_position_error_m column (its max and mean in the report); over the campaign: no

@@ -65,7 +65,10 @@ class ClimbScript(Script):
         super().__init__(harness)
         config = harness.station.config
         self.params, self.h = params, harness
-        self.rng = np.random.default_rng(params.seed)
+        # The end-effector sensor's noise: its own seed plus the station's sensor-noise seed,
+        # so a sweep over plant.sensors.seed draws new camera frames too (the default run,
+        # both 0, is unchanged).
+        self.rng = np.random.default_rng(params.seed + config.plant.sensors.seed)
         self.base = config.robot.base_frame
         self.steps: list[StepRecord] = []
         self.base_switches = 0

@@ -65,7 +65,7 @@ class ClimbParams:
     jaw_duration: float = 1.0
     squeeze_duration: float = 1.0  # s
     startup_wait: float = 1.0  # s, holding the initial posture before the first goal
-    seed: int = 0
+    seed: int = 0  # of the end-effector sensor's noise, added to plant.sensors.seed
     # Targets the run is judged against (summary.json, tests)
     # m: issue 11 asks 1 mm (the paper: "< 1 cm"); the tip before the jaws close
     target_grasp_error_m: float = 0.001

@@ -118,6 +118,18 @@ class CurrentLoopTest(unittest.TestCase):
             step(loop, context)
         np.testing.assert_array_equal(fault.Eval(context), [3.0, 0.0])
         self.assertNotEqual(loop.get_voltage_output_port().Eval(context)[0], 0.0)  # drives on
+        # Sensorless, each tick's law reads the winding model stepped over the voltage the
+        # last law commanded (not the 10 V the test's bridge input still says: the model
+        # runs on the drive's own command), from the current the last law read.
+        a, gain, ke, omega = self.A, (1.0 - self.A) / 0.5, 0.1, 10.0  # joint 0
+        for tick in range(2):
+            bundle = loop.get_bundle_output_port().Eval(context)
+            used = loop.layout.get(bundle, "measured")[0]
+            voltage = loop.layout.get(bundle, "voltage")[0]
+            step(loop, context)
+            read = loop.layout.get(loop.get_bundle_output_port().Eval(context), "measured")[0]
+            self.assertAlmostEqual(read, a * used + gain * (voltage - ke * omega), places=12,
+                                   msg=f"sensorless tick {tick}")
 
     def test_without_applied_voltage_the_phases_are_not_checked(self):
         loop, context = self._driven([0.0, 0.0], command=(0.0, 0.0))

@@ -33,6 +33,14 @@ _clip = JIT(_clip)
 
 
 @JIT
+def _winding_step(p, i, current, voltage, omega):
+    """Joint i's believed winding one tick on, the voltage held over it: i[k+1] = a i[k] +
+    (1 - a)(v - k_e w) / R (the sensorless prediction, the phase check's prediction and the
+    estimate a joint gone sensorless reads)."""
+    return p[4, i] * current + p[5, i] * (voltage - p[7, i] * omega)
+
+
+@JIT
 def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed, all_sensed,
                 series_elastic, out):
     """CurrentLoop. p rows: 0 current limit, 1 kp, 2 ki, 3 sensed (1/0), 4 a, 5 (1-a)/R,
@@ -87,7 +95,7 @@ def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed
         v = _clip(v, -p[9, i], p[9, i])
         out[i] = v
         out[2 * n + i] = error
-        out[3 * n + i] = 0.0 if all_sensed else p[4, i] * i_hat + p[5, i] * (v - p[7, i] * omega)
+        out[3 * n + i] = 0.0 if all_sensed else _winding_step(p, i, i_hat, v, omega)
         over = state[safety + i] + 1.0 if p[3, i] != 0.0 and magnitude > p[10, i] else 0.0
         code, ticks, r_motor, r_link, theta, position = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         torque_residual, torque_ticks = 0.0, 0.0
@@ -206,8 +214,8 @@ def current_update(p, bundle, applied, check, any_sensed, all_sensed, period, st
         estimate, implausible = bundle[6 * n + i], 0.0
         if check and p[3, i] != 0.0 and not is_open:
             if fault != 3.0:  # the phases are still believed: check them
-                predicted = p[4, i] * state[safety + 2 * n + i] + p[5, i] * (
-                    applied[i] - p[7, i] * state[safety + 3 * n + i])
+                predicted = _winding_step(p, i, state[safety + 2 * n + i], applied[i],
+                                          state[safety + 3 * n + i])
                 q_error, d_error = bundle[6 * n + i] - predicted, bundle[8 * n + i]
                 estimate = predicted
                 if math.sqrt(q_error * q_error + d_error * d_error) > p[12, i]:
@@ -219,7 +227,7 @@ def current_update(p, bundle, applied, check, any_sensed, all_sensed, period, st
             if fault == 3.0:  # sensorless from the next tick: it reads the winding model
                 # stepped over this tick's commanded voltage, the current it will hold then
                 # (a bridge that does not apply it is left to the phase-magnitude trip)
-                estimate = p[4, i] * estimate + p[5, i] * (bundle[i] - p[7, i] * bundle[7 * n + i])
+                estimate = _winding_step(p, i, estimate, bundle[i], bundle[7 * n + i])
         state[safety + n + i] = fault
         if is_open:  # the bridge is open: nothing more to estimate
             continue

@@ -23,10 +23,19 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from r2_drake.model.actuation import load_actuation
 from r2_drake.performance.station_cost import bench_config
 from r2_drake.plant.config import SensorConfig
+from r2_drake.robodyn.kinematics.goals import JointGoal
 from r2_drake.station import add_station
-from r2_drake.station.supervisor import Supervisor
+from r2_drake.station.brainstem import (
+    ROBODYN_SENSING,
+    add_robodyn,
+    build_models,
+    connect_robodyn,
+)
+from r2_drake.station.command_sender import CommandSender
+from r2_drake.station.drive_packet import PACKET
 
 DATA_DIR = Path(__file__).parent / "data"
 SIGNALS = ("state", "motor_current", "bridge_voltage")
@@ -61,31 +70,50 @@ CASES = (
 )
 
 
-def run(case: Case) -> dict[str, np.ndarray]:
+def run(case: Case, robodyn_outside: bool = False) -> dict[str, np.ndarray]:
     """Simulate `case`; returns the sample times, each of SIGNALS as (samples, n), the
     drives' latched `joint_fault` codes at the end (not recorded: a fault-free run has none)
-    and the actuator names of the motor_current columns."""
+    and the actuator names of the motor_current columns. `robodyn_outside`: the station is
+    built with `drive_commands: external` and RoboDyn is wired outside it (`connect_robodyn`
+    onto the station's ports), as a user's own controller would be."""
     config = bench_config(case.variant)
     config = dataclasses.replace(
-        config, plant=dataclasses.replace(config.plant, sensors=case.sensors))
+        config, plant=dataclasses.replace(config.plant, sensors=case.sensors),
+        drive_commands="external" if robodyn_outside else "robodyn")
     builder = DiagramBuilder()
     station = add_station(builder, config)
+    robodyn = station.robodyn
+    if robodyn_outside:
+        robodyn = add_robodyn(builder, config, build_models(config, load_actuation()),
+                              station.columns("joint_fault"))
+        connect_robodyn(builder, robodyn,
+                        {name: station.port(name) for name in ROBODYN_SENSING},
+                        {name: station.input(name) for name in PACKET})
+    sender = builder.AddSystem(CommandSender(config.robodyn_period))
+    builder.Connect(sender.GetOutputPort("monitor_command"),
+                    robodyn.diagram.GetInputPort("monitor_command") if robodyn_outside
+                    else station.input("monitor_command"))
     step = config.plant.multibody.time_step
     sinks = {
         key: LogVectorOutput(station.port(port), builder, step)
-        for key, port in (("state", "plant_state"), ("motor_current", "motor_current"),
+        for key, port in (("state", "truth_plant_state"), ("motor_current", "truth_motor_current"),
                           ("bridge_voltage", "bridge_voltage"))
     }
-    simulator = station.simulator(builder.Build())
+    simulator = station.simulator(builder.Build(), robodyn=robodyn)
     context = simulator.get_mutable_context()
-    Supervisor(station, context).submit_offset_goal(case.goal, case.goal_seconds)
+    start = robodyn.diagram.GetOutputPort("position_command").Eval(
+        robodyn.diagram.GetMyContextFromRoot(context))
+    names = robodyn.manager.joint_names()
+    goal = JointGoal({name: start[names.index(name)] + offset
+                      for name, offset in case.goal.items()}, case.goal_seconds)
+    sender.send_monitor(sender.GetMyMutableContextFromRoot(context), goal)
     simulator.AdvanceTo(case.sim_seconds)
     logs = {key: sink.FindLog(context) for key, sink in sinks.items()}
     result = {"t": logs["state"].sample_times().copy()}
     result.update({key: log.data().T.copy() for key, log in logs.items()})
     result["joint_fault"] = station.port("joint_fault").Eval(
         station.diagram.GetMyContextFromRoot(context)).copy()
-    result["actuators"] = station.columns("motor_current")
+    result["actuators"] = station.columns("truth_motor_current")
     return result
 
 

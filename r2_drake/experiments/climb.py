@@ -84,10 +84,10 @@ class ClimbScript(Script):
         return self.robot.joint_names(f"{leg}/joint")
 
     def grasp_pose(self, rail: str) -> RigidTransform:
-        return self.robot.grasp_target_pose(rail)
+        return self.world.grasp_target_pose(rail)
 
     def actual_pose(self, frame: str) -> RigidTransform:
-        return self.robot.frame_pose(frame)
+        return self.world.frame_pose(frame)
 
     def base_pose(self) -> RigidTransform:
         """X_WB: RoboDyn's base frame in the world (the base gripper, welded to its rail)."""
@@ -184,7 +184,7 @@ class ClimbScript(Script):
         from the tip by the kinematics of the MEASURED joint angles (RoboDyn's model). A
         hand-eye calibration on a target at a known place, as a real robot's."""
         p = self.params
-        rail = self.robot.held()[self.base]
+        rail = self.world.held()[self.base]
         X_BT = self.robot.inverse_kinematics(self.base).frame_pose(
             self.measured_q(), self.tip(leg))
         reading = self._sensor(leg, rail, p.calibration_frames)[1]
@@ -224,8 +224,8 @@ class ClimbScript(Script):
         self.steps.append(record)
         goal = self.jaws(reaching, p.jaw_open)
         if release:  # the opening jaws let go over the closing time, as they took hold
-            rail_held = self.robot.held()[tip]
-            self.robot.grasp(tip, None)
+            rail_held = self.world.held()[tip]
+            self.world.grasp(tip, None)
             yield from self.pull(tip, rail_held, reverse=True)
         yield self.wait_for(goal)
         up = RigidTransform([0.0, 0.0, p.lift_height])
@@ -328,7 +328,7 @@ class ClimbScript(Script):
         if not self._seated(tip, rail):
             self.message = f"{reaching} did not seat on {rail} within {p.seat_timeout} s"
             return False
-        self.robot.grasp(tip, rail)
+        self.world.grasp(tip, rail)
         record.grasped = True
         yield self.wait_for(goal)
         goal = self.jaws(reaching, p.jaw_closed, duration=p.squeeze_duration)  # and grip it
@@ -352,7 +352,7 @@ class ClimbScript(Script):
         steps = max(1, round(self.params.closing_time / self.period))
         for i in range(steps + 1):
             closure = 1.0 - i / steps if reverse else i / steps
-            self.robot.set_capture(tip, rail, closure)
+            self.world.set_capture(tip, rail, closure)
             yield self.period
 
     def _seated(self, tip: str, rail: str) -> bool:
@@ -373,4 +373,4 @@ def run(*, params: ClimbParams | None = None, out: Path, end_time: float = 150.0
     # The plant state, for the hardstop count (climb_report)
     return run_experiment("climb", config, out, script=lambda h: ClimbScript(h, params),
                           analyse=analyse, end_time=end_time, record_html=record_html,
-                          extra_series=[("plant_state", config.robodyn_period)])
+                          extra_series=[("truth_plant_state", config.robodyn_period)])

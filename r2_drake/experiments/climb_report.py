@@ -30,7 +30,7 @@ def metrics(h, climb) -> dict:
         "feedback_limit_excesses": Metric.at_most(safety_counts.feedback_limit_excesses(h), 0),
         "hardstop_crossings": Metric.at_most(safety_counts.hardstop_crossings(h), 0),
         "nonfinite_values": Metric.at_most(safety_counts.nonfinite_values(
-            h, (*RECORDED, "torque_desired", "plant_state")), 0),
+            h, (*RECORDED, "torque_desired", "truth_plant_state")), 0),
         "base_switches": Metric.at_least(climb.base_switches, p.steps),
         "max_torque_command_step_nm": Metric.at_most(step, p.target_max_torque_step_nm, "N m"),
         "max_torque_command_step_at_s": Metric(step_time, "s"),

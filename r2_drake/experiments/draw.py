@@ -56,7 +56,7 @@ class DrawScript(Script):
         super().__init__(harness)
         station = harness.station
         self._harness = harness
-        plant, self._plant_context = self.robot.ground_truth()
+        plant, self._plant_context = self.world.ground_truth()
         self._plant = plant
         robot = station.config.robot
         self.gripper = robot.pen_gripper
@@ -68,8 +68,8 @@ class DrawScript(Script):
         self.X_WF = plant.GetFrameByName("face", board).CalcPoseInWorld(ctx)
         self.tip_frame = plant.GetFrameByName(PEN_TIP_FRAME)
         self._pen_body = plant.GetBodyByName(PEN_BODY, plant.GetModelInstanceByName(PEN_MODEL))
-        X_WB = self.robot.frame_pose(robot.base_frame)
-        X_WG = self.robot.frame_pose(self.gripper)
+        X_WB = self.world.frame_pose(robot.base_frame)
+        X_WG = self.world.frame_pose(self.gripper)
         self._X_BW = X_WB.inverse()
         pen = PenConfig()
         self._X_GT = RigidTransform([0.0, 0.0, pen.protrusion])
@@ -305,7 +305,7 @@ def _metrics(harness, supervisor: DrawScript, samples: PenSamples, params: DrawP
     stop, weakest = nan, nan
     if drawing.any():
         rows = np.searchsorted(lim.t, samples.t[drawing]).clip(0, len(lim.t) - 1)
-        plant, _ = harness.supervisor.ground_truth()
+        plant, _ = harness.world.ground_truth()
         joints = [plant.GetJointByName(f"{j}/spring") for j in supervisor.leg_joints]
         stop, weakest = stop_forces(
             plant, supervisor.tip_frame, [j.velocity_start() for j in joints],

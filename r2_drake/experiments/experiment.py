@@ -5,9 +5,9 @@ An experiment is three things:
 - a params dataclass (`ClimbParams`, `DrawParams`, `InteractParams`): its arguments, typed
   YAML, with its targets;
 - a `Script` subclass: built from the harness (it talks to the robot only through
-  `self.robot`, the station's `Supervisor`), its `run()` is a generator stepped by the
-  `Sequencer` (it yields seconds to wait or a predicate to wait for), and it keeps what it
-  did (steps, laps, times) for the analysis;
+  `self.robot`, the station's `Supervisor`, and acts on the world through `self.world`),
+  its `run()` is a generator stepped by the `Sequencer` (it yields seconds to wait or a
+  predicate to wait for), and it keeps what it did (steps, laps, times) for the analysis;
 - an analysis, `analyse(harness, script) -> Analysis`: metrics against the targets, plots,
   and what else the summary says.
 
@@ -32,6 +32,7 @@ class Script:
 
     def __init__(self, harness: ExperimentHarness):
         self.robot = harness.supervisor
+        self.world = harness.world
         self.period = harness.station.config.robodyn_period
         self.message = ""
 

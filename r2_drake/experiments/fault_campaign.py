@@ -29,6 +29,7 @@ from r2_drake.performance.station_cost import bench_config
 from r2_drake.plant.drive_index import drive_index
 from r2_drake.plant.fault_injector import SIGNALS, FaultConfig, kinds_for
 from r2_drake.station import add_station
+from r2_drake.station.command_sender import add_command_sender
 from r2_drake.station.supervisor import Supervisor
 
 JOINTS = ("r2/left_leg/joint3", "r2/left_arm/joint1")
@@ -110,20 +111,21 @@ def _run(fault: FaultConfig | None) -> _Run:
     config = dataclasses.replace(bench_config("no_hands"), faults=[fault] if fault else [])
     builder = DiagramBuilder()
     station = add_station(builder, config)
+    sender = add_command_sender(builder, station)
     plant, step = station.plant, config.plant.multibody.time_step
     logs = {key: LogVectorOutput(station.port(port), builder, step)
-            for key, port in (("state", "plant_state"), ("current", "motor_current"),
+            for key, port in (("state", "truth_plant_state"), ("current", "truth_motor_current"),
                               ("fault", "joint_fault"), ("stale", "command_stale"),
                               ("cell", "load_cell_wrench"))}
     simulator = station.simulator(builder.Build())
     context = simulator.get_mutable_context()
-    Supervisor(station, context).submit_offset_goal(dict.fromkeys(JOINTS, GOAL_OFFSET),
+    Supervisor(station, sender, context).submit_offset_goal(dict.fromkeys(JOINTS, GOAL_OFFSET),
                                                     GOAL_SECONDS)
     simulator.AdvanceTo(RUN_SECONDS)
     data = {k: log.FindLog(context).data() for k, log in logs.items()}
     drives = drive_index(plant, JOINTS, load_actuation(), owner="fault campaign")
     state = data["state"]
-    currents = data["current"][[station.columns("motor_current").index(j) for j in JOINTS]]
+    currents = data["current"][[station.columns("truth_motor_current").index(j) for j in JOINTS]]
     faults = data["fault"][[station.columns("joint_fault").index(j) for j in JOINTS]]
     stale = data["stale"][[station.columns("command_stale").index(j) for j in JOINTS]]
     cell_columns = station.columns("load_cell_wrench")

@@ -2,10 +2,11 @@
 and the outputs (Meshcat HTML, MCAP log, recorded series for plots and metrics).
 
 A script builds an `ExperimentHarness`, then `run(end_time, supervisor)` advances the
-simulator in steps of `supervisor_period`, calling `supervisor(t)` between steps (the
-supervisory layer of the paper's Fig. 3, which talks to RoboDyn through the monitor and the
-dynamics commands). The MCAP log is written as the run goes; `finish()` closes it and writes
-the HTML playback.
+simulator one RoboDyn period at a time, calling `supervisor(t)` between steps (the
+supervisory layer of the paper's Fig. 3). The harness's `supervisor` commands the robot
+through the station's command inputs and reads what it senses; its `world` acts on the
+simulated world (grasps, the person's tap, faults) and holds its ground truth, for metrics.
+The MCAP log is written as the run goes; `finish()` closes it and writes the HTML playback.
 
 `--out` is the run's folder: the harness first clears the previous run's outputs there
 (summary.json, NAME.html, NAME.mcap, the PNG plots), so old results never sit beside new
@@ -38,7 +39,9 @@ from r2_drake.io.meshcat_recording import frame_camera, headless_meshcat, write_
 from r2_drake.io.monitor_json import MonitorStatusJson
 from r2_drake.io.progress import ProgressBar
 from r2_drake.station import Station, StationConfig, add_station
+from r2_drake.station.command_sender import add_command_sender
 from r2_drake.station.supervisor import Supervisor
+from r2_drake.station.world import World
 
 # The station ports every experiment records at RoboDyn's rate (series of the same name).
 RECORDED = ("position_measured", "velocity_measured", "torque_measured", "position_command",
@@ -55,12 +58,12 @@ MCAP_TOPICS = {
     "/torques": {"feedforward": "feedforward_torque", "gravity": "gravity_torque",
                  "feedback": "feedback_torque", "limit": "torque_limit"},
     "/gains": {"stiffness": "stiffness", "damping": "damping"},
-    "/motor_currents": {"current": "motor_current", "voltage": "bridge_voltage"},
+    "/motor_currents": {"current": "truth_motor_current", "voltage": "bridge_voltage"},
     "/faults": {"fault": "joint_fault"},
     "/contact_residual": {"torque": "contact_residual"},
     "/load_cells": {"wrench": "load_cell_wrench"},
-    "/contact_force": {"force": "obstacle_contact_force"},
-    "/tap": {"force": "tap_force"},
+    "/contact_force": {"force": "truth_obstacle_contact_force"},
+    "/tap": {"force": "truth_tap_force"},
 }
 
 
@@ -99,6 +102,7 @@ class ExperimentHarness:
         builder = DiagramBuilder()
         self.meshcat = headless_meshcat() if record_html else None
         self.station: Station = add_station(builder, config)
+        self._sender = add_command_sender(builder, self.station)
         self._visualizer = None
         if self.meshcat is not None:
             params = MeshcatVisualizerParams(publish_period=visual_period, role=Role.kIllustration)
@@ -117,7 +121,8 @@ class ExperimentHarness:
         self.station.initialize(self.context)
         self.simulator = Simulator(self.diagram, self.context)
         ApplySimulatorConfig(config.simulator, self.simulator)
-        self.supervisor = Supervisor(self.station, self.context)
+        self.supervisor = Supervisor(self.station, self._sender, self.context)
+        self.world = World(self.station, self.context)
         self.wall_seconds = 0.0
         self._initialized = False
 
@@ -154,7 +159,7 @@ class ExperimentHarness:
         status = builder.AddNamedSystem("monitor_json", MonitorStatusJson())
         builder.Connect(station.port("monitor_status"), status.get_monitor_status_input_port())
         builder.Connect(status.get_record_output_port(), self.logger.add_json_topic("/monitor"))
-        builder.Connect(station.port("body_poses"),
+        builder.Connect(station.port("truth_body_poses"),
                         self.logger.add_transforms_topic(station.plant))
 
     # --- running ------------------------------------------------------------------------
@@ -204,7 +209,7 @@ class ExperimentHarness:
     def _frame_camera(self) -> None:
         """The playback opens on the robot and its task: aimed a little above the pelvis,
         far enough back to show the handrails, the board or the forearm beside it."""
-        pelvis = self.supervisor.frame_pose("r2/pelvis").translation()
+        pelvis = self.world.frame_pose("r2/pelvis").translation()
         frame_camera(self.meshcat, pelvis + [0.0, 0.0, 0.2], distance=3.0)
 
     def _catch_stop_signals(self):

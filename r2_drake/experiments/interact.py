@@ -64,7 +64,7 @@ class InteractScript(Script):
                     and not self._fired:
                 self.rule.arm()
             if interrupted and math.isnan(self.tap_time) and t >= self._tap_at:
-                robot.tap(t)
+                self.world.tap(t)
                 self.tap_time = t
             if self._fired and interrupted:
                 robot.resume(self.plan_id)
@@ -82,7 +82,7 @@ def run(*, config: StationConfig, out: Path, params: InteractParams | None = Non
     return run_experiment(
         "interact", config, out, script=lambda h: InteractScript(h, params),
         analyse=_analyse, end_time=params.end_time, record_html=record_html,
-        extra_series=[("obstacle_contact_force", params.contact_record_period)])
+        extra_series=[("truth_obstacle_contact_force", params.contact_record_period)])
 
 
 def _analyse(harness, script: InteractScript) -> Analysis:

@@ -60,7 +60,7 @@ def feedback_ratio(harness, arm: str) -> float:
 
 
 def metrics(harness, params, status, supervisor) -> dict:
-    force = harness.series("obstacle_contact_force")
+    force = harness.series("truth_obstacle_contact_force")
     norm = force.column("norm")
     touching = np.flatnonzero(norm > params.contact_threshold)
     first_contact = float(force.t[touching[0]]) if touching.size else math.nan
@@ -108,7 +108,7 @@ def write_plots(harness, params, out: Path, t_replan: float) -> dict[str, Path]:
         measured.values[:, columns]
     feedback, limit = harness.series("feedback_torque"), harness.series("torque_limit")
     stiffness, damping = harness.series("stiffness"), harness.series("damping")
-    force = harness.series("obstacle_contact_force")
+    force = harness.series("truth_obstacle_contact_force")
     cell = harness.series("load_cell_wrench")
     forces = [cell.names.index(f"{LOAD_CELL[params.arm]}/{axis}")
               for axis in ("fx", "fy", "fz")]

@@ -32,7 +32,7 @@ def feedback_limit_excesses(h: ExperimentHarness) -> int:
     return int(np.count_nonzero(reached.any(axis=1)))
 
 
-def hardstop_crossings(h: ExperimentHarness, state_series: str = "plant_state") -> int:
+def hardstop_crossings(h: ExperimentHarness, state_series: str = "truth_plant_state") -> int:
     """Needs the plant state recorded as `state_series` (ExperimentHarness extra_series)."""
     plant, state = h.station.plant, h.series(state_series).values
     crossings = 0

@@ -1,19 +1,23 @@
-"""RoboDyn on the brainstem, wired to the joint controllers (paper Fig. 4).
+"""RoboDyn on the brainstem as one Diagram (paper Fig. 4), and its wiring to a station.
 
 TrajectoryMonitor -> TrajectoryManager -> (q, v, a commands) -> InverseDynamics ->
 DesiredDynamics; TorqueLimits and GravityScale blend the supervisor's targets
 (DynamicsCommands). ContactResidual compares the series-elastic torque sensors with the model's
-expected torque and feeds the monitor's residual detector. Every series-elastic
-ImpedanceLoop receives its breadcrumbs, stiffness, damping, torque limit, feedforward and
-gravity torques; every position loop its breadcrumbs.
+expected torque and feeds the monitor's residual detector.
+
+The Diagram's ports (`ROBODYN_INPUTS`, `ROBODYN_OUTPUTS`) carry the station's names:
+`connect_robodyn` wires its sensing inputs to a station's sensing outputs and its packet
+outputs to the drives' packet (`drive_packet.PACKET`). The default station holds RoboDyn and
+connects it there with this same function; a station built with `drive_commands: external`
+holds none, and a caller may connect a RoboDyn (or any controller of its own) outside it.
 """
 
 import dataclasses
 
 import numpy as np
-from pydrake.systems.primitives import MatrixGain, Multiplexer
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import MatrixGain
 
-from r2_drake import layout
 from r2_drake.layout import selection_matrix
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.robodyn.dynamics.contact_residual import ContactResidual
@@ -26,11 +30,22 @@ from r2_drake.robodyn.kinematics.manager import TrajectoryManager
 from r2_drake.robodyn.kinematics.monitor import TrajectoryMonitor
 from r2_drake.robodyn.rigid_models import R2_BASES, RigidModels, build_r2_rigid_models
 from r2_drake.station.config import StationConfig
-from r2_drake.station.joint_control import Chain, with_faults
+from r2_drake.station.drive_packet import PACKET
+
+# The commands come from a supervisor; the sensing from the station's drives.
+ROBODYN_COMMANDS = ("monitor_command", "dynamics_command")
+ROBODYN_SENSING = ("position_measured", "velocity_measured", "torque_measured", "joint_fault")
+ROBODYN_INPUTS = ROBODYN_COMMANDS + ROBODYN_SENSING
+ROBODYN_OUTPUTS = (*PACKET, "acceleration_command", "deviation_ratio", "contact_residual",
+                   "monitor_status")
 
 
 @dataclasses.dataclass(frozen=True)
-class Brainstem:
+class RoboDyn:
+    """The RoboDyn Diagram and its blocks (for the station package's start sequence and the
+    supervisor's planning model)."""
+
+    diagram: Diagram
     models: RigidModels
     commands: DynamicsCommands
     monitor: TrajectoryMonitor
@@ -41,6 +56,15 @@ class Brainstem:
     gravity_scale: GravityScale
     contact_residual: ContactResidual
 
+    def initialize(self, root_context, positions: np.ndarray, base: str, gravity_in_base):
+        """At t = 0: the commands at `positions` (RoboDyn's joint order), Inverse Dynamics
+        rooted at `base` with gravity `gravity_in_base` (expressed in the base frame)."""
+        manager, inverse_dynamics = self.manager, self.inverse_dynamics
+        manager.set_initial_positions(manager.GetMyMutableContextFromRoot(root_context),
+                                      positions)
+        inverse_dynamics.set_base(inverse_dynamics.GetMyMutableContextFromRoot(root_context),
+                                  base, gravity_in_base)
+
 
 def build_models(config: StationConfig, actuation: ActuationConfig) -> RigidModels:
     bases = [b for b in R2_BASES if b != config.robot.base_frame]
@@ -48,14 +72,18 @@ def build_models(config: StationConfig, actuation: ActuationConfig) -> RigidMode
                                  actuation)
 
 
-def add_brainstem(builder, config: StationConfig, models: RigidModels,
-                  chains: list[Chain]) -> Brainstem:
+def add_robodyn(builder, config: StationConfig, models: RigidModels,
+                driven_joint_names) -> RoboDyn:
+    """RoboDyn as one subsystem `robodyn` of `builder`; its `joint_fault` input takes every
+    drive's fault code in `driven_joint_names`' order (the station's `joint_fault`)."""
+    inner = DiagramBuilder()
     elastic = list(models.series_elastic_joint_names())
     n_se = len(elastic)
     base = config.robot.base_frame
-    add = builder.AddNamedSystem
+    add = inner.AddNamedSystem
     commands = add("dynamics_commands", DynamicsCommands(
-        elastic, models.bases(), config.dynamics_targets, initial_base=base))
+        elastic, models.bases(), config.dynamics_targets, initial_base=base,
+        period=config.robodyn_period))
     manager = add("trajectory_manager",
                   TrajectoryManager(models, config.robodyn("trajectory_manager")))
     monitor = add("trajectory_monitor", TrajectoryMonitor(
@@ -70,7 +98,8 @@ def add_brainstem(builder, config: StationConfig, models: RigidModels,
         [limb_of_joint(n) for n in elastic], config.robodyn("gravity_scale")))
     if gravity_scale.limbs() != commands.limbs():
         raise ValueError(f"limb order {gravity_scale.limbs()} != {commands.limbs()}")
-    connect = builder.Connect
+    residual = add("contact_residual", ContactResidual(n_se, config.robodyn_period))
+    connect = inner.Connect
     connect(monitor.get_trajectory_request_output_port(),
             manager.get_trajectory_request_input_port())
     connect(manager.get_trajectory_progress_output_port(),
@@ -98,56 +127,57 @@ def add_brainstem(builder, config: StationConfig, models: RigidModels,
             torque_limits.get_desired_torque_limit_input_port())
     connect(commands.get_output_port_named("desired_gravity_scale"),
             gravity_scale.get_desired_gravity_scale_input_port())
-    joints = list(manager.joint_names())
-    for chain in chains:
-        S = selection_matrix(list(chain.joint_names), joints)
-        select = add(f"{chain.name}/breadcrumbs", MatrixGain(np.kron(np.eye(2), S)))
-        connect(manager.get_desired_state_output_port(), select.get_input_port())
-        connect(with_faults(builder, chain.name, "desired_state", select.get_output_port(),
-                            layout.desired_state(len(chain.joint_names)), chain.joint_names,
-                            config), chain.desired_state_input)
-        if not chain.series_elastic:
-            continue
-        if list(chain.joint_names) != elastic:
-            raise ValueError(f"series-elastic chain order {chain.joint_names} != {elastic}")
-        connect(chain.sensors.linear.position_measured,
-                monitor.get_position_measured_input_port())
-        residual = _add_contact_residual(builder, chain, inverse_dynamics, manager, monitor,
-                                         config.robodyn_period)
-        connect(chain.loops.current.get_joint_fault_output_port(),
-                monitor.get_joint_fault_input_port())
-        # RoboDyn's 50 Hz signals gathered in C++: one input of the 5 kHz ImpedanceLoop.
-        dynamics = add(f"{chain.name}/dynamics", Multiplexer([n_se] * 5))
-        for i, port in enumerate((desired_dynamics.get_stiffness_output_port(),
-                                  desired_dynamics.get_damping_output_port(),
-                                  torque_limits.get_torque_limit_output_port(),
-                                  inverse_dynamics.get_feedforward_torque_output_port(),
-                                  inverse_dynamics.get_gravity_torque_output_port())):
-            connect(port, dynamics.get_input_port(i))
-        connect(with_faults(builder, chain.name, "dynamics", dynamics.get_output_port(0),
-                            layout.dynamics(n_se), chain.joint_names, config),
-                chain.loops.impedance.get_dynamics_input_port())
-    return Brainstem(models, commands, monitor, manager, inverse_dynamics, desired_dynamics,
-                     torque_limits, gravity_scale, residual)
+    _connect_residual(inner, residual, inverse_dynamics, manager, elastic)
+    connect(residual.get_residual_output_port(), monitor.get_contact_residual_input_port())
+    elastic_faults = add("joint_fault/series_elastic", MatrixGain(
+        selection_matrix(elastic, list(driven_joint_names))))
+    connect(elastic_faults.get_output_port(), monitor.get_joint_fault_input_port())
+
+    inner.ExportInput(monitor.get_command_input_port(), "monitor_command")
+    inner.ExportInput(commands.get_command_input_port(), "dynamics_command")
+    inner.ExportInput(monitor.get_position_measured_input_port(), "position_measured")
+    inner.ExportInput(residual.get_velocity_measured_input_port(), "velocity_measured")
+    inner.ExportInput(residual.get_torque_measured_input_port(), "torque_measured")
+    inner.ExportInput(elastic_faults.get_input_port(), "joint_fault")
+    for name, port in (
+            ("position_command", manager.get_position_command_output_port()),
+            ("velocity_command", manager.get_velocity_command_output_port()),
+            ("stiffness", desired_dynamics.get_stiffness_output_port()),
+            ("damping", desired_dynamics.get_damping_output_port()),
+            ("torque_limit", torque_limits.get_torque_limit_output_port()),
+            ("feedforward_torque", inverse_dynamics.get_feedforward_torque_output_port()),
+            ("gravity_torque", inverse_dynamics.get_gravity_torque_output_port()),
+            ("acceleration_command", manager.get_acceleration_command_output_port()),
+            ("deviation_ratio", monitor.get_deviation_ratio_output_port()),
+            ("contact_residual", residual.get_residual_output_port()),
+            ("monitor_status", monitor.get_monitor_status_output_port())):
+        inner.ExportOutput(port, name)
+    diagram = builder.AddNamedSystem("robodyn", inner.Build())
+    return RoboDyn(diagram, models, commands, monitor, manager, inverse_dynamics,
+                   desired_dynamics, torque_limits, gravity_scale, residual)
 
 
-def _add_contact_residual(builder, chain: Chain, inverse_dynamics, manager, monitor,
-                          period: float) -> ContactResidual:
-    """The torque residual of the series-elastic `chain` (its order is the monitor's)."""
-    names = list(chain.joint_names)
-    residual = builder.AddNamedSystem("contact_residual", ContactResidual(len(names), period))
+def connect_robodyn(builder, robodyn: RoboDyn, sensing_outputs, packet_inputs) -> None:
+    """RoboDyn's sensing inputs from `sensing_outputs` (name -> OutputPort) and its packet
+    outputs into `packet_inputs` (name -> InputPort), both named as in the station's table."""
+    for name in ROBODYN_SENSING:
+        builder.Connect(sensing_outputs[name], robodyn.diagram.GetInputPort(name))
+    for name in PACKET:
+        if name in packet_inputs:
+            builder.Connect(robodyn.diagram.GetOutputPort(name), packet_inputs[name])
+
+
+def _connect_residual(builder, residual: ContactResidual, inverse_dynamics, manager,
+                      elastic: list[str]) -> None:
+    """The torque residual's model inputs (its order is the monitor's, `elastic`)."""
     select = builder.AddNamedSystem("contact_residual/acceleration_command", MatrixGain(
-        selection_matrix(names, list(manager.joint_names()))))
+        selection_matrix(elastic, list(manager.joint_names()))))
     connect = builder.Connect
     connect(manager.get_acceleration_command_output_port(), select.get_input_port())
     connect(select.get_output_port(), residual.get_acceleration_command_input_port())
-    connect(chain.sensors.linear.torque_measured, residual.get_torque_measured_input_port())
-    connect(chain.sensors.linear.velocity_measured, residual.get_velocity_measured_input_port())
     connect(inverse_dynamics.get_feedforward_torque_output_port(),
             residual.get_feedforward_torque_input_port())
     connect(inverse_dynamics.get_gravity_torque_output_port(),
             residual.get_gravity_torque_input_port())
     connect(inverse_dynamics.get_mass_matrix_output_port(),
             residual.get_mass_matrix_input_port())
-    connect(residual.get_residual_output_port(), monitor.get_contact_residual_input_port())
-    return residual

@@ -3,42 +3,61 @@
 The station is one Diagram with exported, named ports (the table in
 `r2_drake.station.ports`). `add_station` adds it to a caller's DiagramBuilder (a simulation
 connects its visualizer and loggers to the ports before building); `build_station` returns
-it on its own. `Station.initialize` sets the start: posture, grasp, the springs deflected by
-the posture's load (`rest.py`), and the commands equal to the posture; `Station.simulator`
-does the whole start sequence. A supervisor commands it through
-`r2_drake.station.supervisor.Supervisor`.
+it on its own. With `drive_commands: robodyn` (default) RoboDyn is inside and the station's
+inputs are its commands (`monitor_command`, `dynamics_command`); with `external` the station
+holds no RoboDyn and its inputs are the drives' 50 Hz packet (`drive_packet.PACKET`). Either
+way RoboDyn is wired by `connect_robodyn`. `Station.initialize` sets the start: posture,
+grasp, the springs deflected by the posture's load (`rest.py`), and the commands equal to
+the posture; `Station.simulator` does the whole start sequence. A supervisor commands it
+through `r2_drake.station.supervisor.Supervisor`.
 """
 
 import dataclasses
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
+from pydrake.systems.framework import (
+    Diagram,
+    DiagramBuilder,
+    InputPort,
+    OutputPort,
+    PortDataType,
+)
 
 from r2_drake.model.actuation import load_actuation
 from r2_drake.model.posture import link_angles, set_link_angles
 from r2_drake.multiloop.config import load_multiloop_gains
 from r2_drake.paths import DIAGRAMS_DIR
-from r2_drake.station.brainstem import Brainstem, add_brainstem, build_models
+from r2_drake.station.brainstem import (
+    ROBODYN_COMMANDS,
+    RoboDyn,
+    add_robodyn,
+    build_models,
+    connect_robodyn,
+)
 from r2_drake.station.config import StationConfig
+from r2_drake.station.drive_packet import DrivePacket, add_drive_packet
 from r2_drake.station.joint_control import Chain, add_joint_control
 from r2_drake.station.plant_side import PlantSide, add_plant_side
-from r2_drake.station.ports import export_ports
+from r2_drake.station.ports import export_sensing, port_specs
 from r2_drake.station.rest import holding_torques, motor_torques, preload_springs
 
 
 @dataclasses.dataclass(frozen=True)
 class Station:
     """The station subsystem of a caller's diagram and its start sequence. Callers connect to
-    its ports (`port`, `columns`) and command it through `Supervisor`; `side`, `chains` and
-    `brainstem` are its insides, for the station package."""
+    its ports (`port`, `input`, `columns`) and command it through `Supervisor` (or, with
+    `drive_commands: external`, through the packet inputs); `side`, `chains`, `packet` and
+    `robodyn` are its insides, for the station package."""
 
     config: StationConfig
     diagram: Diagram
     side: PlantSide
     chains: tuple[Chain, ...]
-    brainstem: Brainstem
-    port_columns: dict[str, tuple[str, ...]]
+    packet: DrivePacket
+    robodyn: RoboDyn | None  # None: drive_commands external
+    port_columns: dict[str, tuple[str, ...]]  # vector outputs
+    input_columns: dict[str, tuple[str, ...]]  # vector inputs
 
     @property
     def plant(self):
@@ -58,16 +77,49 @@ class Station:
         """The exported output port `name` (see `r2_drake.station.ports`)."""
         return self.diagram.GetOutputPort(name)
 
+    def input(self, name: str) -> InputPort:
+        """The exported input port `name` (see `r2_drake.station.ports`)."""
+        if not self.diagram.HasInputPort(name):
+            inputs = [self.diagram.get_input_port(i).get_name()
+                      for i in range(self.diagram.num_input_ports())]
+            raise ValueError(f"station input {name!r}: the {self.config.drive_commands!r} "
+                             f"station has the inputs {inputs}")
+        return self.diagram.GetInputPort(name)
+
     def columns(self, name: str) -> tuple[str, ...]:
-        """The names of the vector port `name`'s entries."""
-        return self.port_columns[name]
+        """The names of the vector port `name`'s entries (an output, else an input)."""
+        if name in self.port_columns:
+            return self.port_columns[name]
+        return self.input_columns[name]
+
+    def connect_input(self, builder: DiagramBuilder, source: OutputPort, name: str) -> None:
+        """`builder.Connect(source, self.input(name))`, refused with the port, the size
+        expected and its columns when `source` has another size."""
+        port = self.input(name)
+        if source.get_data_type() == PortDataType.kVectorValued and source.size() != port.size():
+            raise ValueError(f"station input {name!r} takes {port.size()} entries "
+                             f"{list(self.columns(name))}; {source.get_name()!r} of "
+                             f"{source.get_system().get_name()!r} has {source.size()}")
+        builder.Connect(source, port)
+
+    def read(self, root_context, name: str) -> np.ndarray:
+        """The output `name` now, in the context of the diagram that holds the station."""
+        return np.array(self.port(name).Eval(self.diagram.GetMyContextFromRoot(root_context)),
+                        copy=True)
+
+    def read_named(self, root_context, name: str) -> dict[str, float]:
+        """`read` by column name."""
+        return dict(zip(self.columns(name), map(float, self.read(root_context, name)),
+                        strict=True))
 
     def chain(self, name: str) -> Chain:
         return next(c for c in self.chains if c.name == name)
 
     def initialize(self, root_context, posture: dict[str, float] | None = None) -> None:
         """Posture (the config's unless given) and grasp at t = 0, at rest: the springs
-        deflected by the load; commands start at the measured posture."""
+        deflected by the load; RoboDyn's commands (if it is inside) start at the posture.
+        ValueError naming the port if an external-mode station's packet input is open."""
+        self._check_inputs_connected(root_context)
         robot = self.config.robot
         plant, welds = self.plant, self.side.welds
         plant_context = plant.GetMyMutableContextFromRoot(root_context)
@@ -78,23 +130,40 @@ class Station:
             _place_on_target(self, plant_context, robot.base_frame, robot.initial_grasp)
             welds.set_grasp(plant, plant_context, robot.base_frame, robot.initial_grasp)
         preload_springs(plant, plant_context, self.holding_torques(root_context))
-        brainstem = self.brainstem
-        angles = link_angles(plant, plant_context, self.side.r2)
-        q = np.array([angles[name] for name in brainstem.manager.joint_names()])
-        brainstem.manager.set_initial_positions(
-            brainstem.manager.GetMyMutableContextFromRoot(root_context), q)
-        X_WB = plant.GetFrameByName(robot.base_frame, self.side.r2).CalcPoseInWorld(
-            plant_context)
-        g_B = X_WB.rotation().inverse() @ plant.gravity_field().gravity_vector()
-        inverse_dynamics = brainstem.inverse_dynamics
-        id_context = inverse_dynamics.GetMyMutableContextFromRoot(root_context)
-        inverse_dynamics.set_base(id_context, robot.base_frame, g_B)
+        if self.robodyn is not None:
+            self.initialize_robodyn(self.robodyn, root_context)
 
-    def simulator(self, diagram: Diagram) -> Simulator:
+    def initialize_robodyn(self, robodyn: RoboDyn, root_context) -> None:
+        """A RoboDyn (this station's, or one wired outside it) at the posture set in
+        `root_context`: commands at the link angles, rooted at the config's base."""
+        plant = self.plant
+        plant_context = plant.GetMyContextFromRoot(root_context)
+        angles = link_angles(plant, plant_context, self.side.r2)
+        q = np.array([angles[name] for name in robodyn.manager.joint_names()])
+        base = self.config.robot.base_frame
+        X_WB = plant.GetFrameByName(base, self.side.r2).CalcPoseInWorld(plant_context)
+        g_B = X_WB.rotation().inverse() @ plant.gravity_field().gravity_vector()
+        robodyn.initialize(root_context, q, base, g_B)
+
+    def _check_inputs_connected(self, root_context) -> None:
+        if self.robodyn is not None:
+            return
+        context = self.diagram.GetMyContextFromRoot(root_context)
+        open_inputs = [name for name in self.input_columns
+                       if not self.diagram.GetInputPort(name).HasValue(context)]
+        if open_inputs:
+            raise ValueError(f"station inputs {open_inputs} are not connected: a station with "
+                             "drive_commands: external takes the drives' 50 Hz packet from "
+                             f"its inputs {list(self.input_columns)}; connect each one")
+
+    def simulator(self, diagram: Diagram, robodyn: RoboDyn | None = None) -> Simulator:
         """A Simulator of `diagram` (which holds this station) at the station's start:
-        posture and grasp set, initialized, the torque filter started."""
+        posture and grasp set, initialized, the torque filter started; `robodyn`: a RoboDyn
+        wired outside the station (`connect_robodyn`), started at the posture too."""
         context = diagram.CreateDefaultContext()
         self.initialize(context)
+        if robodyn is not None and robodyn is not self.robodyn:
+            self.initialize_robodyn(robodyn, context)
         simulator = Simulator(diagram, context)
         ApplySimulatorConfig(self.config.simulator, simulator)
         simulator.Initialize()
@@ -112,15 +181,16 @@ class Station:
     def start_torques(self, root_context) -> None:
         """Call after `Simulator.Initialize()` (which sets the blended gravity scale): a robot
         switched on holding its posture already commands its compensation torques, so the
-        impedance loop's torque filter, and the torque loop's previous command, start there
-        rather than at 0; every drive already carries the current that holds the load (the
-        springs are deflected by `initialize`): the winding, the current loop's estimate, the
-        velocity loop's integrator and, at 500 Hz, the held bridge voltage."""
-        inverse_dynamics = self.brainstem.inverse_dynamics
-        id_context = inverse_dynamics.GetMyContextFromRoot(root_context)
+        impedance loop's torque filter, and the torque loop's previous command, start at the
+        feedforward and gravity torques the drives' packet carries (RoboDyn's, or an
+        external controller's) rather than at 0; every drive already carries the current that
+        holds the load (the springs are deflected by `initialize`): the winding, the current
+        loop's estimate, the velocity loop's integrator and, at 500 Hz, the held bridge
+        voltage."""
+        feedforward, gravity = (self._packet_value(name, root_context)
+                                for name in ("feedforward_torque", "gravity_torque"))
+        torque = feedforward + gravity
         loops = self.chain("multiloop").loops
-        torque = (inverse_dynamics.get_feedforward_torque_output_port().Eval(id_context)
-                  + inverse_dynamics.get_gravity_torque_output_port().Eval(id_context))
         for loop in (loops.impedance, loops.torque):
             loop.set_initial_torque(loop.GetMyMutableContextFromRoot(root_context), torque)
         holding = self.holding_torques(root_context)
@@ -136,8 +206,15 @@ class Station:
                                            drives.resistance * current)
             currents.update(zip(chain.joint_names, current, strict=True))
         electrics = self.side.electrics
-        electrics.set_initial_current(electrics.GetMyMutableContextFromRoot(root_context),
-                                      [currents[name] for name in self.columns("motor_current")])
+        electrics.set_initial_current(
+            electrics.GetMyMutableContextFromRoot(root_context),
+            [currents[name] for name in self.columns("truth_motor_current")])
+
+    def _packet_value(self, name: str, root_context) -> np.ndarray:
+        """What the drives' packet carries of `name` now (RoboDyn's, or an external
+        controller's)."""
+        port = self.packet.inputs[name]
+        return port.Eval(port.get_system().GetMyContextFromRoot(root_context))
 
 
 def _place_on_target(station: Station, plant_context, gripper: str, target: str) -> None:
@@ -159,12 +236,31 @@ def add_station(builder: DiagramBuilder, config: StationConfig) -> Station:
     inner = DiagramBuilder()
     side = add_plant_side(inner, config, actuation)
     models = build_models(config, actuation)
+    elastic = models.series_elastic_joint_names()
     chains, bridge_voltage, bridge_open = add_joint_control(
-        inner, side, config, actuation, gains, models.series_elastic_joint_names())
-    brainstem = add_brainstem(inner, config, models, chains)
-    columns = export_ports(inner, side, chains, brainstem, bridge_voltage, bridge_open, config)
+        inner, side, config, actuation, gains, elastic)
+    packet = add_drive_packet(inner, chains, models.joint_names(), elastic, config)
+    columns, sensing = export_sensing(inner, side, chains, bridge_voltage, bridge_open, config,
+                                      elastic)
+    robodyn, input_columns = None, {}
+    if config.drive_commands == "robodyn":
+        robodyn = add_robodyn(inner, config, models, columns["joint_fault"])
+        connect_robodyn(inner, robodyn, sensing, packet.inputs)
+        for name in ROBODYN_COMMANDS:
+            inner.ExportInput(robodyn.diagram.GetInputPort(name), name)
+        sets = {"joints": models.joint_names(), "elastic": elastic}
+        for spec in port_specs("output", "robodyn"):
+            if spec.mode == "robodyn":
+                inner.ExportOutput(robodyn.diagram.GetOutputPort(spec.name), spec.name)
+                if spec.columns:
+                    columns[spec.name] = tuple(sets[spec.columns])
+    else:
+        for name, port in packet.inputs.items():
+            inner.ExportInput(port, name)
+        input_columns = dict(packet.columns)
     diagram = builder.AddNamedSystem(config.name, inner.Build())
-    return Station(config, diagram, side, tuple(chains), brainstem, columns)
+    return Station(config, diagram, side, tuple(chains), packet, robodyn, columns,
+                   input_columns)
 
 
 def build_station(config: StationConfig) -> tuple[Diagram, Station]:

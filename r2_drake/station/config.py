@@ -30,6 +30,8 @@ from r2_drake.robodyn.kinematics.manager import TrajectoryManagerParams
 from r2_drake.robodyn.kinematics.monitor import TrajectoryMonitorParams
 from r2_drake.yaml_config import load_checked
 
+DRIVE_COMMANDS = ("robodyn", "external")
+
 
 @dataclasses.dataclass
 class RobotConfig:
@@ -60,6 +62,10 @@ class StationConfig:
     # sensors; the multibody plant's time_step is the drivers' 5 kHz tick
     simulator: SimulatorConfig = dataclasses.field(default_factory=SimulatorConfig)
     multiloop_gains: str = "multiloop_gains.yaml"  # file name in diagrams/
+    # Who sends the drives their 50 Hz packet: "robodyn" (RoboDyn inside the station, its
+    # commands the station's inputs) or "external" (no RoboDyn: the packet is the station's
+    # inputs, for a controller of the caller's own; `drive_packet.PACKET`)
+    drive_commands: str = "robodyn"
     dynamics_targets: DynamicsTargets = dataclasses.field(default_factory=DynamicsTargets)
     desired_dynamics: DesiredDynamicsParams = dataclasses.field(
         default_factory=DesiredDynamicsParams)
@@ -99,6 +105,9 @@ class StationConfig:
             raise ValueError(f"trajectory_monitor.monitored_joints = "
                              f"{self.trajectory_monitor.monitored_joints}: the station sets "
                              "them (its series-elastic joints); remove the field")
+        if self.drive_commands not in DRIVE_COMMANDS:
+            raise ValueError(f"drive_commands = {self.drive_commands!r}; allowed: "
+                             f"{list(DRIVE_COMMANDS)}")
         if self.robot.variant not in VARIANTS:
             raise ValueError(f"robot.variant = {self.robot.variant!r}; allowed: {list(VARIANTS)}")
         if self.robot.gravity not in GRAVITY_MODES:

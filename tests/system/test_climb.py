@@ -41,7 +41,7 @@ class TestShortClimb(unittest.TestCase):
         self.assertEqual(self.value("steps_completed"), 1)
         self.assertEqual(self.value("base_switches"), 1)
         self.assertEqual(self.climb.base, "r2/right_leg/gripper/tip")
-        self.assertEqual(self.climb.robot.held(), {"r2/left_leg/gripper/tip": "handrail_0",
+        self.assertEqual(self.climb.world.held(), {"r2/left_leg/gripper/tip": "handrail_0",
                                 "r2/right_leg/gripper/tip": "handrail_1"})
 
     def test_metrics_against_targets(self):

@@ -15,6 +15,7 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
 from r2_drake.station import add_station, load_station_config
+from r2_drake.station.command_sender import add_command_sender
 from r2_drake.station.supervisor import Supervisor
 
 JOINT, TARGET, DURATION = "r2/left_arm/joint1", -0.6, 2.0  # rad (from -1.5), s
@@ -29,9 +30,10 @@ def run_move(with_obstacle: bool) -> dict:
         config = dataclasses.replace(config, obstacle=None)
     builder = DiagramBuilder()
     station = add_station(builder, config)
+    sender = add_command_sender(builder, station)
     simulator = station.simulator(builder.Build())
     context = simulator.get_mutable_context()
-    robot = Supervisor(station, context)
+    robot = Supervisor(station, sender, context)
     goal = robot.submit_joint_goal({JOINT: TARGET}, duration=DURATION)
     monitored = [i for i, name in enumerate(station.columns("contact_residual"))
                  if name.startswith(tuple(config.trajectory_monitor.residual_limbs))]
@@ -41,7 +43,7 @@ def run_move(with_obstacle: bool) -> dict:
         times.append(context.get_time())
         residual.append(np.max(np.abs(robot.read("contact_residual")[monitored])))
         if with_obstacle:
-            force.append(np.linalg.norm(robot.read("obstacle_contact_force")[:3]))
+            force.append(np.linalg.norm(robot.read("truth_obstacle_contact_force")[:3]))
     return {"record": robot.goal(goal), "times": np.array(times),
             "residual": np.array(residual), "force": np.array(force),
             "threshold": config.trajectory_monitor.residual_ratio

@@ -10,7 +10,6 @@ import numpy as np
 from r2_drake.performance.station_cost import bench_config
 from r2_drake.plant.fault_injector import FaultConfig
 from r2_drake.station import build_station
-from r2_drake.station.supervisor import Supervisor
 
 JOINT = "r2/left_leg/joint3"
 
@@ -26,7 +25,7 @@ def run_with(*faults: FaultConfig, seconds: float = 0.15):
 
 
 def joint_faults(station, context) -> dict[str, float]:
-    return Supervisor(station, context).read_named("joint_fault")
+    return station.read_named(context, "joint_fault")
 
 
 class FaultTest(unittest.TestCase):
@@ -38,7 +37,7 @@ class FaultTest(unittest.TestCase):
         faults = joint_faults(station, context)
         self.assertEqual(faults[JOINT], 2.0)  # implausible input, latched
         self.assertEqual(sum(v != 0.0 for v in faults.values()), 1, faults)
-        self.assertEqual(Supervisor(station, context).read_named("bridge_voltage")[JOINT], 0.0)
+        self.assertEqual(station.read_named(context, "bridge_voltage")[JOINT], 0.0)
 
     def test_every_kind_runs_without_nan_in_the_plant(self):
         for fault in (FaultConfig("motor_velocity", JOINT, "nan", start=0.05),
@@ -66,11 +65,11 @@ class FaultTest(unittest.TestCase):
         faults = joint_faults(station, context)
         self.assertEqual(faults[JOINT], 5.0)
         self.assertEqual(sum(v != 0.0 for v in faults.values()), 1, faults)
-        robot = Supervisor(station, context)
-        bridge_open = robot.read_named("bridge_open")
+        bridge_open = station.read_named(context, "bridge_open")
         self.assertEqual(list(bridge_open.values()).count(1.0), 1)
         self.assertEqual(bridge_open[JOINT], 1.0)
-        self.assertEqual(robot.status().joint_faults, (JOINT,))
+        self.assertEqual(station.port("monitor_status").Eval(
+            station.diagram.GetMyContextFromRoot(context)).joint_faults, (JOINT,))
 
     def test_a_stuck_bridge_trips_and_its_power_is_cut(self):
         """A bridge stuck at +48 V: the over-current trip (code 1) opens the bridge power,
@@ -78,7 +77,7 @@ class FaultTest(unittest.TestCase):
         station, context = run_with(FaultConfig("bridge", JOINT, "stuck", start=0.05,
                                                 value=48.0), seconds=0.06)
         self.assertEqual(joint_faults(station, context)[JOINT], 1.0)
-        self.assertEqual(Supervisor(station, context).read_named("motor_current")[JOINT], 0.0)
+        self.assertEqual(station.read_named(context, "truth_motor_current")[JOINT], 0.0)
 
     def test_a_fault_on_another_joint_is_refused(self):
         with self.assertRaisesRegex(ValueError, r"faults\[0\].joint = 'r2/left_arm/joint0' is "

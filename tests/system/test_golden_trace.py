@@ -60,6 +60,17 @@ class GoldenTraceTest(unittest.TestCase):
                         f"{golden['t'][worst[0]]:.4f} s) channel {worst[1]} differs by "
                         f"{error.max():.3g} of the channel's scale")
 
+    def test_robodyn_outside_an_external_station(self):
+        """RoboDyn wired outside a `drive_commands: external` station (the path a user's own
+        controller takes) gives the same run, sample for sample, bit for bit."""
+        for case in CASES:
+            with self.subTest(variant=case.variant):
+                outside = run(case, robodyn_outside=True)
+                inside = self.traces[case.variant]
+                np.testing.assert_array_equal(outside["t"], inside["t"])
+                for key in SIGNALS:
+                    np.testing.assert_array_equal(outside[key], inside[key], err_msg=key)
+
 
 if __name__ == "__main__":
     unittest.main()

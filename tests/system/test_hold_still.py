@@ -19,6 +19,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from r2_drake.performance.station_cost import bench_config
 from r2_drake.station import add_station
+from r2_drake.station.command_sender import add_command_sender
 from r2_drake.station.supervisor import Supervisor
 
 KICK = {f"r2/{side}_leg/joint{j}": 0.02 * sign
@@ -36,12 +37,13 @@ class HoldStillTest(unittest.TestCase):
         config = bench_config("no_hands")
         builder = DiagramBuilder()
         station = add_station(builder, config)
+        sender = add_command_sender(builder, station)
         step = config.plant.multibody.time_step
         sinks = {name: LogVectorOutput(station.port(name), builder, step)
                  for name in ("feedback_torque", "torque_limit")}
         simulator = station.simulator(builder.Build())
         context = simulator.get_mutable_context()
-        supervisor = Supervisor(station, context)
+        supervisor = Supervisor(station, sender, context)
         goal = supervisor.submit_offset_goal(KICK, KICK_SECONDS)
         simulator.AdvanceTo(SIM_SECONDS)
         cls.goal_state = supervisor.goal(goal).state

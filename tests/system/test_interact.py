@@ -227,7 +227,7 @@ class InteractRunTest(unittest.TestCase):
         # lasts a few ms: the 50 Hz log misses it).
         with mock.patch.object(interact, "metrics", wraps=interact.metrics) as spy:
             cls.result = run(config=config, out=cls.out, params=cls.params)
-        force = spy.call_args.args[0].series("obstacle_contact_force")
+        force = spy.call_args.args[0].series("truth_obstacle_contact_force")
         cls.force_t, cls.force = force.t, force.column("norm")
         cls.m = {k: v.value for k, v in cls.result.metrics.items()}
 

@@ -27,7 +27,8 @@ from r2_drake.performance.station_cost import bench_config
 from r2_drake.plant.config import ElectricsConfig, PlantConfig, SensorConfig
 from r2_drake.station import build_station, load_station_config
 from r2_drake.station.config import RobotConfig, StationConfig
-from r2_drake.station.supervisor import Supervisor
+from r2_drake.station.supervisor import Supervisor, build_supervised_station
+from r2_drake.station.world import World
 
 COMMAND_LINES = [  # (argv, text the error names)
     ("climb --end-time nan", "--end-time: 'nan': must be a finite number"),
@@ -263,7 +264,7 @@ class BadInputTest(unittest.TestCase):
     def test_fault_api(self):
         config = dataclasses.replace(bench_config("legs"), fault_injection=True)
         diagram, station = build_station(config)
-        robot = Supervisor(station, station.simulator(diagram).get_mutable_context())
+        robot = World(station, station.simulator(diagram).get_mutable_context())
         for args, kwargs, expected in FAULT_API:
             with self.subTest(args=args, kwargs=kwargs), self.assertRaises(ValueError) as caught:
                 robot.inject_fault(*args, **kwargs)
@@ -271,8 +272,8 @@ class BadInputTest(unittest.TestCase):
         self.assertEqual(robot.faults(), [])  # nothing refused was injected
 
     def test_cartesian_goal_needs_a_rotation(self):
-        diagram, station = build_station(load_station_config("interact.yaml"))
-        robot = Supervisor(station, diagram.CreateDefaultContext())
+        diagram, station, sender = build_supervised_station(load_station_config("interact.yaml"))
+        robot = Supervisor(station, sender, diagram.CreateDefaultContext())
         stretched = RigidTransform(RotationMatrix(np.diag([1.0, 2.0, 1.0])), [0.5, 0.0, 0.0])
         with self.assertRaisesRegex(ValueError, "is not a rotation matrix"):
             robot.submit_cartesian_goal([("r2/left_palm", stretched)], ["r2/left_arm/joint0"])

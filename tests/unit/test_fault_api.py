@@ -1,4 +1,4 @@
-"""The Python fault API: `Supervisor.inject_fault` / `clear_faults` on a running station
+"""The Python fault API: `World.inject_fault` / `clear_faults` on a running station
 (a few ms of the bench's legs station). Its bad arguments: `test_bad_inputs.FAULT_API`."""
 
 import dataclasses
@@ -8,17 +8,17 @@ import numpy as np
 
 from r2_drake.performance.station_cost import bench_config
 from r2_drake.station import build_station
-from r2_drake.station.supervisor import Supervisor
+from r2_drake.station.world import World
 
 JOINT = "r2/left_leg/joint3"
 
 
 def running(fault_injection=True):
-    """(simulator, station, supervisor) of the legs station, faults injectable or not."""
+    """(simulator, station, world) of the legs station, faults injectable or not."""
     config = dataclasses.replace(bench_config("legs"), fault_injection=fault_injection)
     diagram, station = build_station(config)
     simulator = station.simulator(diagram)
-    return simulator, station, Supervisor(station, simulator.get_mutable_context())
+    return simulator, station, World(station, simulator.get_mutable_context())
 
 
 class FaultApiTest(unittest.TestCase):
@@ -36,14 +36,15 @@ class FaultApiTest(unittest.TestCase):
         self.assertEqual(robot.faults(), [fault])
         self.assertEqual(fault.start, 0.002)
         simulator.AdvanceTo(0.004)
-        faults = robot.read_named("joint_fault")
+        faults = self.station.read_named(robot.root_context, "joint_fault")
         self.assertEqual(faults[JOINT], 2.0)
         self.assertEqual(sum(v != 0.0 for v in faults.values()), 1)
         robot.clear_faults()
         self.assertEqual(robot.faults(), [])
         simulator.AdvanceTo(0.006)
-        self.assertTrue(np.isfinite(robot.read("torque_measured")).all())
-        self.assertEqual(robot.read_named("joint_fault")[JOINT], 2.0)  # latched
+        self.assertTrue(np.isfinite(self.station.read(robot.root_context, "torque_measured")).all())
+        self.assertEqual(self.station.read_named(robot.root_context, "joint_fault")[JOINT],
+                         2.0)  # latched
 
     def test_a_start_before_now_is_refused(self):
         self.simulator.AdvanceTo(max(self.robot.time, 0.002))

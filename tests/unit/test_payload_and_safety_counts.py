@@ -42,7 +42,7 @@ class SafetyCountsTest(unittest.TestCase):
     def harness(self, feedback, limit, state, names):
         series = {"feedback_torque": Series(np.arange(len(feedback)), feedback, names),
                   "torque_limit": Series(np.arange(len(limit)), limit, names),
-                  "plant_state": Series(np.arange(len(state)), state, ())}
+                  "truth_plant_state": Series(np.arange(len(state)), state, ())}
         return types.SimpleNamespace(series=series.__getitem__,
                                      station=types.SimpleNamespace(plant=self.plant))
 

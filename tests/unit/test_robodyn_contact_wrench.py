@@ -8,7 +8,11 @@ import numpy as np
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.tree import MultibodyForces
 
-from r2_drake.robodyn.dynamics.dynamics_commands import DynamicsCommands
+from r2_drake.robodyn.dynamics.dynamics_commands import (
+    DynamicsCommand,
+    DynamicsCommands,
+    SetContactWrench,
+)
 from r2_drake.robodyn.dynamics.inverse_dynamics import InverseDynamics, InverseDynamicsParams
 from r2_drake.robodyn.rigid_models import R2_BASES
 from tests.unit.test_robodyn_inverse_dynamics import (
@@ -106,18 +110,24 @@ class TestContactWrench(InverseDynamicsCase):
 
 class TestContactWrenchCommand(unittest.TestCase):
     def test_set_read_and_refused(self):
+        """A wrench on the command input reads back at once; a refused one (wrong size, not
+        finite) leaves the last one in place."""
         joints = [f"r2/left_leg/joint{i}" for i in range(7)]
         commands = DynamicsCommands(joints, R2_BASES, initial_base="r2/robot_base")
         context = commands.CreateDefaultContext()
         port = commands.get_output_port_named("desired_contact_wrench")
         np.testing.assert_array_equal(port.Eval(context), np.zeros(6))
-        commands.set_contact_wrench(context, [0.0, 0.1, 0.0, 0.0, 0.0, 4.0])
-        np.testing.assert_array_equal(port.Eval(context), [0.0, 0.1, 0.0, 0.0, 0.0, 4.0])
-        for bad in ([0.0, 0.0, 4.0], [0.0] * 5 + [float("inf")]):
-            with self.subTest(bad=bad), self.assertRaisesRegex(ValueError, "contact_wrench"):
-                commands.set_contact_wrench(context, bad)
-        np.testing.assert_array_equal(commands.contact_wrench(context),
-                                      [0.0, 0.1, 0.0, 0.0, 0.0, 4.0])  # refused: kept
+        good = [0.0, 0.1, 0.0, 0.0, 0.0, 4.0]
+        sent = [DynamicsCommand(1, SetContactWrench(good))]
+        commands.get_command_input_port().FixValue(context, sent)
+        np.testing.assert_array_equal(port.Eval(context), good)
+        for k, bad in enumerate(([0.0, 0.0, 4.0], [0.0] * 5 + [float("inf")])):
+            with self.subTest(bad=bad):
+                with self.assertRaisesRegex(ValueError, "contact_wrench"):
+                    commands.check(SetContactWrench(bad))
+                sent.append(DynamicsCommand(2 + k, SetContactWrench(bad)))
+                commands.get_command_input_port().FixValue(context, sent)
+                np.testing.assert_array_equal(commands.contact_wrench(context), good)
 
 
 if __name__ == "__main__":

@@ -23,7 +23,7 @@ class TestStartAtRest(unittest.TestCase):
         def measured(port):
             return port.Eval(port.get_system().GetMyContextFromRoot(context))
 
-        model = station.brainstem.inverse_dynamics
+        model = station.robodyn.inverse_dynamics
         model_context = model.GetMyContextFromRoot(context)
         expected = (model.get_gravity_torque_output_port().Eval(model_context)
                     + model.get_feedforward_torque_output_port().Eval(model_context))

@@ -37,6 +37,11 @@ class GoalQueue:
         self._spec = spec
         self._event = event
 
+    def event(self, status: MonitorStatus, t: float, text: str,
+              level=logging.INFO) -> MonitorStatus:
+        """`status` with the event recorded by this queue's `event`."""
+        return self._event(status, t, text, level)
+
     def submit(self, status: MonitorStatus, command, t: float,
                interrupt: bool) -> tuple[MonitorStatus, int]:
         """Records a goal or a Plan and queues it; returns the status and the goal or plan

@@ -82,6 +82,19 @@ class IkResult:
     restarts: int = 0  # attempts after the one from the seed (count)
 
 
+def as_node(node) -> IkNode:
+    """An IkNode, or a (frame, RigidTransform[, axes]) tuple made one; ValueError when the
+    pose's rotation is not a rotation matrix."""
+    if isinstance(node, IkNode):
+        return node
+    frame, pose, *axes = node
+    if not pose.rotation().IsValid():
+        raise ValueError(f"Cartesian goal for frame {frame!r}: rotation\n"
+                         f"{pose.rotation().matrix()}\nis not a rotation matrix (orthonormal, "
+                         "determinant +1)")
+    return IkNode(frame, pose, tuple(axes[0]) if axes else AXES)
+
+
 def inverse_right_jacobian(e: np.ndarray) -> np.ndarray:
     """Jr^-1(e) of SO(3): d log(R exp(d)) = Jr^-1(e) d for e = log(R)."""
     theta = float(np.linalg.norm(e))

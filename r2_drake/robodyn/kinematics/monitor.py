@@ -64,8 +64,7 @@ import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from r2_drake.robodyn.kinematics.deviation_check import DeviationCheck
 from r2_drake.robodyn.kinematics.fault_stop import FaultStop
@@ -79,7 +78,7 @@ from r2_drake.robodyn.kinematics.goals import (
     ManagerRequest,
     Plan,
 )
-from r2_drake.robodyn.kinematics.inverse_kinematics import AXES, IkNode
+from r2_drake.robodyn.kinematics.inverse_kinematics import as_node
 from r2_drake.robodyn.kinematics.records import MonitorCommand, MonitorStatus, Resume
 from r2_drake.robodyn.kinematics.release import DeviationRelease
 from r2_drake.robodyn.validation import require_in_range, require_positive
@@ -132,6 +131,7 @@ class TrajectoryMonitor(LeafSystem):
         self._monitored = monitored
         self._index = np.array([spec.joint_names.index(n) for n in monitored], dtype=int)
         self._queue = GoalQueue(spec, self._event)
+        self._quiet_queue = GoalQueue(spec, self._record_event)  # for outputs: no log lines
         self._release = DeviationRelease(params, monitored, self._index)
         self._fault_stop = FaultStop(monitored, self._release, self._queue.stop_goal,
                                      self._event)
@@ -151,7 +151,15 @@ class TrajectoryMonitor(LeafSystem):
         self._residual_port = self.DeclareVectorInputPort("contact_residual", m)
         self._joint_fault_port = self.DeclareVectorInputPort("joint_fault", m)
         self.DeclarePeriodicUnrestrictedUpdateEvent(params.period, 0.0, self._update)
-        state = {self.abstract_state_ticket(self._status)}
+        self._taken = self.DeclareCacheEntry(
+            description="the status with the command input's new commands taken",
+            value_producer=ValueProducer(
+                allocate=AbstractValue.Make(MonitorStatus()).Clone,
+                calc=lambda c, v: v.set_value(self._take_commands(
+                    self._queue_status(c), c, self._quiet_queue))),
+            prerequisites_of_calc={self.abstract_state_ticket(self._status),
+                                   self._command_port.ticket()})
+        state = {self._taken.ticket()}
         self._request_port = self.DeclareAbstractOutputPort(
             "trajectory_request", lambda: AbstractValue.Make(ManagerRequest(0, "none")),
             lambda c, o: o.set_value(self.status(c).request), state)
@@ -164,6 +172,11 @@ class TrajectoryMonitor(LeafSystem):
 
     # ---- Python API (scripts; call between AdvanceTo with the monitor's context) ----------
     def status(self, context) -> MonitorStatus:
+        """The records, with the commands on the `command` input already taken: a command
+        takes effect the moment it arrives, as a call of the Python API would."""
+        return self._taken.Eval(context)
+
+    def _queue_status(self, context) -> MonitorStatus:
         return context.get_abstract_state(self._status).get_value()
 
     def monitored_joints(self) -> tuple[str, ...]:
@@ -173,8 +186,8 @@ class TrajectoryMonitor(LeafSystem):
         """Submits a goal (returns its goal id) or a Plan (returns its plan id). With
         `interrupt`, the running goal is interrupted and this one starts at the next tick;
         otherwise it is queued. ValueError (nothing changes) if the command is bad."""
-        status, ident = self._queue.submit(self.status(context), command, context.get_time(),
-                                           interrupt)
+        status, ident = self._queue.submit(self._queue_status(context), command,
+                                           context.get_time(), interrupt)
         self._set(context, status)
         return ident
 
@@ -184,7 +197,7 @@ class TrajectoryMonitor(LeafSystem):
     def submit_cartesian_goal(self, context, nodes, free_joints, base=None,
                               duration=None) -> int:
         """nodes: IkNode or (frame, RigidTransform[, axes]) tuples."""
-        nodes = tuple(n if isinstance(n, IkNode) else _node(*n) for n in nodes)
+        nodes = tuple(as_node(n) for n in nodes)
         return self.submit(context, CartesianGoal(nodes, tuple(free_joints), base, duration))
 
     def submit_breadcrumbs(self, context, joint_names, times, positions, velocities=None,
@@ -198,8 +211,8 @@ class TrajectoryMonitor(LeafSystem):
     def resume(self, context, plan_id: int, interrupt: bool = True) -> int:
         """Re-runs an interrupted or failed plan from its interrupted step; returns the new
         goal id of that step."""
-        status, ident = self._queue.resume(self.status(context), plan_id, context.get_time(),
-                                           interrupt)
+        status, ident = self._queue.resume(self._queue_status(context), plan_id,
+                                           context.get_time(), interrupt)
         self._set(context, status)
         return ident
 
@@ -208,17 +221,17 @@ class TrajectoryMonitor(LeafSystem):
         context.get_mutable_abstract_state(self._status).set_value(status)
 
     def _event(self, status, t, text, level=logging.INFO):
-        line = f"t = {t:.3f} s: {text}"
-        _LOG.log(level, line)
-        events = (*status.events, line)[-self._params.max_events:]
+        _LOG.log(level, f"t = {t:.3f} s: {text}")
+        return self._record_event(status, t, text)
+
+    def _record_event(self, status, t, text, level=logging.INFO):
+        events = (*status.events, f"t = {t:.3f} s: {text}")[-self._params.max_events:]
         return dataclasses.replace(status, events=events)
 
     # ---- the 50 Hz update ------------------------------------------------------------------
     def _update(self, context, state):
         t = context.get_time()
-        status = self.status(context)
-        if self._command_port.HasValue(context):
-            status = self._take_commands(status, self._command_port.Eval(context), t)
+        status = self._take_commands(self._queue_status(context), context, self._queue)
         progress = self._progress_port.Eval(context)
         status = self._follow(status, progress, t)
         running = (status.active is not None and progress.request_id ==
@@ -250,21 +263,25 @@ class TrajectoryMonitor(LeafSystem):
                 _optional(self._stiffness_port, context),
                 _optional(self._torque_limit_port, context))
 
-    def _take_commands(self, status, commands, t):
-        for command in commands:
+    def _take_commands(self, status, context, queue: GoalQueue):
+        """`status` with the `command` input's new commands taken by `queue` (a refused one
+        recorded as an event)."""
+        if not self._command_port.HasValue(context):
+            return status
+        t = context.get_time()
+        for command in self._command_port.Eval(context):
             if not isinstance(command, MonitorCommand) or command.command_id <= \
                     status.last_command_id:
                 continue
             status = dataclasses.replace(status, last_command_id=command.command_id)
             try:
                 if isinstance(command.content, Resume):
-                    status, _ = self._queue.resume(status, command.content.plan_id, t,
-                                                   command.interrupt)
+                    status, _ = queue.resume(status, command.content.plan_id, t,
+                                             command.interrupt)
                 else:
-                    status, _ = self._queue.submit(status, command.content, t,
-                                                   command.interrupt)
+                    status, _ = queue.submit(status, command.content, t, command.interrupt)
             except ValueError as error:
-                status = self._event(status, t, f"command {command.command_id} refused: "
+                status = queue.event(status, t, f"command {command.command_id} refused: "
                                                 f"{error}", logging.ERROR)
         return status
 
@@ -337,11 +354,3 @@ class TrajectoryMonitor(LeafSystem):
 def _optional(port, context):
     """The value of an optional input port, or None when it is unconnected."""
     return port.Eval(context) if port.HasValue(context) else None
-
-
-def _node(frame: str, pose: RigidTransform, axes=AXES) -> IkNode:
-    if not pose.rotation().IsValid():
-        raise ValueError(f"Cartesian goal for frame {frame!r}: rotation\n"
-                         f"{pose.rotation().matrix()}\nis not a rotation matrix (orthonormal, "
-                         "determinant +1)")
-    return IkNode(frame, pose, tuple(axes))

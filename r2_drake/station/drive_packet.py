@@ -1,0 +1,66 @@
+"""The drives' 50 Hz packet: what the brainstem sends every drive (paper Fig. 4).
+
+Breadcrumbs for every joint RoboDyn commands (position and velocity: the drives extrapolate
+between packets with them) and, for the series-elastic drives, the impedance: stiffness,
+damping, feedback torque limit, feedforward and gravity torques. One entry point per signal
+(`DrivePacket.inputs`): RoboDyn inside the station connects its outputs there, and a station
+built with `drive_commands: external` exports them as its input ports, so the same wiring
+serves both. From the entry points each chain gets its part, through the `command_link`
+fault injectors (`with_faults`) where faults are configured.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.systems.framework import InputPort
+from pydrake.systems.primitives import MatrixGain, Multiplexer
+
+from r2_drake import layout
+from r2_drake.layout import selection_matrix
+from r2_drake.station.config import StationConfig
+from r2_drake.station.joint_control import Chain, with_faults
+
+# The packet's signals: name -> the column set (`joints`: RoboDyn's joints, `elastic`: the
+# series-elastic joints), in the order the station exports them.
+PACKET = {"position_command": "joints", "velocity_command": "joints", "stiffness": "elastic",
+          "damping": "elastic", "torque_limit": "elastic", "feedforward_torque": "elastic",
+          "gravity_torque": "elastic"}
+_IMPEDANCE = ("stiffness", "damping", "torque_limit", "feedforward_torque", "gravity_torque")
+
+
+@dataclasses.dataclass(frozen=True)
+class DrivePacket:
+    inputs: dict[str, InputPort]  # signal -> its one entry point (PACKET's order)
+    columns: dict[str, tuple[str, ...]]  # signal -> the names of its entries
+
+
+def add_drive_packet(builder, chains: list[Chain], joints, elastic,
+                     config: StationConfig) -> DrivePacket:
+    """The packet's entry points, routed to every chain's breadcrumb input and to the
+    series-elastic chain's impedance input."""
+    joints, elastic = tuple(joints), tuple(elastic)
+    breadcrumbs = builder.AddNamedSystem("packet/breadcrumbs", Multiplexer([len(joints)] * 2))
+    inputs = {"position_command": breadcrumbs.get_input_port(0),
+              "velocity_command": breadcrumbs.get_input_port(1)}
+    for chain in chains:
+        S = selection_matrix(list(chain.joint_names), list(joints))
+        select = builder.AddNamedSystem(f"{chain.name}/breadcrumbs",
+                                        MatrixGain(np.kron(np.eye(2), S)))
+        builder.Connect(breadcrumbs.get_output_port(0), select.get_input_port())
+        builder.Connect(with_faults(builder, chain.name, "desired_state", select.get_output_port(),
+                                    layout.desired_state(len(chain.joint_names)),
+                                    chain.joint_names, config), chain.desired_state_input)
+        if not chain.series_elastic:
+            continue
+        if chain.joint_names != elastic:
+            raise ValueError(f"series-elastic chain order {chain.joint_names} != {elastic}")
+        # Gathered in C++: one input of the 5 kHz ImpedanceLoop.
+        impedance = builder.AddNamedSystem(f"{chain.name}/dynamics",
+                                           Multiplexer([len(elastic)] * len(_IMPEDANCE)))
+        inputs.update({name: impedance.get_input_port(i) for i, name in enumerate(_IMPEDANCE)})
+        builder.Connect(with_faults(builder, chain.name, "dynamics", impedance.get_output_port(0),
+                                    layout.dynamics(len(elastic)), chain.joint_names, config),
+                        chain.loops.impedance.get_dynamics_input_port())
+    sets = {"joints": joints, "elastic": elastic}
+    return DrivePacket({name: inputs[name] for name in PACKET if name in inputs},
+                       {name: sets[kind] for name, kind in PACKET.items() if name in inputs})

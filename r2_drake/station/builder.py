@@ -179,17 +179,18 @@ class Station:
         return holding_torques(plant, plant_context, self.side.offload, welded)
 
     def start_torques(self, root_context) -> None:
-        """Call after `Simulator.Initialize()` (which sets the blended gravity scale): a robot
-        switched on holding its posture already commands its compensation torques, so the
+        """Call after `Simulator.Initialize()` (which sets the blended gravity scale): the
+        drives' packet holds take the packet as it is at the start; a robot switched on
+        holding its posture already commands its compensation torques, so the
         impedance loop's torque filter, and the torque loop's previous command, start at the
         feedforward and gravity torques the drives' packet carries (RoboDyn's, or an
         external controller's) rather than at 0; every drive already carries the current that
         holds the load (the springs are deflected by `initialize`): the winding, the current
         loop's estimate, the velocity loop's integrator and, at 500 Hz, the held bridge
         voltage."""
-        feedforward, gravity = (self._packet_value(name, root_context)
-                                for name in ("feedforward_torque", "gravity_torque"))
-        torque = feedforward + gravity
+        self.packet.latch(root_context)
+        torque = (self.packet.value("feedforward_torque", root_context)
+                  + self.packet.value("gravity_torque", root_context))
         loops = self.chain("multiloop").loops
         for loop in (loops.impedance, loops.torque):
             loop.set_initial_torque(loop.GetMyMutableContextFromRoot(root_context), torque)
@@ -209,12 +210,6 @@ class Station:
         electrics.set_initial_current(
             electrics.GetMyMutableContextFromRoot(root_context),
             [currents[name] for name in self.columns("truth_motor_current")])
-
-    def _packet_value(self, name: str, root_context) -> np.ndarray:
-        """What the drives' packet carries of `name` now (RoboDyn's, or an external
-        controller's)."""
-        port = self.packet.inputs[name]
-        return port.Eval(port.get_system().GetMyContextFromRoot(root_context))
 
 
 def _place_on_target(station: Station, plant_context, gripper: str, target: str) -> None:

@@ -43,7 +43,7 @@ def run_move(with_obstacle: bool) -> dict:
         times.append(context.get_time())
         residual.append(np.max(np.abs(robot.read("contact_residual")[monitored])))
         if with_obstacle:
-            force.append(np.linalg.norm(robot.read("truth_obstacle_contact_force")[:3]))
+            force.append(np.linalg.norm(station.read(context, "truth_obstacle_contact_force")[:3]))
     return {"record": robot.goal(goal), "times": np.array(times),
             "residual": np.array(residual), "force": np.array(force),
             "threshold": config.trajectory_monitor.residual_ratio

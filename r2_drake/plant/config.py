@@ -91,7 +91,45 @@ class SensorConfig:
 
 
 @dataclasses.dataclass
+class CameraConfig:
+    """The end-effector camera in each leg gripper (`end_effector_camera.py`): it finds the
+    nearest handrail in view and reports its grasp frame in the tip frame."""
+
+    frame_rate: float = 20.0  # Hz, a new frame every 1 / frame_rate
+    latency: float = 0.05  # s, capture to output: a whole number of frames (0: none)
+    noise: float = 0.001  # m, standard deviation per axis of one frame's translation
+    rotation_noise: float = 0.0  # rad, per axis, of one frame's rotation
+    bias: list[float] = dataclasses.field(
+        default_factory=lambda: [0.002, -0.001, 0.0])  # m, in the tip frame, every frame
+    range: float = 1.0  # m, the farthest handrail it sees (from the tip)
+    field_of_view: float = 1.1  # rad, half-angle of its view cone about the tip's +z axis
+    setback: float = 0.1  # m, the camera behind the tip along -z (in the gripper's palm)
+    seed: int = 0  # of its noise, added to plant.sensors.seed
+
+    def check(self) -> None:
+        """ValueError naming the field unless every value is in range."""
+        for name in ("frame_rate", "range", "field_of_view"):
+            value = getattr(self, name)
+            if not (value > 0 and math.isfinite(value)):
+                raise ValueError(f"plant.camera.{name} = {value}; must be finite and > 0")
+        for name in ("latency", "noise", "rotation_noise", "setback"):
+            value = getattr(self, name)
+            if not (value >= 0 and math.isfinite(value)):
+                raise ValueError(f"plant.camera.{name} = {value}; must be finite and >= 0")
+        frames = self.latency * self.frame_rate
+        if abs(frames - round(frames)) > 1e-9:
+            raise ValueError(f"plant.camera.latency = {self.latency} s; must be a whole number "
+                             f"of frames (1 / frame_rate = {1.0 / self.frame_rate} s)")
+        if not self.field_of_view <= math.pi:
+            raise ValueError(f"plant.camera.field_of_view = {self.field_of_view} rad; allowed "
+                             "(0, pi]")
+        if len(self.bias) != 3 or not all(math.isfinite(b) for b in self.bias):
+            raise ValueError(f"plant.camera.bias = {self.bias}; expected [x, y, z] (m), finite")
+
+
+@dataclasses.dataclass
 class PlantConfig:
     multibody: MultibodyPlantConfig = dataclasses.field(default_factory=default_multibody)
     electrics: ElectricsConfig = dataclasses.field(default_factory=ElectricsConfig)
     sensors: SensorConfig = dataclasses.field(default_factory=SensorConfig)
+    camera: CameraConfig = dataclasses.field(default_factory=CameraConfig)

@@ -93,6 +93,7 @@ class StationConfig:
                              "(s)")
         self.plant.electrics.check()
         self.plant.sensors.check()
+        self.plant.camera.check()
         for field, period in (("robodyn_period", self.robodyn_period),
                               ("plant.electrics.period", self.plant.electrics.period),
                               ("plant.sensors.period", self.plant.sensors.period)):

@@ -9,13 +9,14 @@ from pydrake.multibody.plant import AddMultibodyPlant
 from r2_drake.model import add_r2
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.model.geometry import exclude_self_collisions
-from r2_drake.model.grasp import GraspWelds, add_grasp_welds
+from r2_drake.model.grasp import GRIPPERS, GraspWelds, add_grasp_welds
 from r2_drake.model.gravity import set_gravity_mode
 from r2_drake.model.obstacle import add_obstacle
 from r2_drake.model.payload import add_payload
 from r2_drake.model.pen import add_pen
 from r2_drake.model.world import World, add_world
 from r2_drake.plant.argos_offload import ArgosOffload
+from r2_drake.plant.end_effector_camera import EndEffectorCamera
 from r2_drake.plant.linear_sensors import LinearSensors, add_linear_sensors
 from r2_drake.plant.motor_electrics import MotorElectrics
 from r2_drake.plant.motor_encoder import MotorEncoder
@@ -49,9 +50,11 @@ class Plant:
 
 @dataclasses.dataclass(frozen=True)
 class PlantSide(Plant):
-    """`Plant` with every motor's electrics between the bridges and the actuation port."""
+    """`Plant` with every motor's electrics between the bridges and the actuation port, and
+    the leg grippers' end-effector cameras (None: no grasp target in the world)."""
 
     electrics: MotorElectrics
+    camera: EndEffectorCamera | None
 
 
 def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -> PlantSide:
@@ -63,7 +66,23 @@ def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -
     builder.Connect(plant.get_state_output_port(), electrics.get_state_input_port())
     builder.Connect(electrics.get_actuation_output_port(), plant.get_actuation_input_port())
     return PlantSide(**{f.name: getattr(parts, f.name) for f in dataclasses.fields(parts)},
-                     electrics=electrics)
+                     electrics=electrics, camera=_add_camera(builder, parts, config))
+
+
+def _add_camera(builder, parts: Plant, config: StationConfig) -> EndEffectorCamera | None:
+    plant, r2 = parts.plant, parts.r2
+    tips = {tip: plant.GetBodyByName(tip, r2) for tip in GRIPPERS if plant.HasBodyNamed(tip, r2)}
+    if not tips or not parts.world.grasp_targets:
+        return None
+    targets = []
+    for instance in parts.world.grasp_targets.values():
+        frame = plant.GetFrameByName("grasp", plant.GetModelInstanceByName(instance))
+        targets.append((frame.body(), frame.GetFixedPoseInBodyFrame()))
+    camera = builder.AddNamedSystem("end_effector_camera", EndEffectorCamera(
+        plant, tips, targets, config.plant.camera,
+        seed=config.plant.sensors.seed + config.plant.camera.seed))
+    builder.Connect(plant.get_body_poses_output_port(), camera.get_input_port())
+    return camera
 
 
 def add_plant(builder, config: StationConfig, actuation: ActuationConfig) -> Plant:

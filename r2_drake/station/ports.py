@@ -99,6 +99,9 @@ PORTS = (
              "1: the drive opened its bridge"),
     PortSpec("load_cell_wrench", "output", "cells", "N m, N", "5 kHz",
              "six-axis load cells [t; f]", when="the variant has load cells"),
+    PortSpec("end_effector_camera", "output", "tip x y z qw qx qy qz target valid captured",
+             "m, 1, s", "20 Hz", "each leg gripper's camera: the nearest handrail in view, "
+             "X_TG, its index, valid, capture time", when="the world has grasp targets"),
     PortSpec("query_object", "output", "", "", "", "SceneGraph's (for visualizers)"),
     PortSpec("truth_motor_current", "output", "actuators", "A", "5 kHz",
              "true winding currents"),
@@ -178,6 +181,8 @@ def export_sensing(builder, side, chains, bridge_voltage, bridge_open, config,
         export("load_cell_wrench",
                _with_cell_faults(builder, load_cell.get_wrench_output_port(), cells, config),
                [f"{cell}/{axis}" for cell in cells for axis in WRENCH_AXES])
+    if side.camera is not None:
+        export("end_effector_camera", side.camera.get_output_port(), side.camera.columns)
     export("query_object", side.scene_graph.get_query_output_port())
     export("truth_motor_current", side.electrics.get_motor_current_output_port(), actuators)
     export("truth_plant_state", plant.get_state_output_port(), plant.GetStateNames())

@@ -3,25 +3,31 @@
 The floating robot, offloaded at its ARGOS support, starts with its left gripper on
 `handrail_0` and the right leg free. Each step, the reaching leg R and the base leg B:
 
-1. release (not on the first step: R starts free): the weld unlocks and the opening jaws'
-   pull on the rail fades out over the closing time, so the closed chain opens gently;
-2. lift R's gripper; on R's first step, calibrate its end-effector sensor's bias on the base
-   handrail (`Climb.calibrate`); then reach to the approach pose above the operator's
-   approximate place of the next handrail: a joint goal to the multi-node IK solution (when
-   the pelvis must advance over the new base, the pelvis is a second node and both legs'
-   joints are free);
-3. visual servo: every `servo_period` the end-effector sensor sees the handrail relative to
-   the gripper (true pose plus bias and noise, `sensor_frames` frames averaged, the
-   calibrated bias removed) and a Cartesian correction is sent, until the correction is
-   below `servo_tolerance`;
+1. release (not on the first step: R starts free): R's jaws open; the grip lets go and the
+   opening jaws' pull on the rail fades (the plant's `GraspLatch`), so the closed chain opens
+   gently; the grip's switch (`grasp_latched`) must then read open;
+2. lift R's gripper; on R's first step, calibrate its end-effector camera's bias on the base
+   handrail (`calibrate`); then reach to the approach pose above the operator's approximate
+   place of the next handrail (the map, `grasp_map`, off by `operator_error`): a joint goal to
+   the multi-node IK solution (when the pelvis must advance over the new base, the pelvis is
+   a second node and both legs' joints are free);
+3. visual servo: every `servo_period`, once the tip is still, the camera's next
+   `sensor_frames` frames of the handrail (`end_effector_camera`, the calibrated bias removed)
+   give its grasp frame, and a Cartesian correction is sent, until the correction is below
+   `servo_tolerance`;
 4. lower onto the sensed grasp point (no servoing there: it was tried while the legs were
    damping-capped and soft, and did not converge below 1.5-2 mm; the stiff legs now reach
-   the point within 1 mm); once the tip has settled, if it is within
-   `capture_radius` of the true grasp point, close the gripper and soften R (wn 0.5, zeta
-   1.5): the closing jaws draw the tip onto the rail (`r2_drake.model.grasp`), the grip
-   locks once it is seated;
+   the point within 1 mm); once the tip has settled, if the camera sees the rail within
+   `capture_radius`, close the jaws and soften R (wn 0.5, zeta 1.5): the closing jaws draw
+   the tip onto the rail and the grip locks once it is seated (the plant's `GraspLatch`;
+   the script waits for the switch);
 5. base switch: every leg joint is re-commanded to where it is (the grasp pulled R), R becomes
    RoboDyn's base and strong and stiff, B weak and gravity-compensated, all blended.
+
+The script decides from what R2 senses only: the camera, the joint sensors, the grip's
+switch. Where it plans in the world, it uses its estimate of its base (`base_pose`: the start
+rail's place on the map, then at every base switch the old estimate carried through the
+kinematics of the measured joint angles); the truth measures the run (`climb_report`).
 
 Both legs stiff (wn 20, zeta 1.2), base strong (100 N m) and reaching leg weak (20 N m), the
 impedance integrators on (diagrams/multiloop_gains.yaml): the paper's settings.
@@ -33,11 +39,13 @@ from pathlib import Path
 import numpy as np
 from pydrake.math import RigidTransform
 
+from r2_drake.experiments.camera_frames import CameraFrames
 from r2_drake.experiments.climb_params import ClimbParams
 from r2_drake.experiments.climb_report import analyse
 from r2_drake.experiments.experiment import Result, Script, run_experiment
 from r2_drake.experiments.harness import ExperimentHarness
 from r2_drake.model.builder import X_WORLD_ROBOT_BASE
+from r2_drake.model.world import grasp_map
 from r2_drake.robodyn.kinematics.inverse_kinematics import IkNode
 from r2_drake.station import StationConfig, load_station_config
 
@@ -46,13 +54,12 @@ LEGS = ("r2/left_leg", "r2/right_leg")
 
 @dataclasses.dataclass
 class StepRecord:
+    """What the script did in one step; the truth at `t_start` and `t_grasp` measures it."""
+
     leg: str
     rail: str
     t_start: float
-    tip_start: np.ndarray
-    t_grasp: float = float("nan")
-    grasp_error: float = float("nan")
-    reach: float = float("nan")
+    t_grasp: float = float("nan")  # s, the jaws begin to close (the grasp error's instant)
     grasped: bool = False
     finished: bool = False  # grasped and the base switched to it
     corrections: int = 0
@@ -65,15 +72,19 @@ class ClimbScript(Script):
         super().__init__(harness)
         config = harness.station.config
         self.params, self.h = params, harness
-        # The end-effector sensor's noise: its own seed plus the station's sensor-noise seed,
-        # so a sweep over plant.sensors.seed draws new camera frames too (the default run,
-        # both 0, is unchanged).
-        self.rng = np.random.default_rng(params.seed + config.plant.sensors.seed)
+        self.rails = list(harness.station.world.grasp_targets)
+        self.map = grasp_map(config.world)  # where the operator says each handrail is
+        self.camera = CameraFrames(self.robot)
         self.base = config.robot.base_frame
+        self.base_rail = config.robot.initial_grasp
+        self.X_WB = self.map[self.base_rail]  # the base's estimate (module docstring)
         self.steps: list[StepRecord] = []
         self.base_switches = 0
-        self.bias: dict[str, np.ndarray] = {}  # each leg's calibrated sensor bias [m]
+        self.bias: dict[str, np.ndarray] = {}  # each leg's calibrated camera bias [m]
         self._start(config)
+
+    def observe(self, t: float) -> None:
+        self.camera.observe()
 
     # --- geometry -----------------------------------------------------------------------
     @staticmethod
@@ -83,24 +94,23 @@ class ClimbScript(Script):
     def joints(self, leg: str) -> list[str]:
         return self.robot.joint_names(f"{leg}/joint")
 
-    def grasp_pose(self, rail: str) -> RigidTransform:
-        return self.world.grasp_target_pose(rail)
-
-    def actual_pose(self, frame: str) -> RigidTransform:
-        return self.world.frame_pose(frame)
-
     def base_pose(self) -> RigidTransform:
-        """X_WB: RoboDyn's base frame in the world (the base gripper, welded to its rail)."""
-        return self.actual_pose(self.base)
+        """X_WB: the estimate of RoboDyn's base frame in the world (the base gripper, on its
+        rail)."""
+        return self.X_WB
 
     def commanded_pose(self, frame: str) -> RigidTransform:
         """X_BF of `frame` at the current commands, on RoboDyn's model rooted at the base."""
         return self.robot.commanded_frame_pose(self.base, frame)
 
+    def measured_pose(self, frame: str) -> RigidTransform:
+        """X_BF of `frame` by RoboDyn's kinematics of the measured joint angles."""
+        return self.robot.inverse_kinematics(self.base).frame_pose(self.measured_q(), frame)
+
     # --- set-up -------------------------------------------------------------------------
     def _start(self, config: StationConfig) -> None:
         p = self.params
-        X_WB = self.grasp_pose(config.robot.initial_grasp)
+        X_WB = self.map[config.robot.initial_grasp]
         ik = self.robot.inverse_kinematics(self.base)
         names = self.robot.joint_names()
         seed = np.array([0.5 if n.endswith(("joint3", "joint5")) else 0.0 for n in names])
@@ -108,7 +118,7 @@ class ClimbScript(Script):
         free = self.joints(LEGS[0]) + self.joints(LEGS[1])
         # Seeded from the posture over the first handrail, so that the first reach stays in
         # the same branch of the leg's inverse kinematics (the Jacobian IK is local).
-        first = RigidTransform([0.0, 0.0, p.approach_height]) @ self.grasp_pose("handrail_1")
+        first = RigidTransform([0.0, 0.0, p.approach_height]) @ self.map["handrail_1"]
         hover = RigidTransform(p.hover_start) @ X_WB
         for X_WT in (first, hover):
             result = ik.solve(seed, [IkNode("r2/robot_base", X_WB.inverse() @ X_Wr),
@@ -169,26 +179,37 @@ class ClimbScript(Script):
         return self.robot.submit_joint_goal({f"{leg}/gripper/jawLeft": angle},
                                             duration=duration or self.params.jaw_duration)
 
-    def _sensor(self, leg: str, rail: str, frames: int) -> tuple[RigidTransform, np.ndarray]:
-        """The end-effector sensor's view of `rail`: the true X_TG, and its translation as
-        the mean of `frames` frames (the tip is still over them), each off by the bias and
-        its own noise."""
-        p = self.params
-        X_TG = self.actual_pose(self.tip(leg)).inverse() @ self.grasp_pose(rail)
-        noise = p.sensor_noise * self.rng.standard_normal((frames, 3))
-        return X_TG, X_TG.translation() + np.asarray(p.sensor_bias) + noise.mean(axis=0)
+    def latched(self, tip: str) -> bool:
+        """The grip's switch: `tip`'s gripper is locked on a rail."""
+        return self.robot.read_named("grasp_latched")[tip] == 1.0
 
-    def calibrate(self, leg: str) -> None:
-        """Estimate `leg`'s sensor bias on the base handrail, whose grasp frame is the base
-        frame (the base gripper holds it): the sensor's reading of it against its place
-        from the tip by the kinematics of the MEASURED joint angles (RoboDyn's model). A
-        hand-eye calibration on a target at a known place, as a real robot's."""
-        p = self.params
-        rail = self.world.held()[self.base]
-        X_BT = self.robot.inverse_kinematics(self.base).frame_pose(
-            self.measured_q(), self.tip(leg))
-        reading = self._sensor(leg, rail, p.calibration_frames)[1]
-        self.bias[leg] = reading - X_BT.inverse().translation()
+    # --- sensing --------------------------------------------------------------------------
+    def look(self, leg: str, rail: str, frames: int):
+        """Waits for `frames` new frames of `leg`'s camera (the tip still over them) and
+        returns their reading of `rail`'s X_TG (bias not removed); None (and `message`) when
+        the camera sees another rail or none."""
+        tip, start = self.tip(leg), self.robot.time
+        deadline = start + (frames + 2) / self.h.station.config.plant.camera.frame_rate
+        yield lambda t: len(self.camera.since(tip, start)) >= frames or t >= deadline
+        seen = self.camera.since(tip, start)[-frames:]
+        targets = {self.rails[f.target] for f in seen}
+        if len(seen) < frames or targets != {rail}:
+            self.message = (f"{leg}'s camera saw {sorted(targets) or 'no handrail'} in "
+                            f"{len(seen)} of {frames} frames, not {rail}")
+            return None
+        return CameraFrames.reading(seen)
+
+    def calibrate(self, leg: str):
+        """Estimate `leg`'s camera bias on the base handrail, whose grasp frame is the base
+        frame (the base gripper holds it): the camera's reading of it against its place from
+        the tip by the kinematics of the MEASURED joint angles (RoboDyn's model). A hand-eye
+        calibration on a target at a known place, as a real robot's. False if it failed."""
+        X_TG = yield from self.look(leg, self.base_rail, self.params.calibration_frames)
+        if X_TG is None:
+            return False
+        X_BT = self.measured_pose(self.tip(leg))
+        self.bias[leg] = X_TG.translation() - X_BT.inverse().translation()
+        return True
 
     def measured_q(self) -> np.ndarray:
         """RoboDyn's joint vector: the commands, with the measured link angles where the
@@ -200,11 +221,14 @@ class ClimbScript(Script):
                 q[names.index(name)] = value
         return q
 
-    def sensed_grasp(self, leg: str, rail: str) -> RigidTransform:
-        """The grasp frame as the end-effector sensor sees it (bias calibrated out), in the
-        world through the COMMANDED tip: X_W_T,cmd X_T_G,sensed (the camera measures X_T_G)."""
-        X_TG, translation = self._sensor(leg, rail, self.params.sensor_frames)
-        X_TG_sensed = RigidTransform(X_TG.rotation(), translation - self.bias[leg])
+    def sensed_grasp(self, leg: str, rail: str):
+        """The grasp frame as the camera sees it (bias calibrated out), in the world through
+        the COMMANDED tip: X_W_T,cmd X_T_G,sensed (the camera measures X_T_G); None if it
+        does not see `rail`."""
+        X_TG = yield from self.look(leg, rail, self.params.sensor_frames)
+        if X_TG is None:
+            return None
+        X_TG_sensed = RigidTransform(X_TG.rotation(), X_TG.translation() - self.bias[leg])
         return self.base_pose() @ self.commanded_pose(self.tip(leg)) @ X_TG_sensed
 
     # --- the script ---------------------------------------------------------------------
@@ -220,14 +244,13 @@ class ClimbScript(Script):
 
     def step(self, reaching: str, base: str, rail: str, *, release: bool):
         p, tip = self.params, self.tip(reaching)
-        record = StepRecord(reaching, rail, self.robot.time, self.actual_pose(tip).translation())
+        record = StepRecord(reaching, rail, self.robot.time)
         self.steps.append(record)
-        goal = self.jaws(reaching, p.jaw_open)
-        if release:  # the opening jaws let go over the closing time, as they took hold
-            rail_held = self.world.held()[tip]
-            self.world.grasp(tip, None)
-            yield from self.pull(tip, rail_held, reverse=True)
+        goal = self.jaws(reaching, p.jaw_open)  # the grip lets go as the jaws open
         yield self.wait_for(goal)
+        if release and self.latched(tip):
+            self.message = f"{reaching}'s grip did not let go with its jaws open"
+            return False
         up = RigidTransform([0.0, 0.0, p.lift_height])
         goal = self.cartesian({tip: up @ self.base_pose() @ self.commanded_pose(tip)},
                               self.joints(reaching), p.lift_duration)
@@ -236,14 +259,14 @@ class ClimbScript(Script):
             return False
         if reaching not in self.bias:
             yield p.calibration_wait  # still, then the frames are read
-            self.calibrate(reaching)
+            if not (yield from self.calibrate(reaching)):
+                return False
         # Reach over the operator's approximate place (and bring the pelvis over the base).
-        X_WG = self.grasp_pose(rail)
         approach = RigidTransform([0.0, 0.0, p.approach_height])
-        targets = {tip: approach @ RigidTransform(p.operator_error) @ X_WG}
+        targets = {tip: approach @ RigidTransform(p.operator_error) @ self.map[rail]}
         free = self.joints(reaching)
         pelvis = self.base_pose().translation()[0] + p.pelvis_ahead
-        X_Wr = self.actual_pose("r2/robot_world")
+        X_Wr = self.base_pose() @ self.measured_pose("r2/robot_world")
         if abs(X_Wr.translation()[0] - pelvis) > 0.01:
             target = [pelvis, *p.pelvis_start[1:]]
             targets["r2/robot_base"] = RigidTransform(target) @ X_WORLD_ROBOT_BASE
@@ -267,14 +290,16 @@ class ClimbScript(Script):
 
     def servo(self, record: StepRecord, leg: str, rail: str, offset: RigidTransform,
               tolerance: float):
-        """Every `servo_period` the sensor sees the rail and `leg`'s tip is sent to `offset`
+        """Every `servo_period` the camera sees the rail and `leg`'s tip is sent to `offset`
         from the sensed grasp frame, until the correction is below `tolerance`. Returns the
-        last sensed grasp frame (world), None (and `failure`) if a correction failed."""
+        last sensed grasp frame (world), None (and `message`) if a correction failed."""
         p, tip = self.params, self.tip(leg)
         for _ in range(p.servo_max_corrections):
             yield p.servo_period
             yield from self.settle(tip)
-            X_WG_sensed = self.sensed_grasp(leg, rail)
+            X_WG_sensed = yield from self.sensed_grasp(leg, rail)
+            if X_WG_sensed is None:
+                return None
             wanted = offset @ X_WG_sensed
             now = self.base_pose() @ self.commanded_pose(tip)
             if np.linalg.norm(wanted.translation() - now.translation()) < tolerance:
@@ -297,38 +322,32 @@ class ClimbScript(Script):
         p = self.params
         deadline = self.robot.time + p.settle_timeout
         while self.robot.time < deadline:
-            before = self.measured_tip(tip)
+            before = self.measured_pose(tip).translation()
             yield p.settle_period
-            if np.linalg.norm(self.measured_tip(tip) - before) < p.settle_tolerance:
+            if np.linalg.norm(self.measured_pose(tip).translation() - before) < \
+                    p.settle_tolerance:
                 return
-
-    def measured_tip(self, tip: str) -> np.ndarray:
-        """The tip's position in the base frame by RoboDyn's kinematics of the measured
-        joint angles (m)."""
-        return self.robot.inverse_kinematics(self.base).frame_pose(
-            self.measured_q(), tip).translation()
 
     def grasp(self, record: StepRecord, reaching: str, base: str, rail: str):
         p, tip = self.params, self.tip(reaching)
         record.t_grasp = self.robot.time
-        position = self.actual_pose(tip).translation()
-        record.grasp_error = float(np.linalg.norm(position - self.grasp_pose(rail).translation()))
-        record.reach = float(np.linalg.norm(position - record.tip_start))
-        if record.grasp_error > p.capture_radius:
-            self.message = (f"{reaching} missed {rail}: {record.grasp_error:.4f} m from the "
-                            f"grasp point (capture radius {p.capture_radius} m)")
+        X_TG = yield from self.look(reaching, rail, p.sensor_frames)
+        if X_TG is None:
+            return False
+        distance = float(np.linalg.norm(X_TG.translation() - self.bias[reaching]))
+        if distance > p.capture_radius:
+            self.message = (f"{reaching}'s camera sees {rail} {distance:.4f} m from its tip "
+                            f"(capture radius {p.capture_radius} m)")
             return False
         # Close and soften: the jaws draw the tip onto the rail, the soft leg yields.
         self.robot.set_desired_dynamics([reaching], natural_frequency=p.soft[0],
                                         damping_ratio=p.soft[1])
         goal = self.jaws(reaching, p.jaw_contact)  # the plates come up to the bar
-        yield from self.pull(tip, rail)
         deadline = self.robot.time + p.seat_timeout
-        yield lambda t: t >= deadline or self._seated(tip, rail)
-        if not self._seated(tip, rail):
+        yield lambda t: t >= deadline or self.latched(tip)
+        if not self.latched(tip):
             self.message = f"{reaching} did not seat on {rail} within {p.seat_timeout} s"
             return False
-        self.world.grasp(tip, rail)
         record.grasped = True
         yield self.wait_for(goal)
         goal = self.jaws(reaching, p.jaw_closed, duration=p.squeeze_duration)  # and grip it
@@ -339,25 +358,14 @@ class ClimbScript(Script):
                   if n.startswith(LEGS)}
         goal = self.robot.submit_joint_goal(settle, duration=p.settle_duration)
         yield self.wait_for(goal)
-        self.base = tip
+        self.X_WB = self.base_pose() @ self.measured_pose(tip)  # carried to the new base
+        self.base, self.base_rail = tip, rail
         self.robot.set_base(tip)
         self.base_switches += 1
         self._set_roles(base=reaching, reaching=base)
         yield p.blend_wait
         record.finished = True
         return True
-
-    def pull(self, tip: str, rail: str, *, reverse: bool = False):
-        """Ramp the jaws' pull on `rail` up (closing) or down (opening) over closing_time."""
-        steps = max(1, round(self.params.closing_time / self.period))
-        for i in range(steps + 1):
-            closure = 1.0 - i / steps if reverse else i / steps
-            self.world.set_capture(tip, rail, closure)
-            yield self.period
-
-    def _seated(self, tip: str, rail: str) -> bool:
-        error = self.actual_pose(tip).translation() - self.grasp_pose(rail).translation()
-        return bool(np.linalg.norm(error) < self.params.seat_tolerance)
 
     def progress(self) -> tuple[int, int]:
         return sum(s.finished for s in self.steps), self.params.steps

@@ -22,10 +22,7 @@ class ClimbParams:
     lift_height: float = 0.12  # m, first move of a released gripper
     operator_error: list[float] = dataclasses.field(
         default_factory=lambda: [0.02, -0.015, 0.0])  # m, operator's place minus the true one
-    sensor_bias: list[float] = dataclasses.field(
-        default_factory=lambda: [0.002, -0.001, 0.0])  # m, end-effector sensor bias
-    sensor_noise: float = 0.001  # m, standard deviation per axis of one frame
-    # count: the frames one servo reading averages (a 20 Hz camera over the 0.5 s period)
+    # count: the frames one camera reading averages (plant.camera: 10 frames at 20 Hz, 0.5 s)
     sensor_frames: int = 10
     # count: the frames of a leg's bias calibration on the base handrail (its first step)
     calibration_frames: int = 40
@@ -38,7 +35,8 @@ class ClimbParams:
     settle_tolerance: float = 0.00005
     settle_period: float = 0.2
     settle_timeout: float = 2.0
-    capture_radius: float = 0.015  # m, the gripper captures the rail only this close
+    # m: the jaws close only when the camera sees the rail this close (plant.grasp's capture)
+    capture_radius: float = 0.015
     stiff: list[float] = dataclasses.field(default_factory=lambda: [20.0, 1.2])  # wn, zeta
     soft: list[float] = dataclasses.field(default_factory=lambda: [0.5, 1.5])  # wn, zeta
     # Gravity factor of the base leg: with ARGOS through the centre of mass and the body as
@@ -50,9 +48,7 @@ class ClimbParams:
     lift_duration: float = 1.0  # s
     reach_duration: float = 7.0  # s
     lower_duration: float = 1.5  # s
-    closing_time: float = 0.5  # s, the jaws' pull ramps up over it
-    seat_tolerance: float = 0.001  # m, the grip locks (weld) once the tip is this close
-    seat_timeout: float = 2.0  # s
+    seat_timeout: float = 2.0  # s, for the grip's switch after the jaws begin to close
     grasp_wait: float = 1.0  # s, after the grip locked, before the base switch
     settle_duration: float = 1.0  # s, re-commanding the joints to where they are
     blend_wait: float = 2.0  # s, for limits and dynamics to blend after the switch
@@ -65,7 +61,6 @@ class ClimbParams:
     jaw_duration: float = 1.0
     squeeze_duration: float = 1.0  # s
     startup_wait: float = 1.0  # s, holding the initial posture before the first goal
-    seed: int = 0  # of the end-effector sensor's noise, added to plant.sensors.seed
     # Targets the run is judged against (summary.json, tests)
     # m: issue 11 asks 1 mm (the paper: "< 1 cm"); the tip before the jaws close
     target_grasp_error_m: float = 0.001
@@ -85,21 +80,21 @@ class ClimbParams:
         for name in ("sensor_frames", "calibration_frames"):
             if not (isinstance(getattr(p, name), int) and getattr(p, name) >= 1):
                 raise ValueError(f"{name} = {getattr(p, name)}; must be an integer >= 1")
-        for name in ("approach_height", "lift_height", "sensor_noise", "servo_period",
+        for name in ("approach_height", "lift_height", "servo_period",
                      "calibration_wait", "servo_tolerance", "capture_radius",
                      "settle_tolerance", "settle_period", "settle_timeout",
                      "strong", "weak", "lift_duration", "reach_duration", "lower_duration",
-                     "closing_time", "seat_tolerance", "seat_timeout", "settle_duration",
+                     "seat_timeout", "settle_duration",
                      "jaw_duration", "squeeze_duration"):
             value = getattr(p, name)
-            if not (np.isfinite(value) and value > 0 or name == "sensor_noise" and value == 0):
+            if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} = {value}; must be > 0")
         for name in ("stiff", "soft"):
             value = getattr(p, name)
             if len(value) != 2 or min(value) <= 0:
                 raise ValueError(f"{name} = {value}; expected [natural frequency > 0 (rad/s), "
                                  "damping ratio > 0]")
-        for name in ("pelvis_start", "hover_start", "operator_error", "sensor_bias"):
+        for name in ("pelvis_start", "hover_start", "operator_error"):
             if len(getattr(p, name)) != 3:
                 raise ValueError(f"{name} = {getattr(p, name)}; expected [x, y, z] (m)")
         if not 0.0 <= p.base_gravity_scale <= 1.0:

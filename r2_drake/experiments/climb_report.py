@@ -1,4 +1,7 @@
-"""The climb's analysis: metrics (summary.json) and plots."""
+"""The climb's analysis: metrics (summary.json) and plots. The grasp errors and reaches are
+the plant's truth at the script's recorded instants (`truth_plant_state`, every RoboDyn
+period): the tip against the rail's grasp frame when the jaws begin to close, and the tip's
+travel over the step."""
 
 import numpy as np
 
@@ -10,14 +13,40 @@ from r2_drake.io import plots
 from r2_drake.io.summary import Metric
 
 
+def true_tip(h, tip: str, t: float) -> np.ndarray:
+    """The world position of `tip` [m] in the recorded plant state nearest time `t`."""
+    series = h.series("truth_plant_state")
+    i = int(np.argmin(np.abs(series.t - t)))
+    plant, _ = h.world.ground_truth()
+    context = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(context, series.values[i])
+    return plant.GetFrameByName(tip, h.station.side.r2).CalcPoseInWorld(context).translation()
+
+
+def step_figures(h, climb) -> list[tuple[float, float]]:
+    """(grasp error, reach) [m] of every step that reached its grasp (nan: not reached)."""
+    figures = []
+    for step in climb.steps:
+        if not np.isfinite(step.t_grasp):
+            figures.append((np.nan, np.nan))
+            continue
+        tip = climb.tip(step.leg)
+        at_grasp = true_tip(h, tip, step.t_grasp)
+        rail = h.world.grasp_target_pose(step.rail).translation()
+        figures.append((float(np.linalg.norm(at_grasp - rail)),
+                        float(np.linalg.norm(at_grasp - true_tip(h, tip, step.t_start)))))
+    return figures
+
+
 def metrics(h, climb) -> dict:
     p = climb.params
     step, step_time, step_joint = common.max_torque_command_step(h)
-    completed = [s for s in climb.steps if s.grasped]
-    errors = [s.grasp_error for s in climb.steps if np.isfinite(s.grasp_error)]
+    figures = step_figures(h, climb)
+    completed = [f for s, f in zip(climb.steps, figures, strict=True) if s.grasped]
+    errors = [error for error, _ in figures if np.isfinite(error)]
     return {
         "steps_completed": Metric.at_least(len(completed), p.steps),
-        "step_reach_m": Metric([s.reach for s in completed], "m"),
+        "step_reach_m": Metric([reach for _, reach in completed], "m"),
         "grasp_position_error_m": Metric(errors, "m"),
         "max_grasp_position_error_m": Metric.at_most(
             max(errors, default=float("nan")), p.target_grasp_error_m, "m"),

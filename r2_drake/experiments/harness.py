@@ -195,6 +195,7 @@ class ExperimentHarness:
                 if supervisor(self.time):
                     break
                 self.simulator.AdvanceTo(min(self.time + period, end_time))
+                self.station.apply_grasps(self.context)
                 bar.update(self.time)
         finally:
             self.wall_seconds += time.perf_counter() - start

@@ -68,6 +68,21 @@ class GraspWelds:
                                             np.full(3, closure * gains.torque_stiffness))
         bushing.SetTorqueDampingConstants(context, np.full(3, closure * gains.torque_damping))
 
+    def apply(self, plant, context, gripper: str, held: str | None, pulled: str | None,
+              closure: float) -> None:
+        """`gripper` holding `held` (None: nothing) and pulling on `pulled` at `closure`
+        (`GraspLatch`'s decision), writing only what differs from `context`'s."""
+        for (g, t), weld in self.welds.items():
+            if g != gripper:
+                continue
+            if plant.GetConstraintActiveStatus(context, weld) != (t == held):
+                plant.SetConstraintActiveStatus(context, weld, t == held)
+            pull = closure if (t == pulled and held is None) else 0.0
+            bushing = self.bushings[(g, t)]
+            if bushing.GetForceStiffnessConstants(context)[0] != pull * \
+                    self.capture.force_stiffness:
+                self._pull(context, bushing, pull)
+
     def held(self, plant, context) -> dict[str, str | None]:
         """The target each gripper holds in `context`."""
         held = dict.fromkeys(GRIPPERS)

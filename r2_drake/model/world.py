@@ -7,7 +7,7 @@ import numpy as np
 from pydrake.geometry import Box
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import CoulombFriction
+from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
 
 from r2_drake.paths import MODELS_DIR
 
@@ -67,6 +67,17 @@ def add_world(plant, config: WorldConfig | None = None) -> World:
     if config.panel_size:
         _add_panel(plant, config.panel_size)
     return World(grasp_targets=targets, whiteboard=whiteboard)
+
+
+def grasp_map(config: WorldConfig) -> dict[str, RigidTransform]:
+    """X_WG of every grasp target's `grasp` frame as the config lays them out: the map an
+    operator gives the robot (the design's geometry, not a measurement)."""
+    plant = MultibodyPlant(0.0)
+    world = add_world(plant, config)
+    plant.Finalize()
+    context = plant.CreateDefaultContext()
+    return {name: plant.GetFrameByName("grasp", plant.GetModelInstanceByName(instance))
+            .CalcPoseInWorld(context) for name, instance in world.grasp_targets.items()}
 
 
 def _add_fixed_model(plant, kind: str, name: str, X_WM: RigidTransform) -> None:

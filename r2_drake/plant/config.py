@@ -128,8 +128,36 @@ class CameraConfig:
 
 
 @dataclasses.dataclass
+class GraspLatchConfig:
+    """The grip's physics (`grasp_latch.py`): when the closing jaws pull a bar in, lock and
+    let go."""
+
+    capture_radius: float = 0.015  # m, the closing jaws draw in a bar this close to the tip
+    seat_tolerance: float = 0.001  # m, the grip locks once the tip is this close to the bar
+    # rad, the jaws begin to close on a bar below this angle (c = 0; the climb opens them to
+    # 0.5, clear of it)
+    jaw_open: float = 0.45
+    jaw_contact: float = 0.04  # rad, the plates on the bar (c = 1)
+    latch_angle: float = 0.06  # rad, the grip locks at or below this jaw angle
+    release_angle: float = 0.09  # rad, the grip lets go above this jaw angle
+
+    def check(self) -> None:
+        """ValueError naming the field unless every value is in range."""
+        for name in ("capture_radius", "seat_tolerance"):
+            value = getattr(self, name)
+            if not (value > 0 and math.isfinite(value)):
+                raise ValueError(f"plant.grasp.{name} = {value}; must be finite and > 0")
+        if not (self.jaw_contact < self.latch_angle < self.release_angle < self.jaw_open):
+            raise ValueError(
+                f"plant.grasp: jaw_contact {self.jaw_contact} < latch_angle "
+                f"{self.latch_angle} < release_angle {self.release_angle} < jaw_open "
+                f"{self.jaw_open} (rad) must hold")
+
+
+@dataclasses.dataclass
 class PlantConfig:
     multibody: MultibodyPlantConfig = dataclasses.field(default_factory=default_multibody)
     electrics: ElectricsConfig = dataclasses.field(default_factory=ElectricsConfig)
     sensors: SensorConfig = dataclasses.field(default_factory=SensorConfig)
     camera: CameraConfig = dataclasses.field(default_factory=CameraConfig)
+    grasp: GraspLatchConfig = dataclasses.field(default_factory=GraspLatchConfig)

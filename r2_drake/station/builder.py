@@ -126,9 +126,16 @@ class Station:
         posture = dict(robot.initial_posture) if posture is None else posture
         set_link_angles(plant, plant_context, posture, self.side.r2)
         welds.release_all(plant, plant_context)
+        latch = self.side.latch
+        if latch is not None:
+            for gripper in latch.grippers:
+                latch.set_held(latch.GetMyMutableContextFromRoot(root_context), gripper, None)
         if robot.floating and robot.initial_grasp:
             _place_on_target(self, plant_context, robot.base_frame, robot.initial_grasp)
             welds.set_grasp(plant, plant_context, robot.base_frame, robot.initial_grasp)
+            if latch is not None:
+                latch.set_held(latch.GetMyMutableContextFromRoot(root_context),
+                               robot.base_frame, self._target_index(robot.initial_grasp))
         preload_springs(plant, plant_context, self.holding_torques(root_context))
         if self.robodyn is not None:
             self.initialize_robodyn(self.robodyn, root_context)
@@ -144,6 +151,24 @@ class Station:
         X_WB = plant.GetFrameByName(base, self.side.r2).CalcPoseInWorld(plant_context)
         g_B = X_WB.rotation().inverse() @ plant.gravity_field().gravity_vector()
         robodyn.initialize(root_context, q, base, g_B)
+
+    def apply_grasps(self, root_context) -> None:
+        """The grasp latch's decisions (`GraspLatch`) onto the plant's welds and capture
+        pulls: call between simulator steps, every RoboDyn period (the harness does)."""
+        latch = self.side.latch
+        if latch is None:
+            return
+        targets = list(self.side.world.grasp_targets)
+        decisions = latch.decisions(latch.GetMyContextFromRoot(root_context))
+        plant = self.plant
+        plant_context = plant.GetMyMutableContextFromRoot(root_context)
+        for gripper, (held, pulled, closure) in zip(latch.grippers, decisions, strict=True):
+            self.side.welds.apply(plant, plant_context, gripper,
+                                  targets[int(held)] if held >= 0 else None,
+                                  targets[int(pulled)] if pulled >= 0 else None, closure)
+
+    def _target_index(self, target: str) -> int:
+        return list(self.side.world.grasp_targets).index(target)
 
     def _check_inputs_connected(self, root_context) -> None:
         if self.robodyn is not None:

@@ -17,6 +17,7 @@ from r2_drake.model.pen import add_pen
 from r2_drake.model.world import World, add_world
 from r2_drake.plant.argos_offload import ArgosOffload
 from r2_drake.plant.end_effector_camera import EndEffectorCamera
+from r2_drake.plant.grasp_latch import GraspLatch
 from r2_drake.plant.linear_sensors import LinearSensors, add_linear_sensors
 from r2_drake.plant.motor_electrics import MotorElectrics
 from r2_drake.plant.motor_encoder import MotorEncoder
@@ -51,10 +52,12 @@ class Plant:
 @dataclasses.dataclass(frozen=True)
 class PlantSide(Plant):
     """`Plant` with every motor's electrics between the bridges and the actuation port, and
-    the leg grippers' end-effector cameras (None: no grasp target in the world)."""
+    the leg grippers' end-effector cameras and grasp latch (None: no grasp target in the
+    world)."""
 
     electrics: MotorElectrics
     camera: EndEffectorCamera | None
+    latch: GraspLatch | None
 
 
 def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -> PlantSide:
@@ -65,15 +68,17 @@ def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -
         MotorElectrics(plant, actuation=actuation, config=config.plant.electrics))
     builder.Connect(plant.get_state_output_port(), electrics.get_state_input_port())
     builder.Connect(electrics.get_actuation_output_port(), plant.get_actuation_input_port())
+    camera, latch = _add_gripper_systems(builder, parts, config)
     return PlantSide(**{f.name: getattr(parts, f.name) for f in dataclasses.fields(parts)},
-                     electrics=electrics, camera=_add_camera(builder, parts, config))
+                     electrics=electrics, camera=camera, latch=latch)
 
 
-def _add_camera(builder, parts: Plant, config: StationConfig) -> EndEffectorCamera | None:
+def _add_gripper_systems(builder, parts: Plant, config: StationConfig):
+    """The leg grippers' cameras and grasp latch, (None, None) without grippers or rails."""
     plant, r2 = parts.plant, parts.r2
     tips = {tip: plant.GetBodyByName(tip, r2) for tip in GRIPPERS if plant.HasBodyNamed(tip, r2)}
     if not tips or not parts.world.grasp_targets:
-        return None
+        return None, None
     targets = []
     for instance in parts.world.grasp_targets.values():
         frame = plant.GetFrameByName("grasp", plant.GetModelInstanceByName(instance))
@@ -82,7 +87,13 @@ def _add_camera(builder, parts: Plant, config: StationConfig) -> EndEffectorCame
         plant, tips, targets, config.plant.camera,
         seed=config.plant.sensors.seed + config.plant.camera.seed))
     builder.Connect(plant.get_body_poses_output_port(), camera.get_input_port())
-    return camera
+    jaws = {tip: (body, plant.GetJointByName(tip.replace("/tip", "/jawLeft"), r2))
+            for tip, body in tips.items()}
+    latch = builder.AddNamedSystem("grasp_latch", GraspLatch(
+        plant, jaws, targets, config.plant.grasp, config.robodyn_period))
+    builder.Connect(plant.get_state_output_port(), latch.GetInputPort("state"))
+    builder.Connect(plant.get_body_poses_output_port(), latch.GetInputPort("body_poses"))
+    return camera, latch
 
 
 def add_plant(builder, config: StationConfig, actuation: ActuationConfig) -> Plant:

@@ -102,6 +102,9 @@ PORTS = (
     PortSpec("end_effector_camera", "output", "tip x y z qw qx qy qz target valid captured",
              "m, 1, s", "20 Hz", "each leg gripper's camera: the nearest handrail in view, "
              "X_TG, its index, valid, capture time", when="the world has grasp targets"),
+    PortSpec("grasp_latched", "output", "leg gripper tips", "flag", "50 Hz",
+             "1: the gripper's grip is locked on a handrail (its switch)",
+             when="the world has grasp targets"),
     PortSpec("query_object", "output", "", "", "", "SceneGraph's (for visualizers)"),
     PortSpec("truth_motor_current", "output", "actuators", "A", "5 kHz",
              "true winding currents"),
@@ -183,6 +186,7 @@ def export_sensing(builder, side, chains, bridge_voltage, bridge_open, config,
                [f"{cell}/{axis}" for cell in cells for axis in WRENCH_AXES])
     if side.camera is not None:
         export("end_effector_camera", side.camera.get_output_port(), side.camera.columns)
+        export("grasp_latched", side.latch.get_output_port(), side.latch.grippers)
     export("query_object", side.scene_graph.get_query_output_port())
     export("truth_motor_current", side.electrics.get_motor_current_output_port(), actuators)
     export("truth_plant_state", plant.get_state_output_port(), plant.GetStateNames())

@@ -45,22 +45,20 @@ class TestShortClimb(unittest.TestCase):
                                 "r2/right_leg/gripper/tip": "handrail_1"})
 
     def test_metrics_against_targets(self):
-        """Every target is met but the grasp error's 1 mm (issue 11), which the run reports
-        as it stands: met or missed, never loosened. The grasp itself must be a capture."""
+        """Every target is met, the 1 mm grasp among them (the tip against the rail's grasp
+        frame, by the plant's truth, when the jaws begin to close)."""
         (error,) = self.value("grasp_position_error_m")
-        self.assertLess(error, SHORT.capture_radius)
+        self.assertLessEqual(error, SHORT.target_grasp_error_m)
         grasp = self.metrics["max_grasp_position_error_m"]
         self.assertEqual(grasp.target, f"<= {SHORT.target_grasp_error_m:g}")
-        self.assertEqual(grasp.passed, error <= SHORT.target_grasp_error_m)
         (reach,) = self.value("step_reach_m")
         self.assertGreater(reach, 0.5)  # hover beside handrail_0 to handrail_1, 0.6 m ahead
         self.assertLessEqual(self.value("max_torque_command_step_nm"),
                              SHORT.target_max_torque_step_nm)
         self.assertLessEqual(self.value("max_feedback_torque_ratio_first_s"),
                              SHORT.target_start_feedback_ratio)  # started at rest
-        self.assertGreater(self.value("real_time_factor"), 0.0)
         for name, metric in self.metrics.items():
-            if metric.passed is not None and name != "max_grasp_position_error_m":
+            if metric.passed is not None:
                 self.assertTrue(metric.passed, name)
 
     def test_outputs(self):

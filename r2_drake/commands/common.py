@@ -64,9 +64,9 @@ def add_out_argument(parser, command: str) -> None:
 
 
 def add_set_argument(parser) -> None:
-    """`--set PATH=VALUE` (repeatable): one station-config value on top of --config."""
+    """`--set PATH=VALUE` (repeatable): one config value on top of --config."""
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
-                        help="override one station-config field on top of --config, e.g. "
+                        help="override one field of the --config file, e.g. "
                              "--set robodyn_period=0.01 --set plant.sensors.seed=3 "
                              "(repeatable; VALUE is YAML; checked like the file)")
 

@@ -7,7 +7,7 @@ a target was missed (the files are written either way).
 
 from pathlib import Path
 
-from r2_drake.commands.common import add_out_argument
+from r2_drake.commands.common import add_out_argument, add_set_argument
 from r2_drake.io.summary import format_table, summary_record, write_summary
 from r2_drake.joint_bench.config import DEFAULT_BENCH_FILE, load_bench_config
 from r2_drake.joint_bench.run import TESTS, heading, run_joint_bench, summary_metrics, write_outputs
@@ -23,11 +23,13 @@ def configure(parser) -> None:
     parser.add_argument("--config", default=str(DEFAULT_BENCH_FILE),
                         help="bench config YAML (schema "
                         "r2_drake.joint_bench.config.JointBenchConfig)")
+    add_set_argument(parser)
 
 
 def run(args) -> int:
     tests = None if args.tests is None else [t for t in args.tests.split(",") if t]
-    result = run_joint_bench(args.joint, config=load_bench_config(args.config), tests=tests)
+    config = load_bench_config(args.config, args.set)
+    result = run_joint_bench(args.joint, config=config, tests=tests)
     paths = write_outputs(result, args.out)
     metrics = {**summary_metrics(result), "real_time_factor": result.real_time_factor}
     paths.append(write_summary(Path(args.out) / "summary.json", metrics,

@@ -6,6 +6,7 @@ the reasons for the values are in models/README.md, "Plant electrics and sensors
 
 import dataclasses
 
+from r2_drake.config_paths import load_with_overrides
 from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.plant.config import PlantConfig
 from r2_drake.yaml_config import load_typed
@@ -50,6 +51,9 @@ class JointBenchConfig:
     latency_impulse_fraction: float = 0.05  # of torque_limit, on the link for one tick
     position_step: float = 0.1  # rad, rigid joints
     position_duration: float = 1.0  # s
+    # An actuation overlay file applied to the plant and the controllers alike (a calibrated
+    # drive, as a station's robot.actuation_overlay); plant.actuation_overlay: the plant alone.
+    actuation_overlay: str = ""
 
     def check(self) -> None:
         """ValueError naming the field unless every time, size and fraction is positive."""
@@ -64,7 +68,10 @@ class JointBenchConfig:
         self.plant.sensors.check()
 
 
-def load_bench_config(filename=DEFAULT_BENCH_FILE) -> JointBenchConfig:
+def load_bench_config(filename=DEFAULT_BENCH_FILE, overrides=()) -> JointBenchConfig:
+    """The bench config of `filename` with each "PATH=VALUE" of `overrides` set on top."""
+    if overrides:
+        return load_with_overrides(JointBenchConfig, filename, overrides)
     config = load_typed(JointBenchConfig, filename=filename)
     config.check()
     return config

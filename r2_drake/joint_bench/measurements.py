@@ -14,7 +14,7 @@ from r2_drake.joint_bench import analysis
 from r2_drake.joint_bench.config import JointBenchConfig
 from r2_drake.joint_bench.stand import StandJoint
 from r2_drake.joint_bench.stand_diagram import StandDiagram
-from r2_drake.model.actuation import ActuationConfig
+from r2_drake.model.actuation import ActuationConfig, ActuatorGroup
 
 
 @dataclasses.dataclass(frozen=True)
@@ -32,6 +32,8 @@ class Bench:
     actuation: ActuationConfig
     config: JointBenchConfig
     simulators: list = dataclasses.field(default_factory=list)  # of every diagram made
+    # the controllers' figures of the joint (None: the plant's own, `stand.group`)
+    model_group: ActuatorGroup | None = None
 
     @property
     def period(self) -> float:
@@ -44,7 +46,8 @@ class Bench:
         diagram = StandDiagram(
             self.stand, mode=mode, gains=gains or self.gains, actuation=self.actuation,
             plant_config=self.config.plant, signals=signals, log=log,
-            initial_angle=self.stand.start_angle() if angle is None else angle)
+            initial_angle=self.stand.start_angle() if angle is None else angle,
+            model_group=self.model_group)
         self.simulators.append(diagram.simulator)
         return diagram
 

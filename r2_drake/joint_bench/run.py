@@ -17,6 +17,7 @@ from r2_drake.joint_bench import measurements
 from r2_drake.joint_bench.config import JointBenchConfig, load_bench_config
 from r2_drake.joint_bench.stand import stand_joint
 from r2_drake.model.actuation import ActuationConfig, load_actuation
+from r2_drake.model.actuation_overlay import overlaid
 from r2_drake.multiloop import MultiLoopGains, load_multiloop_gains
 
 TESTS = {
@@ -77,8 +78,11 @@ def run_joint_bench(joint: str, *, config: JointBenchConfig | None = None,
     """
     config = config or load_bench_config()
     config.check()
-    actuation = actuation or load_actuation()
-    stand = stand_joint(joint, actuation=actuation, posture=config.posture)
+    # The plant's figures, and the controllers' (they differ by plant.actuation_overlay).
+    truth, model = overlaid(actuation or load_actuation(), robot=config.actuation_overlay,
+                            plant=config.plant.actuation_overlay,
+                            robot_field="actuation_overlay")
+    stand = stand_joint(joint, actuation=truth, posture=config.posture)
     tests = list(tests) if tests is not None else applicable_tests(stand.series_elastic)
     for name in tests:
         if name not in TESTS:
@@ -91,7 +95,8 @@ def run_joint_bench(joint: str, *, config: JointBenchConfig | None = None,
                              f"joints (it can run {applicable_tests(True)})")
     gains = gains or load_multiloop_gains()
     bench = measurements.Bench(stand=stand, gains=gains.for_groups([stand.group_name])[0],
-                              actuation=actuation, config=config)
+                              actuation=truth, config=config,
+                              model_group=model.group_of(joint))
     metrics = dict.fromkeys(METRICS)
     traces = {}
     start = time.perf_counter()

@@ -40,7 +40,7 @@ from pydrake.trajectories import PiecewisePolynomial
 from r2_drake import layout
 from r2_drake.joint_bench.stand import StandJoint, add_stand
 from r2_drake.joint_bench.stand_gravity import StandGravity
-from r2_drake.model.actuation import ActuationConfig
+from r2_drake.model.actuation import ActuationConfig, ActuatorGroup
 from r2_drake.multiloop import ActuatorModel, CurrentLoop, VelocityLoop
 from r2_drake.multiloop.voltage_latch import VoltageLatch
 from r2_drake.multiloop.wiring import (
@@ -96,7 +96,7 @@ class StandDiagram:
 
     def __init__(self, stand: StandJoint, *, mode: str, gains, actuation: ActuationConfig,
                  plant_config: PlantConfig, signals: dict, initial_angle: float,
-                 log=("state",)):
+                 log=("state",), model_group: ActuatorGroup | None = None):
         if mode not in MODE_INPUTS:
             raise ValueError(f"mode {mode!r} unknown; allowed: {list(MODE_INPUTS)}")
         if mode == "impedance" and not stand.series_elastic:
@@ -139,7 +139,8 @@ class StandDiagram:
                                     config=sensors, series_elastic=elastic)
         driver = dict(sensed=linear.sensed, encoder=encoder.get_encoder_output_port(),
                       phase_currents=phases.get_phase_currents_output_port())
-        model = ActuatorModel.from_groups([stand.group], position_lower=[stand.lower],
+        self.model_group = model_group or stand.group
+        model = ActuatorModel.from_groups([self.model_group], position_lower=[stand.lower],
                                           position_upper=[stand.upper])
         latch = gains.current.period != self.period
         logs = {"state": state,
@@ -183,7 +184,8 @@ class StandDiagram:
             connect_driver_signals(builder, loops, **driver)
             drive("desired_state", loops.position.get_desired_state_input_port())
         else:
-            loops = self._inner_loops(builder, gains, model, mode, latch, stand, driver)
+            loops = self._inner_loops(builder, gains, model, mode, latch, stand, driver,
+                                      self.model_group)
             if mode == "current":
                 drive_fields(layout.velocity(1), MODE_INPUTS["current"],
                              loops.current.get_current_command_input_port())
@@ -213,7 +215,7 @@ class StandDiagram:
         self._set_initial(initial_angle)
 
     @staticmethod
-    def _inner_loops(builder, gains, model, mode, latch, stand, driver):
+    def _inner_loops(builder, gains, model, mode, latch, stand, driver, model_group):
         """CurrentLoop (and, in velocity mode, the VelocityLoop feeding it) on their own,
         reading the drivers' signals."""
         series_elastic = stand.series_elastic
@@ -228,7 +230,7 @@ class StandDiagram:
                 [gains.velocity], model, series_elastic=series_elastic))
             command = velocity.get_bundle_output_port()
             if series_elastic:
-                command = StandDiagram._add_load_feedforward(builder, stand, command,
+                command = StandDiagram._add_load_feedforward(builder, model_group, command,
                                                              velocity.layout, driver["sensed"])
             builder.Connect(command, current.get_current_command_input_port())
             builder.Connect(driver["sensed"], velocity.get_sensed_input_port())
@@ -245,13 +247,13 @@ class StandDiagram:
                           load_feedforward=velocity is not None and series_elastic)
 
     @staticmethod
-    def _add_load_feedforward(builder, stand, command, fields, sensed):
+    def _add_load_feedforward(builder, group, command, fields, sensed):
         """`command` (the VelocityLoop's bundle) plus, in its current_desired field, the
         current whose torque balances the measured spring torque, k_s deflection / (N k_t)
         (a C++ gain and adder). Without it the link's inertia, reacting through the spring,
         loads the motor several times harder than its friction does on the heavy links
-        (waist, leg joint1, shoulder joint1), and the test would measure that instead."""
-        group = stand.group
+        (waist, leg joint1, shoulder joint1), and the test would measure that instead. The
+        figures are the controllers' (`group`)."""
         gain = builder.AddSystem(MatrixGain(
             group.spring_stiffness / (group.gear_ratio * group.torque_constant)
             * fields.selector("current_desired").T

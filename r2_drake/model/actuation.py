@@ -6,6 +6,7 @@ the waist and arm joint0..joint4 are series-elastic; neck, wrists, fingers and g
 """
 
 import dataclasses
+import math
 import re
 
 from r2_drake.paths import MODELS_DIR
@@ -44,6 +45,9 @@ class ActuationConfig:
     members: dict[str, list[str]] = dataclasses.field(default_factory=dict)
     flange_mass: float = 0.001  # kg, the light output flange between motor and spring
     flange_inertia: float = 1e-6  # kg m^2, about each axis
+    # source joint name -> its own figures, in place of its group's (an actuation overlay,
+    # `r2_drake.model.actuation_overlay`); the joint keeps its group's name (and gains)
+    joints: dict[str, ActuatorGroup] = dataclasses.field(default_factory=dict)
 
     def group_name_of(self, joint_name: str) -> str:
         """The group that drives `joint_name`; ValueError when none or several match."""
@@ -60,6 +64,9 @@ class ActuationConfig:
         return found[0]
 
     def group_of(self, joint_name: str) -> ActuatorGroup:
+        """The figures that drive `joint_name`: its own where an overlay gave some."""
+        if joint_name in self.joints:
+            return self.joints[joint_name]
         return self.groups[self.group_name_of(joint_name)]
 
 
@@ -73,15 +80,30 @@ def load_actuation(filename=DEFAULT_ACTUATION_FILE) -> ActuationConfig:
     if missing:
         raise ValueError(f"{filename}: members name undefined groups {missing}")
     for name, group in config.groups.items():
-        for field in ("gear_ratio", "rotor_inertia", "torque_constant", "resistance",
-                      "inductance", "bus_voltage", "current_limit", "torque_limit",
-                      "velocity_limit"):
-            value = getattr(group, field)
-            if not value > 0:
-                raise ValueError(f"{filename}: groups.{name}.{field} = {value}; must be > 0")
-        if group.series_elastic and not group.spring_stiffness > 0:
-            raise ValueError(
-                f"{filename}: groups.{name}.spring_stiffness = {group.spring_stiffness}; "
-                "a series-elastic group needs > 0"
-            )
+        check_group(group, f"{filename}: groups.{name}")
+    for name, group in config.joints.items():
+        check_group(group, f"{filename}: joints.{name}")
     return config
+
+
+POSITIVE_FIELDS = ("gear_ratio", "rotor_inertia", "torque_constant", "resistance",
+                   "inductance", "bus_voltage", "current_limit", "torque_limit",
+                   "velocity_limit", "pole_pairs", "encoder_counts_per_rev")
+
+
+def check_group(group: ActuatorGroup, where: str) -> None:
+    """ValueError naming `where` and the field unless every figure is in its range: finite,
+    the POSITIVE_FIELDS > 0, the rest >= 0, and a series-elastic spring stiffer than 0."""
+    for field in dataclasses.fields(group):
+        value = getattr(group, field.name)
+        if field.type is bool:
+            continue
+        if not math.isfinite(value):
+            raise ValueError(f"{where}.{field.name} = {value}; must be finite")
+        if field.name in POSITIVE_FIELDS and not value > 0:
+            raise ValueError(f"{where}.{field.name} = {value}; must be > 0")
+        if not value >= 0:
+            raise ValueError(f"{where}.{field.name} = {value}; must be >= 0")
+    if group.series_elastic and not group.spring_stiffness > 0:
+        raise ValueError(f"{where}.spring_stiffness = {group.spring_stiffness}; a "
+                         "series-elastic group needs > 0")

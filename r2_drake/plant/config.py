@@ -95,3 +95,6 @@ class PlantConfig:
     multibody: MultibodyPlantConfig = dataclasses.field(default_factory=default_multibody)
     electrics: ElectricsConfig = dataclasses.field(default_factory=ElectricsConfig)
     sensors: SensorConfig = dataclasses.field(default_factory=SensorConfig)
+    # An actuation overlay file (r2_drake.model.actuation_overlay) applied to the plant
+    # alone: the true drives differ from the controllers' model; "": none.
+    actuation_overlay: str = ""

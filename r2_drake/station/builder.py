@@ -16,6 +16,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 
 from r2_drake.model.actuation import load_actuation
+from r2_drake.model.actuation_overlay import overlaid
 from r2_drake.model.posture import link_angles, set_link_angles
 from r2_drake.multiloop.config import load_multiloop_gains
 from r2_drake.paths import DIAGRAMS_DIR
@@ -153,14 +154,17 @@ def _place_on_target(station: Station, plant_context, gripper: str, target: str)
 def add_station(builder: DiagramBuilder, config: StationConfig) -> Station:
     """The station Diagram, named `config.name`, added to `builder`."""
     config.check()
-    actuation = load_actuation()
+    # The plant's drives and the controllers' model of them (RoboDyn's rigid models, the
+    # Multi-Loop's figures, the drives' sensor calibration) differ by plant.actuation_overlay.
+    truth, model = overlaid(load_actuation(), robot=config.robot.actuation_overlay,
+                            plant=config.plant.actuation_overlay)
     gains = load_multiloop_gains(DIAGRAMS_DIR / config.multiloop_gains)
     gains.check_command_period(config.robodyn_period, config.multiloop_gains)
     inner = DiagramBuilder()
-    side = add_plant_side(inner, config, actuation)
-    models = build_models(config, actuation)
+    side = add_plant_side(inner, config, truth)
+    models = build_models(config, model)
     chains, bridge_voltage, bridge_open = add_joint_control(
-        inner, side, config, actuation, gains, models.series_elastic_joint_names())
+        inner, side, config, model, gains, models.series_elastic_joint_names())
     brainstem = add_brainstem(inner, config, models, chains)
     columns = export_ports(inner, side, chains, brainstem, bridge_voltage, bridge_open, config)
     diagram = builder.AddNamedSystem(config.name, inner.Build())

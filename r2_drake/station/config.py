@@ -48,6 +48,9 @@ class RobotConfig:
     pen_gripper: str = ""
     # A load welded to a link in the plant only, unknown to the controllers; None: none.
     payload: PayloadConfig | None = None
+    # An actuation overlay file (r2_drake.model.actuation_overlay) applied to the plant and
+    # the controllers' model alike (a calibrated robot); "": none.
+    actuation_overlay: str = ""
 
 
 @dataclasses.dataclass

@@ -23,6 +23,41 @@ class BenchTargets:
 
 
 @dataclasses.dataclass
+class ExcitationConfig:
+    """`r2-sim joint-bench --excite`: the segments that expose each drive figure (why each is
+    there: models/README.md, "Identification"). A multisine's components have Schroeder
+    phases and are scaled so the sum peaks at the stated fraction; each segment fades in
+    (sin^2) over `fade` from the drive at rest."""
+
+    fade: float = 0.1  # s
+    current_duration: float = 0.25  # s, current loop alone, link free
+    current_peak_fraction: float = 0.3  # of the group's current_limit, about the holding current
+    current_frequencies: list[float] = dataclasses.field(
+        default_factory=lambda: [40.0, 90.0, 170.0, 310.0, 530.0, 870.0])  # Hz
+    free_duration: float = 1.5  # s, velocity + current loops, link free
+    free_peak_fraction: float = 0.4  # of the motor speed limit N v_max
+    free_frequencies: list[float] = dataclasses.field(
+        default_factory=lambda: [0.7, 1.9, 4.3, 7.1, 11.3, 17.9, 27.1])  # Hz
+    locked_duration: float = 0.8  # s, velocity + current loops, link clamped
+    locked_frequency: float = 2.0  # Hz, one motor-speed sine
+    locked_deflection_fraction: float = 0.3  # of torque_limit / spring_stiffness (nominal)
+
+    def check(self) -> None:
+        """ValueError naming the field unless every time, fraction and frequency is > 0."""
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            values = value if isinstance(value, list) else [value]
+            if not values or not all(v > 0 for v in values):
+                raise ValueError(f"excitation.{field.name} = {value}; must be > 0 "
+                                 "(a list: not empty, every entry > 0)")
+        for name in ("current", "free", "locked"):
+            if not getattr(self, f"{name}_duration") > self.fade:
+                raise ValueError(f"excitation.{name}_duration = "
+                                 f"{getattr(self, f'{name}_duration')} s; must exceed "
+                                 f"excitation.fade = {self.fade} s")
+
+
+@dataclasses.dataclass
 class JointBenchConfig:
     plant: PlantConfig = dataclasses.field(default_factory=PlantConfig)
     targets: BenchTargets = dataclasses.field(default_factory=BenchTargets)
@@ -54,6 +89,7 @@ class JointBenchConfig:
     # An actuation overlay file applied to the plant and the controllers alike (a calibrated
     # drive, as a station's robot.actuation_overlay); plant.actuation_overlay: the plant alone.
     actuation_overlay: str = ""
+    excitation: ExcitationConfig = dataclasses.field(default_factory=ExcitationConfig)
 
     def check(self) -> None:
         """ValueError naming the field unless every time, size and fraction is positive."""
@@ -64,6 +100,7 @@ class JointBenchConfig:
         if not self.sweep_stop > self.sweep_start:
             raise ValueError(f"JointBenchConfig.sweep_stop = {self.sweep_stop} must exceed "
                              f"sweep_start = {self.sweep_start}")
+        self.excitation.check()
         self.plant.electrics.check()
         self.plant.sensors.check()
 

@@ -42,12 +42,12 @@ class Bench:
     def ticks(self, duration) -> np.ndarray:
         return self.period * np.arange(int(round(duration / self.period)) + 1)
 
-    def diagram(self, mode, signals, *, angle=None, gains=None, log=("state",)):
+    def diagram(self, mode, signals, *, angle=None, gains=None, log=("state",), locked=False):
         diagram = StandDiagram(
             self.stand, mode=mode, gains=gains or self.gains, actuation=self.actuation,
             plant_config=self.config.plant, signals=signals, log=log,
             initial_angle=self.stand.start_angle() if angle is None else angle,
-            model_group=self.model_group)
+            model_group=self.model_group, locked=locked)
         self.simulators.append(diagram.simulator)
         return diagram
 

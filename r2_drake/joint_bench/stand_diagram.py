@@ -14,7 +14,8 @@ Modes (which loops run; the named signals drive the outermost loop's inputs):
 
 In velocity mode a series-elastic joint's measured spring torque is fed forward as current
 (`_add_load_feedforward`). Every run starts at rest in the static equilibrium under gravity
-(`_set_initial`). Plus the optional `external_torque` [N m] on the link. Gravity
+(`_set_initial`). Plus the optional `external_torque` [N m] on the link, or (`locked`) the
+link held at its start angle by a stiff clamp, as a calibration fixture holds it. Gravity
 compensation in impedance mode is `StandGravity` (exact). A signal is a (ticks, size)
 array sampled at the plant period (held in between) or a constant vector. The plant is
 discrete at the electrics period; a loop running slower (wrists, fingers at 500 Hz) gets a
@@ -54,6 +55,8 @@ from r2_drake.plant.motor_electrics import MotorElectrics
 from r2_drake.plant.motor_encoder import MotorEncoder
 from r2_drake.plant.phase_current_sensor import PhaseCurrentSensor
 
+CLAMP_STIFFNESS = 100.0  # a locked link's clamp, in spring stiffnesses
+
 MODE_INPUTS = {
     "current": ("current_desired",),
     "velocity": ("motor_velocity_desired", "motor_acceleration_desired"),
@@ -90,13 +93,15 @@ class StandDiagram:
 
     `log` names the signals to record (always `state`, the plant's [q, v]): any driven
     signal, or state, voltage, motor_current, voltage_saturated, position_measured,
+    the drivers' sensed, encoder and phase_currents vectors (`layout`),
     hardstop_active (not in current mode), and in impedance mode torque_desired,
     feedback_torque, feedback_saturated, torque_measured, gravity_torque.
     """
 
     def __init__(self, stand: StandJoint, *, mode: str, gains, actuation: ActuationConfig,
                  plant_config: PlantConfig, signals: dict, initial_angle: float,
-                 log=("state",), model_group: ActuatorGroup | None = None):
+                 log=("state",), model_group: ActuatorGroup | None = None,
+                 locked: bool = False):
         if mode not in MODE_INPUTS:
             raise ValueError(f"mode {mode!r} unknown; allowed: {list(MODE_INPUTS)}")
         if mode == "impedance" and not stand.series_elastic:
@@ -143,7 +148,7 @@ class StandDiagram:
         model = ActuatorModel.from_groups([self.model_group], position_lower=[stand.lower],
                                           position_upper=[stand.upper])
         latch = gains.current.period != self.period
-        logs = {"state": state,
+        logs = {"state": state, **driver,
                 "motor_current": self.electrics.get_motor_current_output_port(),
                 "voltage_saturated": self.electrics.get_voltage_saturated_output_port(),
                 "position_measured": linear.position_measured}
@@ -197,6 +202,10 @@ class StandDiagram:
         builder.Connect(loops.voltage, self.electrics.get_bridge_voltage_input_port())
         logs["voltage"] = loops.voltage
         self.loops = loops
+        if locked and "external_torque" in signals:
+            raise ValueError("a locked link takes no external_torque (the clamp holds it)")
+        if locked:
+            self._add_clamp(builder, plant, stand, initial_angle)
         if "external_torque" in signals:
             # A torque on the link moves motor and spring coordinates alike: J^T = [1, 1].
             spread = builder.AddSystem(MatrixGain(np.ones((plant.num_velocities(), 1))))
@@ -213,6 +222,27 @@ class StandDiagram:
         self.diagram = builder.Build()
         self.simulator = Simulator(self.diagram)
         self._set_initial(initial_angle)
+
+    @staticmethod
+    def _add_clamp(builder, plant, stand, angle):
+        """The link held at `angle` [rad] by a torsional clamp to the world: stiffness
+        CLAMP_STIFFNESS times the spring's, critically damped on the link's inertia (C++
+        gains on the state, into the applied generalized force, [1, 1] as any link torque).
+        Stiff enough that the link moves 1 % of the spring's deflection; its mode stays far
+        below the plant's explicit-force limit 2 / T (`models/README.md`, "Identification")."""
+        k = CLAMP_STIFFNESS * stand.group.spring_stiffness
+        d = 2.0 * np.sqrt(k * stand.link_inertia)
+        nq = plant.num_positions()
+        gain = np.zeros((plant.num_velocities(), plant.num_multibody_states()))
+        gain[:, :nq] = -k
+        gain[:, nq:] = -d
+        clamp = builder.AddNamedSystem("clamp", MatrixGain(gain))
+        hold = builder.AddSystem(ConstantVectorSource(np.full(plant.num_velocities(), k * angle)))
+        total = builder.AddSystem(Adder(2, plant.num_velocities()))
+        builder.Connect(plant.get_state_output_port(), clamp.get_input_port())
+        builder.Connect(clamp.get_output_port(), total.get_input_port(0))
+        builder.Connect(hold.get_output_port(), total.get_input_port(1))
+        builder.Connect(total.get_output_port(), plant.get_applied_generalized_force_input_port())
 
     @staticmethod
     def _inner_loops(builder, gains, model, mode, latch, stand, driver, model_group):

@@ -10,6 +10,7 @@ COMMANDS = {
     "render": "render",
     "export": "export",
     "joint-bench": "joint_bench",
+    "identify": "identify",
     "interact": "interact",
     "draw": "draw",
     "climb": "climb",

@@ -3,6 +3,9 @@
 Writes DIR/joint_bench.json, a PNG per test and DIR/summary.json (the metrics the tests
 produced, as every experiment writes them), and prints the metrics table. Exit status 1 if
 a target was missed (the files are written either way).
+
+With --excite (a series-elastic joint), runs the designed excitation instead and writes
+DIR/excitation.mcap: every 5 kHz signal the drive senses, for `r2-sim identify`.
 """
 
 from pathlib import Path
@@ -10,6 +13,7 @@ from pathlib import Path
 from r2_drake.commands.common import add_out_argument, add_set_argument
 from r2_drake.io.summary import format_table, summary_record, write_summary
 from r2_drake.joint_bench.config import DEFAULT_BENCH_FILE, load_bench_config
+from r2_drake.joint_bench.excitation import run_excitation, write_excitation_log
 from r2_drake.joint_bench.run import TESTS, heading, run_joint_bench, summary_metrics, write_outputs
 
 
@@ -24,11 +28,24 @@ def configure(parser) -> None:
                         help="bench config YAML (schema "
                         "r2_drake.joint_bench.config.JointBenchConfig)")
     add_set_argument(parser)
+    parser.add_argument("--excite", action="store_true",
+                        help="run the identification excitation (config `excitation`) and "
+                             "write DIR/excitation.mcap instead of the tests")
 
 
 def run(args) -> int:
     tests = None if args.tests is None else [t for t in args.tests.split(",") if t]
     config = load_bench_config(args.config, args.set)
+    if args.excite:
+        if args.tests is not None:
+            raise ValueError("--excite runs the excitation alone; drop --tests")
+        run = run_excitation(args.joint, config=config)
+        path = write_excitation_log(run, args.out)
+        print(f"excitation of {args.joint}: " + ", ".join(
+            f"{s.name} {s.time[-1]:.2f} s ({s.mode}, link {'locked' if s.locked else 'free'})"
+            for s in run.segments))
+        print(f"wrote {path}")
+        return 0
     result = run_joint_bench(args.joint, config=config, tests=tests)
     paths = write_outputs(result, args.out)
     metrics = {**summary_metrics(result), "real_time_factor": result.real_time_factor}

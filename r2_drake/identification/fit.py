@@ -174,4 +174,4 @@ def fit_motor(segments: dict, known: KnownFigures, winding: dict) -> Fit:
         rms[name] = float(np.sqrt(np.mean((yy - predicted) ** 2)))
     return Fit(dict(zip(MOTOR, estimate.tolist(), strict=True)),
                dict(zip(MOTOR, se.tolist(), strict=True)), rms, traces,
-               "motor torque N k_t i [N m, joint side]")
+               "motor torque N k_t i [N m]")

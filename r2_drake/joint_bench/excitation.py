@@ -14,10 +14,12 @@ Each returns what the drive senses at every tick (`SENSED_LOGS`), never the plan
 """
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 
 from r2_drake import layout
+from r2_drake.io.drive_log import write_drive_log
 from r2_drake.joint_bench.config import ExcitationConfig, JointBenchConfig, load_bench_config
 from r2_drake.joint_bench.measurements import Bench
 from r2_drake.joint_bench.stand import stand_joint
@@ -134,3 +136,32 @@ def sensed_columns(segment: Segment) -> dict[str, np.ndarray]:
         columns[name] = phases.get(s["phase_currents"].T, name)[0]
     columns["bridge_voltage"] = s["voltage"][:, 0]
     return columns
+
+
+def description(run: ExcitationRun) -> dict:
+    """The log's description: the stand and the drive's known figures, the controllers'
+    nominal ones (what the excitation was designed on), the sensors and the excitation; not
+    the plant's own figures (an identification must not read them)."""
+    bench = run.bench
+    stand, model = bench.stand, bench.model_group
+    return {
+        "joint": stand.name, "group": stand.group_name, "period": bench.period,
+        **{f: getattr(model, f) for f in ("gear_ratio", "torque_constant", "pole_pairs",
+                                          "bus_voltage", "encoder_counts_per_rev")},
+        "flange_inertia": bench.actuation.flange_inertia, "link_inertia": stand.link_inertia,
+        "link_mass": stand.mass,
+        "nominal": {f: getattr(model, f) for f in NOMINAL_FIGURES},
+        "sensors": dataclasses.asdict(bench.config.plant.sensors),
+        "excitation": dataclasses.asdict(bench.config.excitation),
+    }
+
+
+NOMINAL_FIGURES = ("spring_stiffness", "spring_damping", "rotor_inertia", "coulomb_friction",
+                   "viscous_friction", "resistance", "inductance", "back_emf_constant")
+
+
+def write_excitation_log(run: ExcitationRun, out_dir) -> Path:
+    """DIR/excitation.mcap: the drive log (`r2_drake.io.drive_log`) of the run."""
+    segments = [(s.name, s.mode, "locked" if s.locked else "free", sensed_columns(s))
+                for s in run.segments]
+    return write_drive_log(Path(out_dir) / "excitation.mcap", description(run), segments)

@@ -137,6 +137,6 @@ def write_drive_csv(path, description: dict, segments: dict) -> Path:
         for name, columns in segments.items():
             index, start = starts[name]
             for k in range(columns["time"].size):
-                writer.writerow([repr(start + columns["time"][k]), index,
+                writer.writerow([repr(float(start + columns["time"][k])), index,
                                  *(repr(float(columns[c][k])) for c in COLUMNS)])
     return path

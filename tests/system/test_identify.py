@@ -3,9 +3,12 @@ about its nominal figures (`identification.truth`), written as a plant-only over
 on the bench with the config's sensor noise and quantisation, and identified from the log.
 
 The tolerances are the acceptance figures (`truth.TOLERANCE`); spring damping, which has no
-target, must lie within four of its own standard errors of the truth.
+target, must lie within four of its own standard errors of the truth. And the calibration
+pays off: on a perturbed leg drive, the bench's stiffness and torque bandwidth with the
+controllers set to the identified figures are within 5 % of those with the true figures.
 """
 
+import dataclasses
 import json
 import tempfile
 import unittest
@@ -13,6 +16,7 @@ from pathlib import Path
 
 from r2_drake import cli
 from r2_drake.identification.run import FIGURES
+from r2_drake.identification.study import PAYOFF_METRICS, calibration_payoff, identify_perturbed
 from r2_drake.identification.truth import TOLERANCE, draw_truth, plant_figures
 from r2_drake.joint_bench.config import load_bench_config
 from r2_drake.model.actuation import load_actuation
@@ -72,6 +76,25 @@ class IdentifyPerturbedDrivesTest(unittest.TestCase):
             for figure in FIGURES:
                 self.assertEqual(parameters[figure]["nominal"],
                                  getattr(actuation.group_of(joint), figure))
+
+
+class CalibrationPaysOffTest(unittest.TestCase):
+    def test_identified_controllers_match_true_ones_within_5_pct(self):
+        # The bench's runs shortened as in test_joint_bench (each still outlasts what it
+        # measures: the torque bandwidth over 5-500 Hz, the stiffness after it settles).
+        config = dataclasses.replace(load_bench_config(), sweep_start=5.0, sweep_duration=0.6,
+                                     stiffness_hold=1.0)
+        with tempfile.TemporaryDirectory() as folder:
+            drive = identify_perturbed(JOINTS[0], SEEDS[1], folder, config=config)
+            figures = calibration_payoff(drive, config=config)
+        for metric in ("stiffness_measured", "torque_bandwidth_hz"):
+            with self.subTest(metric=metric):
+                self.assertIn(metric, PAYOFF_METRICS)
+                true, identified = figures["true"][metric], figures["identified"][metric]
+                self.assertLessEqual(abs(identified / true - 1.0), 0.05, figures)
+        # the perturbation matters: nominal controllers miss the true stiffness by > 5 %
+        nominal = figures["nominal"]["stiffness_measured"]
+        self.assertGreater(abs(nominal / figures["true"]["stiffness_measured"] - 1.0), 0.05)
 
 
 if __name__ == "__main__":

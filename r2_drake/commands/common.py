@@ -63,11 +63,11 @@ def add_out_argument(parser, command: str) -> None:
                         help="output directory, created if missing")
 
 
-def add_set_argument(parser) -> None:
+def add_set_argument(parser, example: str = "--set robodyn_period=0.01 "
+                     "--set plant.sensors.seed=3") -> None:
     """`--set PATH=VALUE` (repeatable): one config value on top of --config."""
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
-                        help="override one field of the --config file, e.g. "
-                             "--set robodyn_period=0.01 --set plant.sensors.seed=3 "
+                        help=f"override one field of the --config file, e.g. {example} "
                              "(repeatable; VALUE is YAML; checked like the file)")
 
 

@@ -27,7 +27,8 @@ def configure(parser) -> None:
     parser.add_argument("--config", default=str(DEFAULT_BENCH_FILE),
                         help="bench config YAML (schema "
                         "r2_drake.joint_bench.config.JointBenchConfig)")
-    add_set_argument(parser)
+    add_set_argument(parser, "--set plant.actuation_overlay=my_drive.yaml "
+                     "--set plant.sensors.seed=3")
     parser.add_argument("--excite", action="store_true",
                         help="run the identification excitation (config `excitation`) and "
                              "write DIR/excitation.mcap instead of the tests")

@@ -53,12 +53,12 @@ class KnownFigures:
 
 @dataclasses.dataclass(frozen=True)
 class Fit:
-    """Estimates and standard errors by figure name; per segment, the measured and predicted
-    signal (`predicted_of`) and the rms residual."""
+    """Estimates and standard errors by figure name; per segment, the rms residual and the
+    (time, measured, predicted) traces of `signal`."""
 
     estimate: dict
     standard_error: dict
-    residual_rms: dict  # segment -> rms of measured - predicted, in `unit`
+    residual_rms: dict  # segment -> rms of measured - predicted, in the signal's unit
     traces: dict  # segment -> (t, measured, predicted)
     signal: str  # what is compared, e.g. "q-axis current [A]"
 

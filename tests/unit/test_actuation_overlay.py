@@ -96,6 +96,19 @@ class OverlayTest(unittest.TestCase):
         self.assertEqual(diagram.model_group.spring_stiffness, 6000.0)
         self.assertEqual(diagram.model_group.rotor_inertia, 6e-5)
 
+    def test_station_plant_alone_or_plant_and_controllers(self):
+        path = write_overlay(Path(self.folder.name) / "o.yaml", {LEG: {"rotor_inertia": 7e-5}})
+        for field, controllers in (("plant", 6e-5), ("robot", 7e-5)):
+            with self.subTest(field=field):
+                config = load_station_config("climb.yaml", [f"{field}.actuation_overlay={path}"])
+                _, station = build_station(config)
+                plant = station.plant
+                actuator = plant.get_joint_actuator(plant.GetJointActuatorByName(LEG).index())
+                self.assertEqual(actuator.default_rotor_inertia(), 7e-5)
+                chain = station.chain("multiloop")
+                model = chain.actuators.rotor_inertia[chain.joint_names.index(LEG)]
+                self.assertEqual(model, controllers)
+
     def test_station_refuses_a_bad_overlay_naming_the_field(self):
         path = self.write("joints: {r2/left_leg/joint3: {inductance: 0.0}}")
         config = load_station_config("climb.yaml", [f"robot.actuation_overlay={path}"])

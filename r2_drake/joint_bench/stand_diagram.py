@@ -14,7 +14,8 @@ Modes (which loops run; the named signals drive the outermost loop's inputs):
 
 In velocity mode a series-elastic joint's measured spring torque is fed forward as current
 (`_add_load_feedforward`). Every run starts at rest in the static equilibrium under gravity
-(`_set_initial`). Plus the optional `external_torque` [N m] on the link. Gravity
+(`_set_initial`). Plus the optional `external_torque` [N m] on the link, or (`locked`) the
+link held at its start angle by a stiff clamp, as a calibration fixture holds it. Gravity
 compensation in impedance mode is `StandGravity` (exact). A signal is a (ticks, size)
 array sampled at the plant period (held in between) or a constant vector. The plant is
 discrete at the electrics period; a loop running slower (wrists, fingers at 500 Hz) gets a
@@ -40,7 +41,7 @@ from pydrake.trajectories import PiecewisePolynomial
 from r2_drake import layout
 from r2_drake.joint_bench.stand import StandJoint, add_stand
 from r2_drake.joint_bench.stand_gravity import StandGravity
-from r2_drake.model.actuation import ActuationConfig
+from r2_drake.model.actuation import ActuationConfig, ActuatorGroup
 from r2_drake.multiloop import ActuatorModel, CurrentLoop, VelocityLoop
 from r2_drake.multiloop.voltage_latch import VoltageLatch
 from r2_drake.multiloop.wiring import (
@@ -53,6 +54,8 @@ from r2_drake.plant.linear_sensors import add_linear_sensors
 from r2_drake.plant.motor_electrics import MotorElectrics
 from r2_drake.plant.motor_encoder import MotorEncoder
 from r2_drake.plant.phase_current_sensor import PhaseCurrentSensor
+
+CLAMP_STIFFNESS = 100.0  # a locked link's clamp, in spring stiffnesses
 
 MODE_INPUTS = {
     "current": ("current_desired",),
@@ -90,13 +93,15 @@ class StandDiagram:
 
     `log` names the signals to record (always `state`, the plant's [q, v]): any driven
     signal, or state, voltage, motor_current, voltage_saturated, position_measured,
+    the drivers' sensed, encoder and phase_currents vectors (`layout`),
     hardstop_active (not in current mode), and in impedance mode torque_desired,
     feedback_torque, feedback_saturated, torque_measured, gravity_torque.
     """
 
     def __init__(self, stand: StandJoint, *, mode: str, gains, actuation: ActuationConfig,
                  plant_config: PlantConfig, signals: dict, initial_angle: float,
-                 log=("state",)):
+                 log=("state",), model_group: ActuatorGroup | None = None,
+                 locked: bool = False):
         if mode not in MODE_INPUTS:
             raise ValueError(f"mode {mode!r} unknown; allowed: {list(MODE_INPUTS)}")
         if mode == "impedance" and not stand.series_elastic:
@@ -139,10 +144,11 @@ class StandDiagram:
                                     config=sensors, series_elastic=elastic)
         driver = dict(sensed=linear.sensed, encoder=encoder.get_encoder_output_port(),
                       phase_currents=phases.get_phase_currents_output_port())
-        model = ActuatorModel.from_groups([stand.group], position_lower=[stand.lower],
+        self.model_group = model_group or stand.group
+        model = ActuatorModel.from_groups([self.model_group], position_lower=[stand.lower],
                                           position_upper=[stand.upper])
         latch = gains.current.period != self.period
-        logs = {"state": state,
+        logs = {"state": state, **driver,
                 "motor_current": self.electrics.get_motor_current_output_port(),
                 "voltage_saturated": self.electrics.get_voltage_saturated_output_port(),
                 "position_measured": linear.position_measured}
@@ -183,7 +189,8 @@ class StandDiagram:
             connect_driver_signals(builder, loops, **driver)
             drive("desired_state", loops.position.get_desired_state_input_port())
         else:
-            loops = self._inner_loops(builder, gains, model, mode, latch, stand, driver)
+            loops = self._inner_loops(builder, gains, model, mode, latch, stand, driver,
+                                      self.model_group)
             if mode == "current":
                 drive_fields(layout.velocity(1), MODE_INPUTS["current"],
                              loops.current.get_current_command_input_port())
@@ -195,6 +202,10 @@ class StandDiagram:
         builder.Connect(loops.voltage, self.electrics.get_bridge_voltage_input_port())
         logs["voltage"] = loops.voltage
         self.loops = loops
+        if locked and "external_torque" in signals:
+            raise ValueError("a locked link takes no external_torque (the clamp holds it)")
+        if locked:
+            self._add_clamp(builder, plant, stand, initial_angle)
         if "external_torque" in signals:
             # A torque on the link moves motor and spring coordinates alike: J^T = [1, 1].
             spread = builder.AddSystem(MatrixGain(np.ones((plant.num_velocities(), 1))))
@@ -213,7 +224,28 @@ class StandDiagram:
         self._set_initial(initial_angle)
 
     @staticmethod
-    def _inner_loops(builder, gains, model, mode, latch, stand, driver):
+    def _add_clamp(builder, plant, stand, angle):
+        """The link held at `angle` [rad] by a torsional clamp to the world: stiffness
+        CLAMP_STIFFNESS times the spring's, critically damped on the link's inertia (C++
+        gains on the state, into the applied generalized force, [1, 1] as any link torque).
+        Stiff enough that the link moves 1 % of the spring's deflection; its mode stays far
+        below the plant's explicit-force limit 2 / T (`models/README.md`, "Identification")."""
+        k = CLAMP_STIFFNESS * stand.group.spring_stiffness
+        d = 2.0 * np.sqrt(k * stand.link_inertia)
+        nq = plant.num_positions()
+        gain = np.zeros((plant.num_velocities(), plant.num_multibody_states()))
+        gain[:, :nq] = -k
+        gain[:, nq:] = -d
+        clamp = builder.AddNamedSystem("clamp", MatrixGain(gain))
+        hold = builder.AddSystem(ConstantVectorSource(np.full(plant.num_velocities(), k * angle)))
+        total = builder.AddSystem(Adder(2, plant.num_velocities()))
+        builder.Connect(plant.get_state_output_port(), clamp.get_input_port())
+        builder.Connect(clamp.get_output_port(), total.get_input_port(0))
+        builder.Connect(hold.get_output_port(), total.get_input_port(1))
+        builder.Connect(total.get_output_port(), plant.get_applied_generalized_force_input_port())
+
+    @staticmethod
+    def _inner_loops(builder, gains, model, mode, latch, stand, driver, model_group):
         """CurrentLoop (and, in velocity mode, the VelocityLoop feeding it) on their own,
         reading the drivers' signals."""
         series_elastic = stand.series_elastic
@@ -228,7 +260,7 @@ class StandDiagram:
                 [gains.velocity], model, series_elastic=series_elastic))
             command = velocity.get_bundle_output_port()
             if series_elastic:
-                command = StandDiagram._add_load_feedforward(builder, stand, command,
+                command = StandDiagram._add_load_feedforward(builder, model_group, command,
                                                              velocity.layout, driver["sensed"])
             builder.Connect(command, current.get_current_command_input_port())
             builder.Connect(driver["sensed"], velocity.get_sensed_input_port())
@@ -245,13 +277,13 @@ class StandDiagram:
                           load_feedforward=velocity is not None and series_elastic)
 
     @staticmethod
-    def _add_load_feedforward(builder, stand, command, fields, sensed):
+    def _add_load_feedforward(builder, group, command, fields, sensed):
         """`command` (the VelocityLoop's bundle) plus, in its current_desired field, the
         current whose torque balances the measured spring torque, k_s deflection / (N k_t)
         (a C++ gain and adder). Without it the link's inertia, reacting through the spring,
         loads the motor several times harder than its friction does on the heavy links
-        (waist, leg joint1, shoulder joint1), and the test would measure that instead."""
-        group = stand.group
+        (waist, leg joint1, shoulder joint1), and the test would measure that instead. The
+        figures are the controllers' (`group`)."""
         gain = builder.AddSystem(MatrixGain(
             group.spring_stiffness / (group.gear_ratio * group.torque_constant)
             * fields.selector("current_desired").T

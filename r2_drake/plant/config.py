@@ -161,3 +161,6 @@ class PlantConfig:
     sensors: SensorConfig = dataclasses.field(default_factory=SensorConfig)
     camera: CameraConfig = dataclasses.field(default_factory=CameraConfig)
     grasp: GraspLatchConfig = dataclasses.field(default_factory=GraspLatchConfig)
+    # An actuation overlay file (r2_drake.model.actuation_overlay) applied to the plant
+    # alone: the true drives differ from the controllers' model; "": none.
+    actuation_overlay: str = ""

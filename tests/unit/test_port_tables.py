@@ -33,9 +33,12 @@ class PortTablesTest(unittest.TestCase):
     def test_the_table_is_what_a_station_exports(self):
         for mode in ("robodyn", "external"):
             with self.subTest(mode=mode):
-                # interact's station, with its person and the load cells: every port.
-                config = dataclasses.replace(load_station_config("interact.yaml"),
-                                             drive_commands=mode)
+                # interact's station (its person, the load cells) beside a handrail (the
+                # gripper cameras and latch): every port.
+                config = load_station_config("interact.yaml")
+                config = dataclasses.replace(
+                    config, drive_commands=mode,
+                    world=dataclasses.replace(config.world, handrails=[[2.0, 0.0, 0.0, 0.0]]))
                 station = add_station(DiagramBuilder(), config)
                 diagram = station.diagram
                 outputs = {diagram.get_output_port(i).get_name()

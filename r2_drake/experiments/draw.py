@@ -20,56 +20,44 @@ to the board); after the last lap the press is ramped down and the pen lifted. P
 RoboDyn's base frame; RoboDyn's rigid model has no pen, so each goal is for the gripper tip
 frame, offset back along the pen, and the press wrench is applied there.
 
-Every RoboDyn period the script also samples the plant (`observe`): positions (for Jacobians after
-the run), the pen tip in the board face frame, and the board's contact force on the pen;
-these go to the MCAP log as `/pen` as well. Metrics and the stop-force definition:
-`draw_analysis`. Geometry and assumptions: diagrams/draw.yaml, models/README.md ("Draw
-experiment").
+The script decides from what R2 senses: the pen's landing from the leg's six-axis load cell
+(`observe`: the force along the pen, its tare taken with the pen still in the air in front of
+the board), and it plans from the stanchion's and the board's design poses (the config) and
+RoboDyn's kinematics; the board's friction is a parameter (`DrawParams.friction_coefficient`,
+the nominal figure of models/README.md), not read from the simulator. The plant's truth (the
+pen tip, the board's force on the pen) measures the run: `draw_analysis`. Geometry and
+assumptions: diagrams/draw.yaml, models/README.md ("Draw experiment").
 """
-
-import dataclasses
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from r2_drake.experiments.draw_analysis import (
-    PenSamples,
-    distance_to_outline,
-    rectangle_corners,
-    stop_forces,
-    write_plots,
-)
+from r2_drake.experiments.draw_analysis import analyse, rectangle_corners
 from r2_drake.experiments.draw_params import DrawParams
-from r2_drake.experiments.experiment import Analysis, Result, Script, run_experiment
+from r2_drake.experiments.experiment import Result, Script, run_experiment
 from r2_drake.experiments.harness import ExperimentHarness
-from r2_drake.io.summary import Metric
-from r2_drake.model.pen import PEN_BODY, PEN_MODEL, PEN_TIP_FRAME, PenConfig
+from r2_drake.model.pen import PenConfig
+from r2_drake.model.world import whiteboard_face
 from r2_drake.robodyn.kinematics.goals import CartesianGoal
 from r2_drake.robodyn.kinematics.inverse_kinematics import IkNode
 from r2_drake.station import StationConfig
 
 
 class DrawScript(Script):
-    """Submits the approach, the laps and the lift; `observe` samples the pen every period."""
+    """Submits the approach, the laps and the lift; `observe` reads the load cell."""
 
     def __init__(self, harness: ExperimentHarness, params: DrawParams):
         super().__init__(harness)
         station = harness.station
-        self._harness = harness
-        plant, self._plant_context = self.world.ground_truth()
-        self._plant = plant
         robot = station.config.robot
+        self._log = harness.log
         self.gripper = robot.pen_gripper
         self.leg = self.gripper.split("/gripper/")[0]
         self.leg_joints = [n for n in station.columns("position_measured")
                            if n.startswith(self.leg + "/")]
-        board = plant.GetModelInstanceByName(station.world.whiteboard)
-        ctx = self._plant_context
-        self.X_WF = plant.GetFrameByName("face", board).CalcPoseInWorld(ctx)
-        self.tip_frame = plant.GetFrameByName(PEN_TIP_FRAME)
-        self._pen_body = plant.GetBodyByName(PEN_BODY, plant.GetModelInstanceByName(PEN_MODEL))
-        X_WB = self.world.frame_pose(robot.base_frame)
-        X_WG = self.world.frame_pose(self.gripper)
+        self.X_WF = whiteboard_face(station.config.world)  # the board where it was mounted
+        X_WB = robot.stanchion_transform()
+        X_WG = X_WB @ self.robot.commanded_frame_pose(robot.base_frame, self.gripper)
         self._X_BW = X_WB.inverse()
         pen = PenConfig()
         self._X_GT = RigidTransform([0.0, 0.0, pen.protrusion])
@@ -77,21 +65,21 @@ class DrawScript(Script):
         # (the board, 50 times stiffer than the felt, is left out; the integrator takes it).
         self.press_depth = params.press_force / pen.point_stiffness
         self.press = 0.0  # N, the press force currently commanded
-        self.friction = _friction(station, self._pen_body, board) \
-            if params.friction_feedforward else 0.0
+        self.friction = params.friction_coefficient if params.friction_feedforward else 0.0
         # Pen normal to the board (tip z = -face z), roll about the pen kept from the start.
         z = -self.X_WF.rotation().matrix()[:, 2]
         x = X_WG.rotation().matrix()[:, 0]
         x = (x - (x @ z) * z) / np.linalg.norm(x - (x @ z) * z)
         self._R_WT = RotationMatrix(np.column_stack([x, np.cross(z, x), z]))
+        self._cell = _PenLoadCell(self.robot, robot.base_frame, self.leg, self.gripper)
         self.corners = rectangle_corners(params.center, params.size)
         self.params = params
         self._duration = params.side_duration or None
         self._free = self.leg_joints
-        self._stage, self._plan, self.laps_done, self._normal = "approach", None, 0, 0.0
+        self._stage, self._plan, self.laps_done = "approach", None, 0
         self.settle_wait = float("nan")  # s, approach done to first lap (nan: not reached)
         self._pressed_since = self._approach_done = None
-        self._rows = {k: [] for k in ("t", "q", "tip", "force", "phase")}
+        self.times, self.phases, self.normals = [], [], []  # per period: t, phase, sensed N
 
     def _goal(self, xy, height):
         """The Cartesian goal putting the pen tip at board point (x, y, height)."""
@@ -102,8 +90,14 @@ class DrawScript(Script):
 
     def run(self):
         params, c = self.params, self.corners
-        if not (yield from self._follow([self._goal(c[0], params.approach_distance),
-                                         self._goal(c[0], -self.press_depth)], "approach")):
+        if not (yield from self._follow([self._goal(c[0], params.approach_distance)],
+                                        "approach")):
+            return
+        self._stage = "tare"  # still in the air: what the cell reads without contact
+        yield params.tare_time
+        self._cell.tare()
+        self._stage = "press"
+        if not (yield from self._follow([self._goal(c[0], -self.press_depth)], "press")):
             return
         self._stage, self._approach_done = "settle", self.robot.time
         while not self._settled(self.robot.time):
@@ -175,9 +169,9 @@ class DrawScript(Script):
         return 1.0 if ramp <= 0 else float(np.clip((t - since) / ramp, 0.0, 1.0))
 
     def _settled(self, t) -> bool:
-        """Ramps the press up; True once it has held for settle_time (or settle_timeout
-        passed)."""
-        params, normal = self.params, self._normal
+        """Ramps the press up; True once the sensed press has held for settle_time (or
+        settle_timeout passed)."""
+        params, normal = self.params, self.normals[-1]
         ramp = self._ramp(self._approach_done, t)
         self._set_press(params.press_force * ramp)
         if normal <= params.contact_threshold:
@@ -192,51 +186,44 @@ class DrawScript(Script):
         return False
 
     def observe(self, t: float) -> None:
-        """Samples the pen: tip in the board face frame, the board's force on it."""
-        phase = {"approach": 0, "settle": 0, "lap": 1}.get(self._stage, 2)
-        plant, ctx = self._plant, self._plant_context
-        X_FW = self.X_WF.inverse()
-        tip = X_FW @ self.tip_frame.CalcPoseInWorld(ctx).translation()
-        force_W = np.zeros(3)
-        results = plant.get_contact_results_output_port().Eval(ctx)
-        pen = self._pen_body.index()
-        for i in range(results.num_point_pair_contacts()):
-            info = results.point_pair_contact_info(i)
-            if info.bodyB_index() == pen:
-                force_W += info.contact_force()
-            elif info.bodyA_index() == pen:
-                force_W -= info.contact_force()
-        force = X_FW.rotation() @ force_W
-        for key, value in (("t", t), ("q", plant.GetPositions(ctx)), ("tip", tip),
-                           ("force", force), ("phase", phase)):
-            self._rows[key].append(value)
-        self._harness.log.log_fields("/pen", t, ["x", "y", "z"], tip=tip, force=force)
-        self._normal = float(force[2])
+        """Reads the load cell: the pen's press as sensed (0 before the tare)."""
+        phase = {"lap": 1, "unpress": 2, "lift": 2}.get(self._stage, 0)
+        normal = self._cell.press(tare=self._stage == "tare")
+        self.times.append(t)
+        self.phases.append(phase)
+        self.normals.append(normal)
+        self._log.log_fields("/pen", t, ["sensed_normal"], force=[normal])
 
-    def samples(self) -> PenSamples:
-        return PenSamples(*(np.array(self._rows[k]) for k in ("t", "q", "tip", "force",
-                                                              "phase")))
+
+class _PenLoadCell:
+    """The leg's six-axis load cell as a pen-force sensor: the force along the pen [N], the
+    cell's reading less its tare (the mean over the readings taken in the air, which holds
+    the foot's and pen's weight). The cell and the gripper are one rigid part, so the pen's
+    axis (the gripper's z) is fixed in the cell frame: from RoboDyn's model."""
+
+    def __init__(self, robot, base: str, leg: str, gripper: str):
+        self._robot = robot
+        cell = f"{leg}/ati"
+        columns = robot.station.columns("load_cell_wrench")
+        self._force = [columns.index(f"{cell}/{axis}") for axis in ("fx", "fy", "fz")]
+        ik, q = robot.inverse_kinematics(base), robot.read("position_command")
+        R_CG = (ik.frame_pose(q, cell).inverse() @ ik.frame_pose(q, gripper)).rotation()
+        self._axis = R_CG.matrix()[:, 2]
+        self._in_air, self._tare = [], None
+
+    def press(self, tare: bool) -> float:
+        force = self._robot.read("load_cell_wrench")[self._force]
+        if tare:
+            self._in_air.append(force)
+        return 0.0 if self._tare is None else float((force - self._tare) @ self._axis)
+
+    def tare(self) -> None:
+        self._tare = np.mean(self._in_air, axis=0)
 
 
 def _side_time(d: float, v: float, a: float) -> float:
     """Rest-to-rest trapezoid duration over d (m) at limits v (m/s), a (m/s^2)."""
     return d / v + v / a if d > v * v / a else 2.0 * np.sqrt(d / a)
-
-
-def _friction(station, pen_body, board) -> float:
-    """The pen-board friction coefficient as Drake combines the two contact materials
-    (dynamic coefficients, 2 a b / (a + b))."""
-    plant, inspector = station.plant, station.scene_graph.model_inspector()
-
-    def mu(body):
-        (geometry, *_) = plant.GetCollisionGeometriesForBody(body)
-        props = inspector.GetProximityProperties(geometry)
-        return props.GetProperty("material", "coulomb_friction").dynamic_friction()
-
-    (board_body,) = [plant.get_body(i) for i in plant.GetBodyIndices(board)
-                     if plant.GetCollisionGeometriesForBody(plant.get_body(i))]
-    a, b = mu(pen_body), mu(board_body)
-    return 2 * a * b / (a + b) if a + b > 0 else 0.0
 
 
 def time_budget(config: StationConfig, params: DrawParams) -> float:
@@ -247,11 +234,14 @@ def time_budget(config: StationConfig, params: DrawParams) -> float:
     if params.side_duration:
         side = [max(s, params.side_duration) for s in side]
     reach = (2 * _side_time(0.3, v, a) + _side_time(params.approach_distance, v, a)
-             + params.settle_timeout + params.press_ramp_time)
+             + params.tare_time + params.settle_timeout + params.press_ramp_time)
     return 1.5 * (params.laps * (sum(side) + 0.2) + reach) + 2.0
 
 
 def check_setup(config: StationConfig) -> None:
+    if config.robot.floating:
+        raise ValueError("robot.floating = true; the draw experiment plans from the "
+                         "stanchion's pose (robot.stanchion_pose): set it false")
     if not config.robot.pen_gripper:
         raise ValueError("robot.pen_gripper is empty; the draw experiment needs a pen")
     if not config.world.whiteboard:
@@ -269,73 +259,9 @@ def run(*, config: StationConfig, out, params: DrawParams | None = None,
     params = params or DrawParams()
     params.check()
     check_setup(config)
+    period = config.robodyn_period
     return run_experiment(
-        name, config, out, script=lambda h: DrawScript(h, params), analyse=_analyse,
+        name, config, out, script=lambda h: DrawScript(h, params), analyse=analyse,
         end_time=time_budget(config, params), record_html=record_html,
+        extra_series=[("truth_plant_state", period), ("truth_pen_contact_force", period)],
         title=lambda script: f"{name}: {script.laps_done}/{params.laps} laps")
-
-
-def _analyse(harness, script: DrawScript) -> Analysis:
-    params, samples = script.params, script.samples()
-    message = script.message
-    if not message and script.laps_done < params.laps:
-        message = (f"time budget {harness.time:.1f} s ran out after {script.laps_done} "
-                   "laps")
-    plots = write_plots(harness.out, harness, samples, script.leg_joints, script.corners,
-                        _path_error(samples, script), params.contact_threshold)
-    return Analysis(_metrics(harness, script, samples, params, harness.station.config),
-                    {path.stem: path for path in plots},
-                    {"params": dataclasses.asdict(params)}, message)
-
-
-def _path_error(samples: PenSamples, supervisor: DrawScript) -> np.ndarray:
-    return distance_to_outline(samples.tip[:, :2], supervisor.corners)
-
-
-def _metrics(harness, supervisor: DrawScript, samples: PenSamples, params: DrawParams,
-             config: StationConfig) -> dict:
-    drawing = samples.phase == 1
-    error = _path_error(samples, supervisor)[drawing]
-    normal = samples.force[drawing, 2]
-    fb, lim = harness.series("feedback_torque"), harness.series("torque_limit")
-    cols = [fb.names.index(n) for n in supervisor.leg_joints]
-    n = min(len(fb.t), len(lim.t))
-    ratio = np.abs(fb.values[:n, cols]) / np.maximum(lim.values[:n, cols], 1e-12)
-    nan = float("nan")
-    stop, weakest = nan, nan
-    if drawing.any():
-        rows = np.searchsorted(lim.t, samples.t[drawing]).clip(0, len(lim.t) - 1)
-        plant, _ = harness.world.ground_truth()
-        joints = [plant.GetJointByName(f"{j}/spring") for j in supervisor.leg_joints]
-        stop, weakest = stop_forces(
-            plant, supervisor.tip_frame, [j.velocity_start() for j in joints],
-            supervisor.X_WF, dataclasses.replace(samples, q=samples.q[drawing]),
-            lim.values[rows][:, cols])
-
-    def stat(fn, values):
-        return float(fn(values)) if len(values) else nan
-
-    return {
-        "laps": Metric.at_least(supervisor.laps_done, params.laps),
-        # The first lap waits for a settled press; at the timeout it starts anyway (fails).
-        "settle_wait_s": Metric(supervisor.settle_wait, "s", f"< {params.settle_timeout}",
-                                supervisor.settle_wait < params.settle_timeout - 1e-9),
-        "rms_path_error_m": Metric.at_most(stat(lambda e: np.sqrt(np.mean(e**2)), error),
-                                           params.rms_path_error_target, "m"),
-        "max_path_error_m": Metric.at_most(stat(np.max, error), params.max_path_error_target,
-                                           "m"),
-        "contact_fraction": Metric.at_least(stat(np.mean, normal > params.contact_threshold),
-                                            params.contact_fraction_target),
-        "mean_contact_force_n": Metric(stat(np.mean, normal), "N"),
-        "max_contact_force_n": Metric(stat(np.max, normal), "N"),
-        # The ratio is clipped at 1, so the target is strict: 1 means the feedback saturated.
-        "max_feedback_torque_ratio": Metric(float(ratio.max()), "", "< 1",
-                                            bool(ratio.max() < 1.0)),
-        "max_feedback_torque_ratio_drawing": Metric(
-            stat(np.max, ratio[np.searchsorted(fb.t[:n], samples.t[drawing]).clip(0, n - 1)])),
-        "stop_force_n": Metric.at_most(stop, params.stop_force_target, "N"),
-        "stop_force_weakest_n": Metric(weakest, "N"),
-        "robodyn_rate_hz": Metric(1.0 / config.robodyn_period, "Hz"),
-        "real_time_factor": Metric(harness.real_time_factor),
-        "sim_time_s": Metric(harness.time, "s"),
-    }

@@ -1,4 +1,5 @@
-"""What the draw experiment measures, from the samples its supervisor takes of the plant.
+"""What the draw experiment measures: the plant's truth at each of the script's RoboDyn
+periods (`truth_plant_state`, `truth_pen_contact_force`), against its targets.
 
 Path error: the pen tip's position projected on the board plane (face frame x, y) against the
 rectangle's outline: at each sample, the distance from the projected tip to the nearest
@@ -28,6 +29,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from r2_drake.experiments.experiment import Analysis
 from r2_drake.io.plots import (
     plot_contact_force,
     plot_gains,
@@ -35,11 +37,13 @@ from r2_drake.io.plots import (
     plot_torque_against_limit,
     plot_tracking_error,
 )
+from r2_drake.io.summary import Metric
+from r2_drake.model.pen import PEN_TIP_FRAME
 
 
 @dataclasses.dataclass(frozen=True)
 class PenSamples:
-    """The supervisor's samples, one row per RoboDyn period."""
+    """The truth at the script's periods, one row per RoboDyn period."""
 
     t: np.ndarray  # s, (T,)
     q: np.ndarray  # plant positions, (T, nq)
@@ -162,3 +166,86 @@ def write_plots(out, harness, samples: PenSamples, leg_joints, corners, path_err
         ["normal (board on pen)", "friction (in plane)"], limit=contact_threshold,
         title="Contact force at the pen (dashed: the 'in contact' threshold)"))
     return files
+
+
+def true_samples(harness, script) -> PenSamples:
+    """The pen tip and the board's force on it, in the face frame, by the plant's truth at
+    each period the script observed (the recorded sample nearest its time)."""
+    plant, _ = harness.world.ground_truth()
+    context = plant.CreateDefaultContext()
+    tip_frame = plant.GetFrameByName(PEN_TIP_FRAME)
+    X_FW = script.X_WF.inverse()
+    state, force = harness.series("truth_plant_state"), harness.series("truth_pen_contact_force")
+    t = np.array(script.times)
+    rows = np.abs(state.t[None, :] - t[:, None]).argmin(axis=1)
+    q, tips, forces = [], [], []
+    for row in rows:
+        plant.SetPositionsAndVelocities(context, state.values[row])
+        q.append(plant.GetPositions(context))
+        tips.append(X_FW @ tip_frame.CalcPoseInWorld(context).translation())
+        forces.append(X_FW.rotation() @ force.values[row, :3])
+    return PenSamples(t, np.array(q), np.array(tips), np.array(forces),
+                      np.array(script.phases))
+
+
+def analyse(harness, script) -> Analysis:
+    params, samples = script.params, true_samples(harness, script)
+    message = script.message
+    if not message and script.laps_done < params.laps:
+        message = (f"time budget {harness.time:.1f} s ran out after {script.laps_done} "
+                   "laps")
+    path_error = distance_to_outline(samples.tip[:, :2], script.corners)
+    plots = write_plots(harness.out, harness, samples, script.leg_joints, script.corners,
+                        path_error, params.contact_threshold)
+    return Analysis(metrics(harness, script, samples, path_error),
+                    {path.stem: path for path in plots},
+                    {"params": dataclasses.asdict(params)}, message)
+
+
+def metrics(harness, script, samples: PenSamples, path_error: np.ndarray) -> dict:
+    params, config = script.params, harness.station.config
+    drawing = samples.phase == 1
+    error = path_error[drawing]
+    normal = samples.force[drawing, 2]
+    fb, lim = harness.series("feedback_torque"), harness.series("torque_limit")
+    cols = [fb.names.index(n) for n in script.leg_joints]
+    n = min(len(fb.t), len(lim.t))
+    ratio = np.abs(fb.values[:n, cols]) / np.maximum(lim.values[:n, cols], 1e-12)
+    nan = float("nan")
+    stop, weakest = nan, nan
+    if drawing.any():
+        rows = np.searchsorted(lim.t, samples.t[drawing]).clip(0, len(lim.t) - 1)
+        plant, _ = harness.world.ground_truth()
+        joints = [plant.GetJointByName(f"{j}/spring") for j in script.leg_joints]
+        stop, weakest = stop_forces(
+            plant, plant.GetFrameByName(PEN_TIP_FRAME), [j.velocity_start() for j in joints],
+            script.X_WF, dataclasses.replace(samples, q=samples.q[drawing]),
+            lim.values[rows][:, cols])
+
+    def stat(fn, values):
+        return float(fn(values)) if len(values) else nan
+
+    return {
+        "laps": Metric.at_least(script.laps_done, params.laps),
+        # The first lap waits for a settled press; at the timeout it starts anyway (fails).
+        "settle_wait_s": Metric(script.settle_wait, "s", f"< {params.settle_timeout}",
+                                script.settle_wait < params.settle_timeout - 1e-9),
+        "rms_path_error_m": Metric.at_most(stat(lambda e: np.sqrt(np.mean(e**2)), error),
+                                           params.rms_path_error_target, "m"),
+        "max_path_error_m": Metric.at_most(stat(np.max, error), params.max_path_error_target,
+                                           "m"),
+        "contact_fraction": Metric.at_least(stat(np.mean, normal > params.contact_threshold),
+                                            params.contact_fraction_target),
+        "mean_contact_force_n": Metric(stat(np.mean, normal), "N"),
+        "max_contact_force_n": Metric(stat(np.max, normal), "N"),
+        # The ratio is clipped at 1, so the target is strict: 1 means the feedback saturated.
+        "max_feedback_torque_ratio": Metric(float(ratio.max()), "", "< 1",
+                                            bool(ratio.max() < 1.0)),
+        "max_feedback_torque_ratio_drawing": Metric(
+            stat(np.max, ratio[np.searchsorted(fb.t[:n], samples.t[drawing]).clip(0, n - 1)])),
+        "stop_force_n": Metric.at_most(stop, params.stop_force_target, "N"),
+        "stop_force_weakest_n": Metric(weakest, "N"),
+        "robodyn_rate_hz": Metric(1.0 / config.robodyn_period, "Hz"),
+        "real_time_factor": Metric(harness.real_time_factor),
+        "sim_time_s": Metric(harness.time, "s"),
+    }

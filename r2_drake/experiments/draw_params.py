@@ -19,9 +19,13 @@ class DrawParams:
     press_force: float = 4.0
     press_ramp_time: float = 0.2  # s, the press force ramps up (and at the end down) this long
     # The board's friction on the pen, mu * press_force against the motion, is fed forward in
-    # the contact wrench along the side being drawn (mu: the pen's and the board's contact
-    # materials as Drake combines them); False: the feedback alone carries it.
+    # the contact wrench along the side being drawn; False: the feedback alone carries it.
     friction_feedforward: bool = True
+    # mu the script believes: the nominal figure, the pen's felt (0.1) on the board (0.2)
+    # combined as Drake does, 2 a b / (a + b) (models/README.md, "Draw experiment"); the
+    # plant's own contact materials are the truth, which a sweep may set apart from it.
+    friction_coefficient: float = 0.133
+    tare_time: float = 0.2  # s, still in the air before pressing: the load cell's tare
     approach_distance: float = 0.03  # m, pen off the board before pressing and after lifting
     # s: the first lap starts once the pen has pressed (normal force above contact_threshold)
     # this long without a break, as a person lets the pen land before drawing; the landing
@@ -46,10 +50,11 @@ class DrawParams:
         if len(self.size) != 2 or not all(s > 0 for s in self.size):
             raise ValueError(f"size = {self.size}; expected [a, b] (m), both > 0")
         for field in ("press_force", "press_ramp_time", "side_duration", "contact_threshold",
-                      "settle_time"):
+                      "settle_time", "friction_coefficient"):
             if not getattr(self, field) >= 0:
                 raise ValueError(f"{field} = {getattr(self, field)}; must be >= 0")
-        for field in ("approach_distance", "settle_timeout", "rms_path_error_target",
+        for field in ("approach_distance", "settle_timeout", "tare_time",
+                      "rms_path_error_target",
                       "max_path_error_target",
                       "contact_fraction_target", "stop_force_target"):
             if not getattr(self, field) > 0:

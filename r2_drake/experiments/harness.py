@@ -64,6 +64,7 @@ MCAP_TOPICS = {
     "/load_cells": {"wrench": "load_cell_wrench"},
     "/contact_force": {"force": "truth_obstacle_contact_force"},
     "/tap": {"force": "truth_tap_force"},
+    "/pen_contact": {"force": "truth_pen_contact_force"},
 }
 
 

@@ -72,12 +72,27 @@ def add_world(plant, config: WorldConfig | None = None) -> World:
 def grasp_map(config: WorldConfig) -> dict[str, RigidTransform]:
     """X_WG of every grasp target's `grasp` frame as the config lays them out: the map an
     operator gives the robot (the design's geometry, not a measurement)."""
+    plant, context, world = _laid_out(config)
+    return {name: plant.GetFrameByName("grasp", plant.GetModelInstanceByName(instance))
+            .CalcPoseInWorld(context) for name, instance in world.grasp_targets.items()}
+
+
+def whiteboard_face(config: WorldConfig) -> RigidTransform:
+    """X_WF of the whiteboard's writing face as the config lays it out (its design pose);
+    ValueError if the world has no whiteboard."""
+    plant, context, world = _laid_out(config)
+    if world.whiteboard is None:
+        raise ValueError("world.whiteboard is empty; there is no board face")
+    return plant.GetFrameByName("face", plant.GetModelInstanceByName(world.whiteboard)) \
+        .CalcPoseInWorld(context)
+
+
+def _laid_out(config: WorldConfig):
+    """A plant of the world alone (no robot), finalized, with its default context."""
     plant = MultibodyPlant(0.0)
     world = add_world(plant, config)
     plant.Finalize()
-    context = plant.CreateDefaultContext()
-    return {name: plant.GetFrameByName("grasp", plant.GetModelInstanceByName(instance))
-            .CalcPoseInWorld(context) for name, instance in world.grasp_targets.items()}
+    return plant, plant.CreateDefaultContext(), world
 
 
 def _add_fixed_model(plant, kind: str, name: str, X_WM: RigidTransform) -> None:

@@ -10,6 +10,7 @@ import math
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load
+from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import SimulatorConfig
 
 from r2_drake.config_paths import load_with_overrides
@@ -53,6 +54,11 @@ class RobotConfig:
     # An actuation overlay file (r2_drake.model.actuation_overlay) applied to the plant and
     # the controllers' model alike (a calibrated robot); "": none.
     actuation_overlay: str = ""
+
+    def stanchion_transform(self) -> RigidTransform:
+        """X_W_base of a welded robot: `stanchion_pose` as a transform."""
+        pose = self.stanchion_pose
+        return RigidTransform(RollPitchYaw(pose[3:]), pose[:3])
 
 
 @dataclasses.dataclass

@@ -3,7 +3,6 @@ offload, every motor's electrics and the drivers' sensors."""
 
 import dataclasses
 
-from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import AddMultibodyPlant
 
 from r2_drake.model import add_r2
@@ -100,10 +99,7 @@ def add_plant(builder, config: StationConfig, actuation: ActuationConfig) -> Pla
     plant, scene_graph = AddMultibodyPlant(config.plant.multibody, builder)
     world = add_world(plant, config.world)
     robot = config.robot
-    X_WB = None
-    if not robot.floating:
-        pose = robot.stanchion_pose
-        X_WB = RigidTransform(RollPitchYaw(pose[3:]), pose[:3])
+    X_WB = None if robot.floating else robot.stanchion_transform()
     r2 = add_r2(plant, variant=robot.variant, series_elastic=True,
                 base_frame=None if robot.floating else robot.base_frame, X_WB=X_WB,
                 actuation=actuation)

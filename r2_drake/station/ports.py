@@ -17,6 +17,7 @@ import dataclasses
 
 from pydrake.systems.primitives import MatrixGain, Multiplexer
 
+from r2_drake.model.pen import PEN_BODY, PEN_MODEL
 from r2_drake.plant.contact_force_sensor import ContactForceSensor
 from r2_drake.plant.drive_index import actuator_names
 from r2_drake.plant.fault_injector import FaultInjector
@@ -118,6 +119,9 @@ PORTS = (
              "contact force on the person's forearm", when="with an obstacle"),
     PortSpec("truth_tap_force", "output", "fx fy fz", "N", "5 kHz",
              "the person's tap on R2", when="with an obstacle"),
+    PortSpec("truth_pen_contact_force", "output", "fx fy fz norm", "N", "5 kHz",
+             "the board's contact force on the pen (world frame)",
+             when="with a pen and a whiteboard"),
 )
 
 
@@ -201,6 +205,14 @@ def export_sensing(builder, side, chains, bridge_voltage, bridge_open, config,
                ("fx", "fy", "fz", "norm"))
         export("truth_tap_force", side.obstacle.tap.get_force_output_port(),
                ("fx", "fy", "fz"))
+    if config.robot.pen_gripper and side.world.whiteboard:
+        pen = plant.GetBodyByName(PEN_BODY, plant.GetModelInstanceByName(PEN_MODEL))
+        sensor = builder.AddNamedSystem("pen_contact_force", ContactForceSensor(
+            plant, pen, plant.GetModelInstanceByName(side.world.whiteboard)))
+        builder.Connect(plant.get_contact_results_output_port(),
+                        sensor.get_contact_results_input_port())
+        export("truth_pen_contact_force", sensor.get_contact_force_output_port(),
+               ("fx", "fy", "fz", "norm"))
     return columns, ports
 
 

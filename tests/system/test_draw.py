@@ -5,18 +5,14 @@ station (one 20 x 15 mm rectangle, about 4.5 s of simulated time; the diagram ru
 import dataclasses
 import json
 import tempfile
-import types
 import unittest
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry import AddContactMaterial, Box, ProximityProperties
-from pydrake.math import RigidTransform
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, CoulombFriction
-from pydrake.multibody.tree import SpatialInertia
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
-from r2_drake.experiments.draw import _friction, check_setup, run
+from r2_drake.experiments.draw import check_setup, run
 from r2_drake.experiments.draw_analysis import (
     distance_to_outline,
     holdable_force,
@@ -26,9 +22,9 @@ from r2_drake.experiments.draw_params import DrawParams, load_draw_params
 from r2_drake.io.mcap_log import read_messages
 from r2_drake.io.meshcat_recording import animation_keyframes, sets_camera
 from r2_drake.model import add_r2
-from r2_drake.model.pen import PEN_BODY, PEN_TIP_FRAME, PenConfig, add_pen
+from r2_drake.model.pen import PEN_MODEL, PEN_TIP_FRAME, PenConfig, add_pen
 from r2_drake.paths import DIAGRAMS_DIR
-from r2_drake.station import load_station_config
+from r2_drake.station import build_station, load_station_config
 
 TOPICS = ("/joint_states", "/commands", "/torques", "/gains", "/motor_currents", "/monitor",
           "/transforms", "/pen", "/faults")
@@ -93,23 +89,24 @@ class AnalysisTest(unittest.TestCase):
 
 
 class FrictionTest(unittest.TestCase):
-    def test_pen_board_friction_as_drake_combines_it(self):
-        builder = DiagramBuilder()
-        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=2e-4)
-        r2 = add_r2(plant, variant="legs")
-        add_pen(plant, plant.GetFrameByName("r2/left_leg/gripper/tip", r2),
-                PenConfig(friction=0.1))
-        board = plant.AddModelInstance("board")
-        body = plant.AddRigidBody("board", board, SpatialInertia.SolidBoxWithMass(
-            1.0, 0.1, 0.1, 0.01))
-        props = ProximityProperties()
-        AddContactMaterial(friction=CoulombFriction(0.3, 0.2), properties=props)
-        plant.RegisterCollisionGeometry(body, RigidTransform(), Box(0.1, 0.1, 0.01), "face",
-                                        props)
-        plant.Finalize()
-        side = types.SimpleNamespace(plant=plant, scene_graph=scene_graph)
-        pen = plant.GetBodyByName(PEN_BODY)
-        self.assertAlmostEqual(_friction(side, pen, board), 2 * 0.1 * 0.2 / 0.3, places=12)
+    def test_the_nominal_coefficient_is_the_plants_default(self):
+        """The script's friction coefficient (a parameter: the nominal figure) is what the
+        default plant's pen and board materials give, as Drake combines them (2 a b /
+        (a + b) of the dynamic coefficients), to its three digits."""
+        _, station = build_station(load_station_config("draw.yaml"))
+        plant, inspector = station.plant, station.scene_graph.model_inspector()
+
+        def mu(instance):
+            (body,) = [plant.get_body(i) for i in plant.GetBodyIndices(instance)
+                       if plant.GetCollisionGeometriesForBody(plant.get_body(i))]
+            (geometry, *_) = plant.GetCollisionGeometriesForBody(body)
+            return inspector.GetProximityProperties(geometry).GetProperty(
+                "material", "coulomb_friction").dynamic_friction()
+
+        a = mu(plant.GetModelInstanceByName(PEN_MODEL))
+        b = mu(plant.GetModelInstanceByName(station.world.whiteboard))
+        self.assertAlmostEqual(DrawParams().friction_coefficient, 2 * a * b / (a + b),
+                               delta=5e-4)
 
 
 class DrawConfigTest(unittest.TestCase):

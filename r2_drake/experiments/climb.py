@@ -77,6 +77,7 @@ class ClimbScript(Script):
         self.camera = CameraFrames(self.robot)
         self.base = config.robot.base_frame
         self.base_rail = config.robot.initial_grasp
+        self.gripped = {self.base: self.base_rail}  # the rail each gripper took hold of
         self.X_WB = self.map[self.base_rail]  # the base's estimate (module docstring)
         self.steps: list[StepRecord] = []
         self.base_switches = 0
@@ -199,16 +200,17 @@ class ClimbScript(Script):
             return None
         return CameraFrames.reading(seen)
 
-    def calibrate(self, leg: str):
-        """Estimate `leg`'s camera bias on the base handrail, whose grasp frame is the base
-        frame (the base gripper holds it): the camera's reading of it against its place from
-        the tip by the kinematics of the MEASURED joint angles (RoboDyn's model). A hand-eye
-        calibration on a target at a known place, as a real robot's. False if it failed."""
-        X_TG = yield from self.look(leg, self.base_rail, self.params.calibration_frames)
+    def calibrate(self, leg: str, rail: str, X_BG: RigidTransform):
+        """Estimate `leg`'s camera bias on `rail`, whose grasp frame the robot knows in its
+        base frame (X_BG: the base rail's is the base frame; a rail the leg just let go of is
+        where its tip held it): the camera's reading of it against its place from the tip by
+        the kinematics of the MEASURED joint angles (RoboDyn's model). A hand-eye calibration
+        on a target at a known place, as a real robot's. False if it failed."""
+        X_TG = yield from self.look(leg, rail, self.params.calibration_frames)
         if X_TG is None:
             return False
-        X_BT = self.measured_pose(self.tip(leg))
-        self.bias[leg] = X_TG.translation() - X_BT.inverse().translation()
+        X_TG_known = self.measured_pose(self.tip(leg)).inverse() @ X_BG
+        self.bias[leg] = X_TG.translation() - X_TG_known.translation()
         return True
 
     def measured_q(self) -> np.ndarray:
@@ -246,6 +248,10 @@ class ClimbScript(Script):
         p, tip = self.params, self.tip(reaching)
         record = StepRecord(reaching, rail, self.robot.time)
         self.steps.append(record)
+        # The rail to calibrate the camera on: the base rail, or the one R lets go of, where
+        # its tip holds it now (the lifted camera sees it below; the base rail is out of view).
+        target = (self.gripped[tip], self.measured_pose(tip)) if release else \
+            (self.base_rail, RigidTransform())
         goal = self.jaws(reaching, p.jaw_open)  # the grip lets go as the jaws open
         yield self.wait_for(goal)
         if release and self.latched(tip):
@@ -259,7 +265,7 @@ class ClimbScript(Script):
             return False
         if reaching not in self.bias:
             yield p.calibration_wait  # still, then the frames are read
-            if not (yield from self.calibrate(reaching)):
+            if not (yield from self.calibrate(reaching, *target)):
                 return False
         # Reach over the operator's approximate place (and bring the pelvis over the base).
         approach = RigidTransform([0.0, 0.0, p.approach_height])
@@ -360,6 +366,7 @@ class ClimbScript(Script):
         yield self.wait_for(goal)
         self.X_WB = self.base_pose() @ self.measured_pose(tip)  # carried to the new base
         self.base, self.base_rail = tip, rail
+        self.gripped[tip] = rail
         self.robot.set_base(tip)
         self.base_switches += 1
         self._set_roles(base=reaching, reaching=base)

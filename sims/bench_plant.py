@@ -1,5 +1,5 @@
 """Wall seconds per simulated second of the bare R2 plant at a 5 kHz step (SAP), and what
-it is made of: the plant is most of each station tick (issue 9's "plant floor").
+it is made of: the plant is most of each station tick, the floor under the station's cost.
 
 Each variant, welded on the stanchion and floating under ARGOS offload, with zero actuation
 and the default posture, is timed as built and with every proximity pair filtered out (what

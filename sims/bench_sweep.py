@@ -1,7 +1,7 @@
-"""Sweep throughput with 1 and 2 LocalCluster workers (issue 12's target: 2 workers >= 1.8 x
-1 worker on this 2-core machine): the same sweep of short joint-bench runs (the limits test,
-about 8 s each, process start-up included) run twice, runs per minute printed for each, the
-cluster's start-up included (as a user sees it).
+"""Sweep throughput with 1 and 2 LocalCluster workers (target: 2 workers >= 1.8 x 1 worker
+on a 2-core machine, 90 % of linear scaling): the same sweep of short joint-bench runs (the
+limits test, about 8 s each, process start-up included) run twice, runs per minute printed
+for each, the cluster's start-up included (as a user sees it).
 
     .venv/bin/python sims/bench_sweep.py [--runs 8] [--tests limits]
 """

@@ -1,4 +1,4 @@
-"""Time the station against its plant alone and against Drake's C++ controllers (issue 6).
+"""Time the station against its plant alone and against Drake's C++ controllers.
 
 Writes DIR/bench.json and prints wall seconds per simulated second (and us per 5 kHz tick)
 for each variant: the bare plant, the plant side (plant + motor electrics at zero voltage),
@@ -25,7 +25,8 @@ from r2_drake.performance.station_cost import (
 )
 
 CROSSINGS_SECONDS = 0.02  # s of station run whose Python calls are counted
-# Issue 9's targets: the station at most this many times the plant with its electrics.
+# Targets (a benchmark, not a timed test): the station at most this many times the plant
+# with its electrics.
 STATION_OVER_PLANT_SIDE_TARGETS = {"legs": 2.2, "no_hands": 1.8}
 
 

@@ -1,4 +1,4 @@
-"""Run the fault campaign: every fault kind on a moving leg and arm joint (issue 10).
+"""Run the fault campaign: every fault kind on a moving leg and arm joint.
 
 Writes DIR/faults.json (`cases`, one per fault, and `totals`, with the targets: 0 crashes,
 0 NaN in the plant, the true current above 1.2 x its limit for at most 1 ms under a sensor

@@ -62,9 +62,10 @@ class ClimbParams:
     squeeze_duration: float = 1.0  # s
     startup_wait: float = 1.0  # s, holding the initial posture before the first goal
     # Targets the run is judged against (summary.json, tests)
-    # m: issue 11 asks 1 mm (the paper: "< 1 cm"); the tip before the jaws close
+    # m, the tip before the jaws close: 1 mm, ten times tighter than the paper's "< 1 cm" (IV-A)
     target_grasp_error_m: float = 0.001
-    # |feedback| / limit in the first second: the run starts at rest (issue 11)
+    # |feedback| / limit in the first second: the run starts at rest (station/rest.py: the
+    # springs already carry the posture's load)
     target_start_feedback_ratio: float = 0.2
     # N m between consecutive 5 kHz commands: 3 % of the leg drive's 330 N m. (A first guess
     # of 5 N m was missed: the blended gains, limits, gravity and base switches stay within

@@ -34,8 +34,9 @@ class DrawParams:
     settle_timeout: float = 2.0  # s, longest wait for that; then the laps start anyway
     side_duration: float = 0.0  # s, per side; 0: as fast as the Cartesian limits allow
     contact_threshold: float = 0.5  # N, normal force above which the pen counts as touching
-    # Targets (checked in summary.json), issue 11: "comparable to stiffer industrial
-    # manipulators" (paper IV-B), at wn 20, zeta 1.2 with the weak torque limits.
+    # Targets (checked in summary.json): the paper's "precision comparable to stiffer
+    # industrial manipulators" (IV-B) read as 1 mm rms, 2 mm max, at wn 20, zeta 1.2 with the
+    # weak torque limits.
     rms_path_error_target: float = 0.001  # m
     max_path_error_target: float = 0.002  # m
     contact_fraction_target: float = 0.95  # of the drawing samples

@@ -1,4 +1,4 @@
-"""The fault campaign (issue 10): every fault kind on every signal of a moving leg joint and
+"""The fault campaign: every fault kind on every signal of a moving leg joint and
 a moving arm joint, each against its fault-free twin.
 
 Each case is the bench's `no_hands` stanchion station (`bench_config`) with one `faults:`

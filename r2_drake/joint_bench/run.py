@@ -43,7 +43,7 @@ METRICS = (
 TARGETS = {"current_rise_time_s": "current_rise_time",
            "current_overshoot_pct": "current_overshoot_pct",
            "friction_feedforward_error_ratio": "friction_feedforward_error_ratio"}
-SERIES_ELASTIC_TARGETS = ("friction_feedforward_error_ratio",)  # issue 11's, for those groups
+SERIES_ELASTIC_TARGETS = ("friction_feedforward_error_ratio",)  # judged on those groups only
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,5 +1,5 @@
 """What the Python systems cost: wall seconds per simulated second of the R2 station against
-its plant alone and against the same plant under Drake's own C++ controllers (issue 6).
+its plant alone and against the same plant under Drake's own C++ controllers.
 
 Each variant runs on the stanchion of `interact.yaml` (welded at `r2/robot_base`, Earth
 gravity; the obstacle removed; `legs` at the model's default angles) and four diagrams are timed:

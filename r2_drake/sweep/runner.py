@@ -1,8 +1,8 @@
 """Run a sweep on Dask: a LocalCluster of one-thread worker processes on this machine, or any
 running `dask.distributed` scheduler by address, with nothing else different.
 
-Runs already recorded in DIR/runs/ without an error are kept; the others (missing, or failed
-last time) are submitted. A failed run, even one whose worker died, becomes a row with its
+Runs already recorded in DIR/runs/ without an error are kept; the others (missing, or recorded
+with an error) are submitted. A failed run, even one whose worker died, becomes a row with its
 error and never ends the sweep. The table, plots and DIR/sweep.json are written at the end
 from every run's record, so they are the same whichever runs were resumed.
 """

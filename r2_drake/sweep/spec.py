@@ -1,5 +1,5 @@
 """The sweep spec: one typed YAML document names the experiment, its base config and
-arguments, the grid of dotted config paths and the seeded random samples (issue 12).
+arguments, the grid of dotted config paths and the seeded random samples.
 
 Refused with the field named, like every config: unknown keys and wrong types by the schema
 walk of `r2_drake.yaml_config`, bad config paths and values against the experiment's config

@@ -1,5 +1,5 @@
-"""IK from the rest posture on 100 random reachable poses per limb (issue 11 item 5): 400
-solves, most needing restarts, about 90 s of CPU, so not among the unit tests."""
+"""IK from the rest posture on 100 random reachable poses per limb: 400 solves, most needing
+restarts, about 90 s of CPU, so not among the unit tests."""
 
 import unittest
 
@@ -18,9 +18,9 @@ from tests.unit.test_inverse_kinematics import (
 
 
 class ReachableFromRestTest(unittest.TestCase):
-    """Issue 11 item 5: every limb reaches 100 of 100 random reachable poses (forward
-    kinematics of joint angles drawn within the limits) from the rest posture, a seed far
-    from most of them (without restarts: 0 to 2 of 100 per limb)."""
+    """Every limb reaches 100 of 100 random reachable poses (forward kinematics of joint
+    angles drawn within the limits) from the rest posture, a seed far from most of them
+    (without restarts: 0 to 2 of 100 per limb)."""
 
     LIMBS = (("r2/left_palm", arm_joint_names("left")),
              ("r2/right_palm", arm_joint_names("right")),

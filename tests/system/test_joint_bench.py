@@ -1,9 +1,10 @@
 """The joint bench: the stand against the full model, errors, the command, and the four
 loops closed on a leg joint, an arm joint (series-elastic) and the neck (rigid).
 
-The closed-loop benches run once per joint (setUpClass); the assertions are the issue's
-acceptance figures with the tolerances stated there. They run on `BENCH`, the bench config
-with the runs that outlast what they measure shortened (the command uses the full config).
+The closed-loop benches run once per joint (setUpClass); the assertions are the bench's
+acceptance figures: the targets of `diagrams/joint_bench.yaml` and, for what has none there,
+the tolerances written in each test. They run on `BENCH`, the bench config with the runs
+that outlast what they measure shortened (the command uses the full config).
 """
 
 import dataclasses
@@ -162,11 +163,11 @@ class SeriesElasticBench:
 
 class LegJointBenchTest(SeriesElasticBench, unittest.TestCase):
     JOINT = LEG
-    # A known miss, kept as issue 11's target: the legs' 2000 rad/s velocity loop rejects the
-    # motor's friction by itself (0.139 -> 0.017 rad/s rms without the feedforward), so the
-    # feedforward leaves 0.016 (ratio 0.93 against 0.5): what is left is the one-tick delay
-    # and the sensor noise the loop passes (models/README.md, "Multi-Loop gains"). Met again,
-    # this test fails: then set it back to True and update the docs.
+    # A known miss of the bench's friction target: the legs' 2000 rad/s velocity loop rejects
+    # the motor's friction by itself (0.139 -> 0.017 rad/s rms without the feedforward), so
+    # the feedforward leaves 0.016 (ratio 0.93 against 0.5): what is left is the one-tick
+    # delay and the sensor noise the loop passes (models/README.md, "Multi-Loop gains"). Met
+    # again, this test fails: then set it back to True and update the docs.
     FRICTION_TARGET_MET = False
 
 
@@ -175,11 +176,11 @@ class ArmJointBenchTest(SeriesElasticBench, unittest.TestCase):
 
 
 class StartAtRestTest(unittest.TestCase):
-    """Issue 11 item 4: a test starts at the joint's static equilibrium under gravity, so the
-    friction feedforward is what the velocity test measures, on every series-elastic group
-    (the shoulder and the waist included: their link inertia loads the motor through the
-    spring more than its friction; before, a -25 rad/s start jolt made friction ff look
-    useless on the shoulder, 0.39 vs 0.40 rad/s)."""
+    """A test starts at the joint's static equilibrium under gravity, so the friction
+    feedforward is what the velocity test measures, on every series-elastic group (the
+    shoulder and the waist included: their link inertia loads the motor through the spring
+    more than its friction; without it, a -25 rad/s start jolt made friction ff look useless
+    on the shoulder, 0.39 vs 0.40 rad/s)."""
 
     def test_friction_feedforward_halves_the_velocity_error_on_every_group(self):
         for joint in (SHOULDER, WAIST):

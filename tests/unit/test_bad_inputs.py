@@ -1,5 +1,5 @@
 """Bad input is refused with a clear error that names the field and the value, never a
-traceback deep inside Drake, a hang, or silent acceptance (issue 10, item 4).
+traceback deep inside Drake, a hang, or silent acceptance.
 
 Table-driven: each case is what a user would type (a command line, one changed line of a
 station YAML, a Python call) and the text its error must contain.

@@ -17,7 +17,7 @@ from r2_drake.robodyn.kinematics.inverse_kinematics import (
 )
 from r2_drake.robodyn.rigid_models import build_r2_rigid_plant
 
-POSITION_TOL = 1e-6  # m (issue 4)
+POSITION_TOL = 1e-6  # m, ten times the IK's convergence (IkParams.position_tolerance)
 ROTATION_TOL = 1e-5  # rad
 LEFT_TIP, RIGHT_TIP = "r2/left_leg/gripper/tip", "r2/right_leg/gripper/tip"
 

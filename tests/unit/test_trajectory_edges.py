@@ -98,7 +98,7 @@ class TestTrapezoidEdgeCases(TrajectoryChecks):
 
     def test_stretched_move_spreads_its_acceleration(self):
         """A small move given a long duration is not a pair of ms pulses at a_max (which
-        50 Hz breadcrumbs alias into torque jolts): the brief's 1e-4 / 3e-3 rad in 0.6 s
+        50 Hz breadcrumbs alias into torque jolts): a 1e-4 / 3e-3 rad move in 0.6 s
         accelerates for 0.2 s at 4.5 d/T^2 (<= 0.04 rad/s^2, a_max = 2), then random
         sets synchronised to a slow joint or to a requested duration."""
         q0, step = np.array([0.1, 0.2]), np.array([1e-4, -3e-3])

@@ -1,4 +1,4 @@
-"""The TrajectoryMonitor's joint-fault stop (issue 10), not a system.
+"""The TrajectoryMonitor's joint-fault stop, not a system.
 
 The drives latch a fault code per joint (`r2_drake.layout.current`; the monitor's
 `joint_fault` input, monitored order). A joint whose drive newly reports one is recorded in

@@ -9,9 +9,9 @@ order the data supports:
 - q, v and a: quintic Hermite (C2; q, v and a all met at every breadcrumb).
 
 The first breadcrumb is at t = 0 (the start of the trajectory), times strictly increase,
-and the duration is the last time. Sampling follows `interface.JointTrajectory` (a hold at
-the last position after the end). Breadcrumbs are the caller's: they are checked for
-shape and finiteness, not against velocity or acceleration limits.
+and the duration is the last breadcrumb's time. Sampling follows `interface.JointTrajectory`
+(a hold at the last position after the end). Breadcrumbs are the caller's: they are checked
+for shape and finiteness, not against velocity or acceleration limits.
 """
 
 import numpy as np

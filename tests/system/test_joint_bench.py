@@ -35,7 +35,9 @@ SHOULDER, WAIST = "r2/left_arm/joint1", "r2/waist/joint0"  # groups arm_shoulder
 # it measures (figures of the full config on the leg / arm joint):
 BENCH = dataclasses.replace(
     CONFIG,
-    sweep_start=5.0, sweep_duration=0.6,  # 5-500 Hz: the torque bandwidth is 239 / 89 Hz
+    # 5-500 Hz: the torque bandwidth is 234 Hz on the leg (models/README.md, "Multi-Loop
+    # gains"), about 90 Hz on the arm
+    sweep_start=5.0, sweep_duration=0.6,
     stiffness_hold=1.0,  # the link settles (2 %) within 0.6 s, the last 0.1 s are averaged
     step_duration=0.7,  # the overshoot peaks 0.36 s after the step
     hardstop_duration=0.8,  # the link stops by 0.55 s (neck: 0.35 s)

@@ -3,9 +3,11 @@
 # Tuned against models/r2/actuation.yaml; the rules are in models/README.md, "Multi-Loop gains":
 #   current:  deadbeat feedforward (its R a / (1 - a) on i_hat is the proportional action),
 #             kp = 0 (more would over-correct), ki = R w_c with w_c = 2000 rad/s
-#   velocity: kp = J_m w_v, ki = kp w_v / 4 with w_v = 400 rad/s (150 rad/s at 500 Hz);
-#             the legs 2000 rad/s, with their impedance filter at 10 ms: what it takes to render
-#             the damping sized on their whole-robot inertias (models/README.md)
+#   velocity: kp = J_m w_v, ki = kp w_v / 4 with w_v = 400 rad/s (150 rad/s at 500 Hz,
+#             where ki = 40 kp); the legs 2000 rad/s, with their impedance filter at 10 ms:
+#             what it takes to render the damping sized on their whole-robot inertias
+#             (models/README.md); above the rule, the neck's kp is 2 x and the gripper's
+#             1.5 x J_m w_v (0.004, 0.003), their ki = 100 kp
 #   torque:   kp = 80 1/s (below the SEA's motor-side resonance x velocity bandwidth), ki = 10 kp
 # Wrists and fingers run at 500 Hz on the brainstem without current sensing (sensorless).
 # Drive safety (CurrentLoopConfig; the defaults everywhere, reasons in models/README.md,

@@ -164,9 +164,6 @@ class ExperimentHarness:
                         self.logger.add_transforms_topic(station.plant))
 
     # --- running ------------------------------------------------------------------------
-    def context_of(self, system):
-        return system.GetMyMutableContextFromRoot(self.context)
-
     @property
     def time(self) -> float:
         return self.context.get_time()

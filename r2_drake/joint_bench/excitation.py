@@ -20,12 +20,10 @@ import numpy as np
 
 from r2_drake import layout
 from r2_drake.io.drive_log import write_drive_log
-from r2_drake.joint_bench.config import ExcitationConfig, JointBenchConfig, load_bench_config
-from r2_drake.joint_bench.measurements import Bench
-from r2_drake.joint_bench.stand import stand_joint
-from r2_drake.model.actuation import ActuationConfig, load_actuation
-from r2_drake.model.actuation_overlay import overlaid
-from r2_drake.multiloop import MultiLoopGains, load_multiloop_gains
+from r2_drake.joint_bench.config import ExcitationConfig, JointBenchConfig
+from r2_drake.joint_bench.measurements import Bench, configured_bench
+from r2_drake.model.actuation import ActuationConfig
+from r2_drake.multiloop import MultiLoopGains
 
 SEGMENTS = ("current", "free", "locked")
 SENSED_LOGS = ("sensed", "encoder", "phase_currents", "voltage")
@@ -101,18 +99,11 @@ def excitation_bench(joint: str, *, config: JointBenchConfig | None = None,
                      gains: MultiLoopGains | None = None) -> Bench:
     """The stand of `joint` with the plant's figures (the overlays on top of `actuation`) and
     the controllers' (`Bench.model_group`); ValueError for a joint without a series spring."""
-    config = config or load_bench_config()
-    config.check()
-    truth, model = overlaid(actuation or load_actuation(), robot=config.actuation_overlay,
-                            plant=config.plant.actuation_overlay,
-                            robot_field="actuation_overlay")
-    stand = stand_joint(joint, actuation=truth, posture=config.posture)
-    if not stand.series_elastic:
+    bench = configured_bench(joint, config, actuation, gains)
+    if not bench.stand.series_elastic:
         raise ValueError(f"joint {joint!r} has no series spring: the excitation identifies a "
                          "series-elastic drive (leg, waist, arm joint0-4)")
-    gains = gains or load_multiloop_gains()
-    return Bench(stand=stand, gains=gains.for_groups([stand.group_name])[0],
-                 actuation=truth, config=config, model_group=model.group_of(joint))
+    return bench
 
 
 def run_excitation(joint: str, **kwargs) -> ExcitationRun:

@@ -11,10 +11,12 @@ import numpy as np
 from pydrake.multibody.tree import UniformGravityFieldElement
 
 from r2_drake.joint_bench import analysis
-from r2_drake.joint_bench.config import JointBenchConfig
-from r2_drake.joint_bench.stand import StandJoint
+from r2_drake.joint_bench.config import JointBenchConfig, load_bench_config
+from r2_drake.joint_bench.stand import StandJoint, stand_joint
 from r2_drake.joint_bench.stand_diagram import StandDiagram
-from r2_drake.model.actuation import ActuationConfig, ActuatorGroup
+from r2_drake.model.actuation import ActuationConfig, ActuatorGroup, load_actuation
+from r2_drake.model.actuation_overlay import overlaid
+from r2_drake.multiloop import MultiLoopGains, load_multiloop_gains
 
 
 @dataclasses.dataclass(frozen=True)
@@ -79,6 +81,22 @@ class Bench:
     def link(self, record):
         x = record["state"]
         return x[:, 0] + x[:, 1] if self.stand.series_elastic else x[:, 0]
+
+
+def configured_bench(joint: str, config: JointBenchConfig | None = None,
+                     actuation: ActuationConfig | None = None,
+                     gains: MultiLoopGains | None = None) -> Bench:
+    """`joint`'s stand as the bench config (default: diagrams/joint_bench.yaml) sets it: the
+    plant's figures and the controllers' (they differ by plant.actuation_overlay)."""
+    config = config or load_bench_config()
+    config.check()
+    truth, model = overlaid(actuation or load_actuation(), robot=config.actuation_overlay,
+                            plant=config.plant.actuation_overlay,
+                            robot_field="actuation_overlay")
+    stand = stand_joint(joint, actuation=truth, posture=config.posture)
+    gains = gains or load_multiloop_gains()
+    return Bench(stand=stand, gains=gains.for_groups([stand.group_name])[0], actuation=truth,
+                 config=config, model_group=model.group_of(joint))
 
 
 def current_step(bench: Bench) -> Outcome:

@@ -14,11 +14,9 @@ from pathlib import Path
 
 from r2_drake.io.summary import Metric
 from r2_drake.joint_bench import measurements
-from r2_drake.joint_bench.config import JointBenchConfig, load_bench_config
-from r2_drake.joint_bench.stand import stand_joint
-from r2_drake.model.actuation import ActuationConfig, load_actuation
-from r2_drake.model.actuation_overlay import overlaid
-from r2_drake.multiloop import MultiLoopGains, load_multiloop_gains
+from r2_drake.joint_bench.config import JointBenchConfig
+from r2_drake.model.actuation import ActuationConfig
+from r2_drake.multiloop import MultiLoopGains
 
 TESTS = {
     "current": measurements.current_step,
@@ -76,13 +74,8 @@ def run_joint_bench(joint: str, *, config: JointBenchConfig | None = None,
     ValueError for an unknown joint, an unknown test, or a torque/stiffness/damping test
     on a joint without a series spring (and position on a series-elastic one).
     """
-    config = config or load_bench_config()
-    config.check()
-    # The plant's figures, and the controllers' (they differ by plant.actuation_overlay).
-    truth, model = overlaid(actuation or load_actuation(), robot=config.actuation_overlay,
-                            plant=config.plant.actuation_overlay,
-                            robot_field="actuation_overlay")
-    stand = stand_joint(joint, actuation=truth, posture=config.posture)
+    bench = measurements.configured_bench(joint, config, actuation, gains)
+    config, stand = bench.config, bench.stand
     tests = list(tests) if tests is not None else applicable_tests(stand.series_elastic)
     for name in tests:
         if name not in TESTS:
@@ -93,10 +86,6 @@ def run_joint_bench(joint: str, *, config: JointBenchConfig | None = None,
         if name in RIGID_ONLY and stand.series_elastic:
             raise ValueError(f"joint {joint!r} is series-elastic: test {name!r} is for rigid "
                              f"joints (it can run {applicable_tests(True)})")
-    gains = gains or load_multiloop_gains()
-    bench = measurements.Bench(stand=stand, gains=gains.for_groups([stand.group_name])[0],
-                              actuation=truth, config=config,
-                              model_group=model.group_of(joint))
     metrics = dict.fromkeys(METRICS)
     traces = {}
     start = time.perf_counter()

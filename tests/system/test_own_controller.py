@@ -1,25 +1,17 @@
 """`sims/own_controller.py`, shortened: a user's own 50 Hz controller on the drives of an
 external-mode legs station holds the start posture without a jolt and moves its joint."""
 
-import importlib.util
 import unittest
-from pathlib import Path
 
-SIM = Path(__file__).resolve().parents[2] / "sims" / "own_controller.py"
-
-
-def load_sim():
-    spec = importlib.util.spec_from_file_location("own_controller", SIM)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from tests.sim_scripts import load_sim
 
 
 class OwnControllerTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.offset = 0.3
-        cls.outcome = load_sim().run(None, hold=0.2, move=0.4, settle=0.3, offset=cls.offset)
+        cls.outcome = load_sim("own_controller").run(None, hold=0.2, move=0.4, settle=0.3,
+                                                     offset=cls.offset)
 
     def test_holds_the_start_posture_without_a_jolt(self):
         # The springs preloaded, the drives at their holding currents, the torque filter at

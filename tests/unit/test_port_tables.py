@@ -2,28 +2,18 @@
 and `PORTS` is what a station exports (inputs and outputs, both modes)."""
 
 import dataclasses
-import importlib.util
 import unittest
-from pathlib import Path
 
 from pydrake.systems.framework import DiagramBuilder
 
 from r2_drake.station import add_station, load_station_config
 from r2_drake.station.ports import port_specs
-
-RENDER = Path(__file__).resolve().parents[2] / "sims" / "render_port_tables.py"
-
-
-def load_renderer():
-    spec = importlib.util.spec_from_file_location("render_port_tables", RENDER)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from tests.sim_scripts import load_sim
 
 
 class PortTablesTest(unittest.TestCase):
     def test_the_documents_hold_the_table(self):
-        renderer = load_renderer()
+        renderer = load_sim("render_port_tables")
         for path in renderer.DOCUMENTS:
             with self.subTest(document=path.name):
                 text = path.read_text()
@@ -34,11 +24,14 @@ class PortTablesTest(unittest.TestCase):
         for mode in ("robodyn", "external"):
             with self.subTest(mode=mode):
                 # interact's station (its person, the load cells) beside a handrail (the
-                # gripper cameras and latch): every port.
+                # gripper cameras and latch) and a board, a pen in a gripper: every port.
                 config = load_station_config("interact.yaml")
                 config = dataclasses.replace(
                     config, drive_commands=mode,
-                    world=dataclasses.replace(config.world, handrails=[[2.0, 0.0, 0.0, 0.0]]))
+                    robot=dataclasses.replace(config.robot,
+                                              pen_gripper="r2/left_leg/gripper/tip"),
+                    world=dataclasses.replace(config.world, handrails=[[2.0, 0.0, 0.0, 0.0]],
+                                              whiteboard=[2.0, 1.0, 0.7, 0.0, -1.57, 0.0]))
                 station = add_station(DiagramBuilder(), config)
                 diagram = station.diagram
                 outputs = {diagram.get_output_port(i).get_name()

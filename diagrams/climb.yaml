@@ -1,4 +1,7 @@
-# ARGOS simulated-microgravity climbing (paper IV-A). Schema: r2_drake.station.StationConfig.
+# ARGOS simulated-microgravity climbing (paper IV-A): the whole robot (no_hands, 215.5 kg),
+# its upper body held in a stowed posture by its own drives while the legs climb; ARGOS
+# carries it at its centre of mass. The legs alone: climb_legs.yaml.
+# Schema: r2_drake.station.StationConfig.
 name: r2_climb
 plant:
   multibody:                # Drake's MultibodyPlantConfig
@@ -6,10 +9,17 @@ plant:
     discrete_contact_approximation: sap
 robodyn_period: 0.02        # s, 50 Hz brainstem
 robot:
-  variant: legs
+  variant: no_hands
   base_frame: r2/left_leg/gripper/tip
   floating: true
   gravity: argos
+  initial_posture:          # rad, the upper body stowed; the legs' posture is the climb's
+    r2/left_arm/joint1: -1.5      # upper arms down beside the torso
+    r2/left_arm/joint2: -1.57
+    r2/left_arm/joint3: -0.5      # elbows a little bent
+    r2/right_arm/joint1: -1.5
+    r2/right_arm/joint2: 1.57
+    r2/right_arm/joint3: -0.5
   initial_grasp: handrail_0
 world:
   handrails:                # [x, y, z, yaw]: a straight run, 0.6 m apart
@@ -19,11 +29,13 @@ world:
     - [1.8, 0.0, 0.0, 0.0]
   seat_track: [0.9, 0.7, 0.0, 0.0]
   panel_size: [3.2, 2.0]
-dynamics_targets:
+dynamics_targets:          # every limb's at the start; the climb script sets the legs'
   natural_frequency: 20.0   # rad/s (stiff)
   damping_ratio: 1.2
-  torque_limit: 20.0        # N m (the climb script makes the base leg strong)
-  gravity_scale: 0.0
+  torque_limit: 40.0        # N m: the upper body's feedback (the climb sets the legs')
+  # Under ARGOS each limb still feels its own weight about the body: the stowed arms and the
+  # waist are gravity-compensated (the climb sets the legs').
+  gravity_scale: 1.0
 trajectory_manager:
   generator: trapezoid
   v_max: [1.0]              # rad/s, the legs' velocity limit

@@ -40,7 +40,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from r2_drake.experiments.camera_frames import CameraFrames
-from r2_drake.experiments.climb_params import ClimbParams
+from r2_drake.experiments.climb_params import LEGS, ClimbParams
 from r2_drake.experiments.climb_report import analyse
 from r2_drake.experiments.experiment import Result, Script, run_experiment
 from r2_drake.experiments.harness import ExperimentHarness
@@ -48,8 +48,6 @@ from r2_drake.model.builder import X_WORLD_ROBOT_BASE
 from r2_drake.model.world import grasp_map
 from r2_drake.robodyn.kinematics.inverse_kinematics import IkNode
 from r2_drake.station import StationConfig, load_station_config
-
-LEGS = ("r2/left_leg", "r2/right_leg")
 
 
 @dataclasses.dataclass
@@ -114,7 +112,11 @@ class ClimbScript(Script):
         X_WB = self.map[config.robot.initial_grasp]
         ik = self.robot.inverse_kinematics(self.base)
         names = self.robot.joint_names()
-        seed = np.array([0.5 if n.endswith(("joint3", "joint5")) else 0.0 for n in names])
+        # The legs from a bent-knee seed; every other joint (the stowed upper body) as the
+        # config has it, and left there: only the legs are free.
+        stowed = config.robot.initial_posture
+        seed = np.array([stowed.get(n, 0.5 if n.startswith(LEGS) and
+                                    n.endswith(("joint3", "joint5")) else 0.0) for n in names])
         X_Wr = RigidTransform(p.pelvis_start) @ X_WORLD_ROBOT_BASE
         free = self.joints(LEGS[0]) + self.joints(LEGS[1])
         # Seeded from the posture over the first handrail, so that the first reach stays in
@@ -130,8 +132,8 @@ class ClimbScript(Script):
             raise ValueError(f"pelvis_start {p.pelvis_start} / hover_start {p.hover_start}: "
                              f"no posture reaches them (residual {result.position_residual:.3g}"
                              " m); choose closer values")
-        posture = {n: float(q) for n, q in zip(names, result.q, strict=True)
-                   if "/joint" in n and "gripper" not in n}
+        posture = dict(stowed) | {n: float(q) for n, q in zip(names, result.q, strict=True)
+                                  if n.startswith(LEGS) and "gripper" not in n}
         self.h.station.initialize(self.h.context, posture)
         base_leg, free_leg = LEGS
         self._set_roles(base=base_leg, reaching=free_leg)

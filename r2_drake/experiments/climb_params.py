@@ -6,6 +6,8 @@ import numpy as np
 
 from r2_drake.yaml_config import load_checked
 
+LEGS = ("r2/left_leg", "r2/right_leg")  # the climbing limbs, in the order they alternate
+
 
 @dataclasses.dataclass
 class ClimbParams:
@@ -72,6 +74,12 @@ class ClimbParams:
     # 4.2 N m, but a one-tick link-velocity impulse on the base leg when a grasp begins gives
     # 6-8 N m, measured; its cause is not yet isolated.)
     target_max_torque_step_nm: float = 10.0
+    # m, the tip's travel on every step after the first (which starts between rails): the
+    # paper's "reach over 1 m" (IV-A)
+    target_reach_m: float = 1.0
+    # rad, every joint but the legs' from its command over the run (the truth): the upper body
+    # is carried, not swung
+    target_upper_body_error_rad: float = 0.005
 
     def check(self) -> None:
         """ValueError naming the field for values out of range."""

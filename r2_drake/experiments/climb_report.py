@@ -7,6 +7,7 @@ import numpy as np
 
 from r2_drake.experiments import report as common
 from r2_drake.experiments import safety_counts
+from r2_drake.experiments.climb_params import LEGS
 from r2_drake.experiments.experiment import Analysis
 from r2_drake.experiments.harness import RECORDED
 from r2_drake.io import plots
@@ -38,15 +39,50 @@ def step_figures(h, climb) -> list[tuple[float, float]]:
     return figures
 
 
+def upper_body_error(h, climb) -> float:
+    """rad, the largest |link angle - command| of every joint but the legs' over the run, by
+    the truth (nan for a robot without an upper body)."""
+    plant, _ = h.world.ground_truth()
+    r2 = h.station.side.r2
+    command = h.series("position_command")
+    joints = [n for n in command.names if not n.startswith(LEGS)]
+    if not joints:
+        return float("nan")
+    columns = []
+    for name in joints:
+        parts = [name + "/motor", name + "/spring"] if plant.HasJointNamed(name + "/motor", r2) \
+            else [name]
+        columns.append([plant.GetJointByName(part, r2).position_start() for part in parts])
+    state = h.series("truth_plant_state")
+    n = min(len(state.t), len(command.t))
+    links = np.column_stack([state.values[:n, c].sum(axis=1) for c in columns])
+    commands = command.values[:n, [command.names.index(j) for j in joints]]
+    return float(np.abs(links - commands).max())
+
+
+def robot_mass(h) -> float:
+    """kg, R2 with its payload (the plant's)."""
+    plant, context = h.world.ground_truth()
+    return float(plant.CalcTotalMass(context, [h.station.side.r2]))
+
+
 def metrics(h, climb) -> dict:
     p = climb.params
     step, step_time, step_joint = common.max_torque_command_step(h)
     figures = step_figures(h, climb)
     completed = [f for s, f in zip(climb.steps, figures, strict=True) if s.grasped]
     errors = [error for error, _ in figures if np.isfinite(error)]
+    later = [reach for _, reach in completed[1:]]
+    upper = upper_body_error(h, climb)
     return {
+        "robot_mass_kg": Metric(robot_mass(h), "kg"),
         "steps_completed": Metric.at_least(len(completed), p.steps),
         "step_reach_m": Metric([reach for _, reach in completed], "m"),
+        # Judged once a step after the first has been taken.
+        "min_reach_after_first_step_m": Metric.at_least(min(later), p.target_reach_m, "m")
+        if later else Metric(float("nan"), "m"),
+        "max_upper_body_error_rad": Metric.at_most(upper, p.target_upper_body_error_rad, "rad")
+        if np.isfinite(upper) else Metric(upper, "rad"),
         "grasp_position_error_m": Metric(errors, "m"),
         "max_grasp_position_error_m": Metric.at_most(
             max(errors, default=float("nan")), p.target_grasp_error_m, "m"),

@@ -118,28 +118,34 @@ class CurrentLoop(BundleLoop):
         resistance = actuators.resistance
         decay = np.exp(-resistance * self._period / actuators.inductance)  # a
         gain = (1.0 - decay) / resistance  # (1 - a) / R [A/V]
-        self._params = np.array([  # rows of kernels.current.current_law
-            actuators.current_limit, nonnegative(configs, "kp", "CurrentLoop"),
-            nonnegative(configs, "ki", "CurrentLoop"), sensed.astype(float), decay, gain,
-            feedforward / gain, actuators.back_emf_constant,
-            feedforward * actuators.back_emf_constant, actuators.bus_voltage,
-            positive(configs, "trip_current_ratio", "CurrentLoop") * actuators.current_limit,
-            np.maximum(np.round(positive(configs, "trip_time", "CurrentLoop") / self._period),
-                       1.0),
-            positive(configs, "plausibility_ratio", "CurrentLoop") * actuators.current_limit,
-            np.maximum(np.round(
-                positive(configs, "plausibility_time", "CurrentLoop") / self._period), 1.0),
-            stack(configs, "sensor_check"), actuators.gear_ratio,
-            positive(configs, "speed_tolerance", "CurrentLoop"),
-            positive(configs, "position_tolerance", "CurrentLoop"),
-            np.exp(-self._period / positive(configs, "check_window", "CurrentLoop")),
-            np.maximum(np.round(positive(configs, "sensor_time", "CurrentLoop")
-                                / self._period), 1.0), np.full(n, self._period),
-            1.0 - np.exp(-self._period / positive(configs, "observer_time", "CurrentLoop")),
-            *self._torque_check_rows(configs, actuators, series_elastic, coulomb_smoothing)])
+        self._params = layout.table(  # kernels.current.current_law's
+            layout.CURRENT_PARAMS, current_limit=actuators.current_limit,
+            kp=nonnegative(configs, "kp", "CurrentLoop"),
+            ki=nonnegative(configs, "ki", "CurrentLoop"), sensed=sensed.astype(float),
+            decay=decay, gain=gain, feedforward_gain=feedforward / gain,
+            back_emf=actuators.back_emf_constant,
+            back_emf_feedforward=feedforward * actuators.back_emf_constant,
+            bus_voltage=actuators.bus_voltage,
+            trip_current=positive(configs, "trip_current_ratio", "CurrentLoop")
+            * actuators.current_limit,
+            trip_ticks=self._ticks(configs, "trip_time"),
+            plausibility_tolerance=positive(configs, "plausibility_ratio", "CurrentLoop")
+            * actuators.current_limit,
+            plausibility_ticks=self._ticks(configs, "plausibility_time"),
+            sensor_check=stack(configs, "sensor_check"), gear_ratio=actuators.gear_ratio,
+            speed_tolerance=positive(configs, "speed_tolerance", "CurrentLoop"),
+            position_tolerance=positive(configs, "position_tolerance", "CurrentLoop"),
+            leak=np.exp(-self._period / positive(configs, "check_window", "CurrentLoop")),
+            sensor_ticks=self._ticks(configs, "sensor_time"), period=np.full(n, self._period),
+            observer_gain=1.0 - np.exp(
+                -self._period / positive(configs, "observer_time", "CurrentLoop")),
+            **self._torque_check_rows(configs, actuators, series_elastic, coulomb_smoothing))
         self._series_elastic = series_elastic
         self._current_limit = actuators.current_limit
         self._no_phases = np.zeros(n)  # read in place of the phases when all are sensorless
+        self._phase_a = layout.phase_currents(n).slice("phase_current_a")
+        self._current_desired = layout.velocity(n).slice("current_desired")
+        self._phase_b = layout.phase_currents(n).slice("phase_current_b")
         self._n = n
 
         self._current_command_port = self.DeclareVectorInputPort(
@@ -150,12 +156,14 @@ class CurrentLoop(BundleLoop):
         self._sensed_port = self.DeclareVectorInputPort(
             "sensed", layout.sensed(n, series_elastic).size)
         # [integral of e (n) [A s] where any joint is sensed, p the model's i_q (n) [A] where
-        # any is sensorless, ticks over the trip current, joint fault, the current estimate
-        # [A] and motor speed [rad/s] the update saw, ticks of implausible phases, ticks of
-        # implausible sensors, the motor [rad] and link [rad] residuals, the motor encoder
-        # and link positions [rad] of the last tick, primed, the torque check's filtered
-        # residual [N m] and ticks, the command i_cmd the law held [A] (n each)]
-        self.DeclareDiscreteState(n * (self._any_sensed + (not self._all_sensed) + 14))
+        # any is sensorless, then `layout.CURRENT_STATE` (n each): ticks over the trip
+        # current, joint fault, the current estimate [A] and motor speed [rad/s] the update
+        # saw, ticks of implausible phases, ticks of implausible sensors, the motor [rad]
+        # and link [rad] residuals, the motor encoder and link positions [rad] of the last
+        # tick, primed, the torque check's filtered residual [N m] and ticks, the command
+        # i_cmd the law held [A]]
+        self._safety = n * (self._any_sensed + (not self._all_sensed))
+        self.DeclareDiscreteState(self._safety + layout.current_state(n).size)
         # The bridges' applied voltage (MotorElectrics.applied_voltage): read by the update's
         # plausibility check only; unconnected, the phases are not checked.
         self._applied_voltage_port = self.DeclareVectorInputPort("applied_voltage", n)
@@ -177,9 +185,15 @@ class CurrentLoop(BundleLoop):
             "current_limited", n, self._calc_current_limited,
             {self._current_command_port.ticket()})
 
+    def _ticks(self, configs, field: str) -> np.ndarray:
+        """The config's time `field` [s] in whole ticks, at least one."""
+        return np.maximum(np.round(positive(configs, field, "CurrentLoop") / self._period),
+                          1.0)
+
     def _torque_check_rows(self, configs, actuators, series_elastic, coulomb_smoothing):
-        """Rows 22-30 of the kernel's parameters (`kernels.current.current_law`); k_s = 0
-        (row 22) where the check is off: rigid joints, or sensor_check off."""
+        """The torque check's rows of the kernel's parameters (`kernels.current.current_law`)
+        by name; spring_stiffness k_s = 0 where the check is off: rigid joints, or
+        sensor_check off."""
         n, gear = actuators.size, actuators.gear_ratio
         smoothing = np.full(n, VelocityLoopConfig.coulomb_smoothing_velocity) \
             if coulomb_smoothing is None else np.asarray(coulomb_smoothing, dtype=float)
@@ -188,14 +202,16 @@ class CurrentLoop(BundleLoop):
                              "values (one per joint), each > 0 [rad/s, motor side]")
         on = stack(configs, "sensor_check") * float(series_elastic)
         motor_torque = actuators.torque_constant * gear
-        return (on * actuators.spring_stiffness, motor_torque, gear * actuators.coulomb_friction,
-                1.0 / smoothing, gear * actuators.viscous_friction,
-                gear * actuators.rotor_inertia / self._period,
-                np.exp(-self._period / positive(configs, "torque_filter_time", "CurrentLoop")),
-                positive(configs, "torque_tolerance_ratio", "CurrentLoop") * motor_torque
-                * actuators.current_limit,
-                np.maximum(np.round(positive(configs, "torque_check_time", "CurrentLoop")
-                                    / self._period), 1.0))
+        return dict(
+            spring_stiffness=on * actuators.spring_stiffness, motor_torque=motor_torque,
+            coulomb=gear * actuators.coulomb_friction, inverse_smoothing=1.0 / smoothing,
+            viscous=gear * actuators.viscous_friction,
+            inertia_rate=gear * actuators.rotor_inertia / self._period,
+            torque_decay=np.exp(
+                -self._period / positive(configs, "torque_filter_time", "CurrentLoop")),
+            torque_tolerance=positive(configs, "torque_tolerance_ratio", "CurrentLoop")
+            * motor_torque * actuators.current_limit,
+            torque_ticks=self._ticks(configs, "torque_check_time"))
 
     def set_initial_current(self, context, current) -> None:
         """Start with the winding believed at `current` [A] (the sensorless prediction and
@@ -204,20 +220,20 @@ class CurrentLoop(BundleLoop):
         n = self._n
         current = layout.finite_vector(current, n, "CurrentLoop initial current", "A")
         state = context.get_mutable_discrete_state_vector().get_mutable_value()
-        safety = n * (self._any_sensed + (not self._all_sensed))
-        if not self._all_sensed:
+        if not self._all_sensed:  # the prediction p, after the integral where any is sensed
             start = n if self._any_sensed else 0
             state[start:start + n] = current
-        state[safety + 2 * n:safety + 3 * n] = current
-        state[safety + 3 * n:safety + 4 * n] = 0.0
-        state[safety + 13 * n:safety + 14 * n] = np.clip(current, -self._current_limit,
-                                                         self._current_limit)  # its command
+        safety = layout.current_state(n)
+        rest = state[self._safety:]
+        rest[safety.slice("estimate")] = current
+        rest[safety.slice("speed")] = 0.0
+        rest[safety.slice("command")] = np.clip(current, -self._current_limit,
+                                                self._current_limit)
 
     def _calc_bundle(self, context, out):
         if self._any_sensed:
             phases = self._phase_currents_port.Eval(context)
-            n = self._no_phases.size
-            phase_a, phase_b = phases[:n], phases[n:]
+            phase_a, phase_b = phases[self._phase_a], phases[self._phase_b]
             encoder = self._encoder_port.Eval(context)
         else:
             phase_a = phase_b = encoder = self._no_phases
@@ -227,7 +243,7 @@ class CurrentLoop(BundleLoop):
                            self._all_sensed, self._series_elastic, out.get_mutable_value())
 
     def _calc_current_limited(self, context, out):
-        desired = self._current_command_port.Eval(context)[:self._current_limit.size]
+        desired = self._current_command_port.Eval(context)[self._current_desired]
         out.SetFromVector((np.abs(desired) > self._current_limit).astype(float))
 
     def _update(self, context, state):

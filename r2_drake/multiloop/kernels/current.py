@@ -4,6 +4,11 @@ import math
 
 import numpy as np
 
+from r2_drake import layout
+from r2_drake.layout import CURRENT as B
+from r2_drake.layout import CURRENT_PARAMS as P
+from r2_drake.layout import CURRENT_STATE as S
+from r2_drake.layout import ENCODER, SENSED, VELOCITY
 from r2_drake.multiloop.kernels import JIT
 
 _INV_SQRT3 = 1.0 / np.sqrt(3.0)
@@ -37,50 +42,51 @@ def _winding_step(p, i, current, voltage, omega):
     """Joint i's believed winding one tick on, the voltage held over it: i[k+1] = a i[k] +
     (1 - a)(v - k_e w) / R (the sensorless prediction, the phase check's prediction and the
     estimate a joint gone sensorless reads)."""
-    return p[4, i] * current + p[5, i] * (voltage - p[7, i] * omega)
+    return p[P.decay, i] * current + p[P.gain, i] * (voltage - p[P.back_emf, i] * omega)
 
 
 @JIT
 def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed, all_sensed,
                 series_elastic, out):
-    """CurrentLoop. p rows: 0 current limit, 1 kp, 2 ki, 3 sensed (1/0), 4 a, 5 (1-a)/R,
-    6 R/(1-a) (0 without feedforward), 7 k_e, 8 k_e feedforward, 9 bus voltage, 10 trip
-    current, 11 trip ticks, 12 plausibility tolerance [A], 13 plausibility ticks, 14 sensor
-    check (1/0), 15 gear ratio, 16 speed tolerance [rad, motor], 17 position tolerance [rad,
-    joint], 18 the residuals' leak per tick, 19 sensor ticks, 20 period [s], 21 the current
-    observer's gain per tick (`current_update`); the torque check (`_torque_check`, 0 in row
-    22: off): 22 k_s, 23 k_t N, 24 N F_c, 25 1 / w_s, 26 N b, 27 N J_m / T, 28 its filter's
-    decay per tick, 29 its tolerance [N m], 30 its ticks.
-    state = [I (n), p (n), over_ticks (n), fault (n), m (n), w (n), implausible (n),
-    sensor_ticks (n), motor residual (n), link residual (n), motor position (n), link
-    position (n), primed (n), torque residual (n), torque ticks (n), command (n)] (I only
-    where some joint is sensed, p only where some is sensorless); m, w: the current estimate
-    and motor speed the update last saw; command: the i_cmd the law last held; the rest: what
-    the sensor checks compare the next tick with.
+    """CurrentLoop. p rows (`layout.CURRENT_PARAMS`): current_limit, kp, ki, sensed (1/0),
+    decay a, gain (1-a)/R, feedforward_gain R/(1-a) (0 without feedforward), back_emf k_e,
+    back_emf_feedforward (k_e, or 0), bus_voltage, trip_current, trip_ticks,
+    plausibility_tolerance [A], plausibility_ticks, sensor_check (1/0), gear_ratio,
+    speed_tolerance [rad, motor], position_tolerance [rad, joint], leak (the residuals' per
+    tick), sensor_ticks, period [s], observer_gain (the current observer's per tick,
+    `current_update`); the torque check (`_torque_check`, spring_stiffness 0: off):
+    spring_stiffness k_s, motor_torque k_t N, coulomb N F_c, inverse_smoothing 1 / w_s,
+    viscous N b, inertia_rate N J_m / T, torque_decay (its filter's per tick),
+    torque_tolerance [N m], torque_ticks.
+    state = [I (n), p (n), then `layout.CURRENT_STATE`] (I only where some joint is sensed,
+    p only where some is sensorless); estimate, speed: the current estimate and motor speed
+    the update last saw; command: the i_cmd the law last held; the rest: what the sensor
+    checks compare the next tick with.
     out: `layout.current`. The phase and encoder inputs are read only when any_sensed. Fault
     1, 2, 4, 5, 6, 7: the bridge is open (latched); fault 3: the phase sensing is
-    implausible and the joint runs sensorless on m."""
+    implausible and the joint runs sensorless on the estimate."""
     n = p.shape[1]
-    safety = n * ((1 if any_sensed else 0) + (0 if all_sensed else 1))
+    prediction, safety = _state_starts(n, any_sensed, all_sensed)
     for i in range(n):
-        i_cmd = _clip(command[i], -p[0, i], p[0, i])
-        omega = sensed[i]
-        i_hat = 0.0 if all_sensed else state[(n if any_sensed else 0) + i]
-        fault = state[safety + n + i]
-        finite = math.isfinite(command[i]) and math.isfinite(omega)
+        desired = command[VELOCITY.current_desired * n + i]
+        i_cmd = _clip(desired, -p[P.current_limit, i], p[P.current_limit, i])
+        omega = sensed[SENSED.motor_velocity * n + i]
+        i_hat = 0.0 if all_sensed else state[prediction + i]
+        fault = state[safety + S.fault * n + i]
+        finite = math.isfinite(desired) and math.isfinite(omega)
         error, feedback, measured, magnitude, d_current = 0.0, 0.0, 0.0, 0.0, 0.0
         if any_sensed:
-            theta_e = encoder[n + i]
+            theta_e = encoder[ENCODER.electrical_angle * n + i]
             measured = q_current_from_phases(phase_a[i], phase_b[i], theta_e)
             error = i_cmd - measured
-            if p[3, i] == 0.0:
+            if p[P.sensed, i] == 0.0:
                 error, measured = 0.0, i_hat
                 magnitude = abs(i_hat)
             elif fault == 3.0:  # the phases are not believed: the model's estimate, but a
                 # current either sees over the trip level trips (a stuck bridge, say)
                 phases = math.hypot(measured, d_current_from_phases(phase_a[i], phase_b[i],
                                                                     theta_e))
-                error, measured = 0.0, state[safety + 2 * n + i]
+                error, measured = 0.0, state[safety + S.estimate * n + i]
                 magnitude = abs(measured)
                 if math.isfinite(phases) and phases > magnitude:
                     magnitude = phases
@@ -89,55 +95,69 @@ def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed
                 magnitude = math.sqrt(measured * measured + d_current * d_current)
                 finite = finite and math.isfinite(measured) and math.isfinite(d_current)
             i_hat = measured
-            feedback = 0.0 if fault == 3.0 else p[1, i] * error + p[2, i] * state[i]
-        v = p[6, i] * (i_cmd - p[4, i] * i_hat) + p[8, i] * omega + feedback
-        out[n + i] = 1.0 if abs(v) > p[9, i] else 0.0
-        v = _clip(v, -p[9, i], p[9, i])
-        out[i] = v
-        out[2 * n + i] = error
-        out[3 * n + i] = 0.0 if all_sensed else _winding_step(p, i, i_hat, v, omega)
-        over = state[safety + i] + 1.0 if p[3, i] != 0.0 and magnitude > p[10, i] else 0.0
+            feedback = 0.0 if fault == 3.0 else p[P.kp, i] * error + p[P.ki, i] * state[i]
+        v = (p[P.feedforward_gain, i] * (i_cmd - p[P.decay, i] * i_hat)
+             + p[P.back_emf_feedforward, i] * omega + feedback)
+        bus = p[P.bus_voltage, i]
+        out[B.voltage_saturated * n + i] = 1.0 if abs(v) > bus else 0.0
+        v = _clip(v, -bus, bus)
+        out[B.voltage * n + i] = v
+        out[B.error * n + i] = error
+        out[B.predicted * n + i] = 0.0 if all_sensed else _winding_step(p, i, i_hat, v, omega)
+        over = state[safety + S.over_ticks * n + i] + 1.0 \
+            if p[P.sensed, i] != 0.0 and magnitude > p[P.trip_current, i] else 0.0
         code, ticks, r_motor, r_link, theta, position = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         torque_residual, torque_ticks = 0.0, 0.0
-        if any_sensed and p[14, i] != 0.0:
+        if any_sensed and p[P.sensor_check, i] != 0.0:
             code, ticks, r_motor, r_link, theta, position, ok = _sensor_check(
                 p, sensed, encoder, state, safety, n, i, series_elastic)
             finite = finite and ok
-            if ok and series_elastic and p[22, i] != 0.0:
+            if ok and series_elastic and p[P.spring_stiffness, i] != 0.0:
                 torque_residual, torque_ticks = _torque_check(p, sensed, state, safety, n, i,
                                                               measured)
         if fault == 0.0 or fault == 3.0:
             if not finite:
                 fault = 2.0
-            elif over >= p[11, i]:
+            elif over >= p[P.trip_ticks, i]:
                 fault = 1.0
-            elif code != 0.0 and ticks >= p[19, i]:
+            elif code != 0.0 and ticks >= p[P.sensor_ticks, i]:
                 fault = code
-            elif torque_ticks >= p[30, i]:
+            elif torque_ticks >= p[P.torque_ticks, i]:
                 fault = 7.0
-        out[4 * n + i] = over
-        out[5 * n + i] = fault
-        out[6 * n + i] = measured
-        out[7 * n + i] = omega
-        out[8 * n + i] = d_current
-        out[9 * n + i] = ticks
-        out[10 * n + i] = r_motor
-        out[11 * n + i] = r_link
-        out[12 * n + i] = theta
-        out[13 * n + i] = position
-        out[14 * n + i] = 0.0
-        out[15 * n + i] = torque_residual
-        out[16 * n + i] = torque_ticks
+        out[B.over_ticks * n + i] = over
+        out[B.joint_fault * n + i] = fault
+        out[B.measured * n + i] = measured
+        out[B.motor_velocity * n + i] = omega
+        out[B.d_current * n + i] = d_current
+        out[B.sensor_ticks * n + i] = ticks
+        out[B.motor_residual * n + i] = r_motor
+        out[B.link_residual * n + i] = r_link
+        out[B.motor_position * n + i] = theta
+        out[B.link_position * n + i] = position
+        out[B.bridge_open * n + i] = 0.0
+        out[B.torque_residual * n + i] = torque_residual
+        out[B.torque_ticks * n + i] = torque_ticks
         if fault != 0.0 and fault != 3.0:  # open bridge: no voltage, integrator and model held
-            out[i], out[n + i], out[2 * n + i] = 0.0, 0.0, 0.0
+            out[B.voltage * n + i] = 0.0
+            out[B.voltage_saturated * n + i] = 0.0
+            out[B.error * n + i] = 0.0
             if not all_sensed:
-                out[3 * n + i] = state[(n if any_sensed else 0) + i]
+                out[B.predicted * n + i] = state[prediction + i]
             # No NaN anywhere in the bundle: a C++ gain picking the voltage out of it would
             # spread one (0 x NaN) to every joint.
-            for field in range(6, 14):
+            for field in (B.measured, B.motor_velocity, B.d_current, B.sensor_ticks,
+                          B.motor_residual, B.link_residual, B.motor_position,
+                          B.link_position, B.torque_residual, B.torque_ticks):
                 out[field * n + i] = 0.0
-            out[14 * n + i] = 1.0
-            out[15 * n + i], out[16 * n + i] = 0.0, 0.0
+            out[B.bridge_open * n + i] = 1.0
+
+
+@JIT
+def _state_starts(n, any_sensed, all_sensed):
+    """Where the prediction p and the `layout.CURRENT_STATE` part start: after the
+    integral I (n, where any joint is sensed) and p (n, where any is sensorless)."""
+    prediction = n if any_sensed else 0
+    return prediction, prediction + (0 if all_sensed else n)
 
 
 @JIT
@@ -145,14 +165,20 @@ def _torque_check(p, sensed, state, safety, n, i, current):
     """Joint i's spring torque k_s x deflection against the torque its measured q-axis
     `current` implies at the spring (the motor's equation, joint side: N (k_t i - F_c
     tanh(w / w_s) - b w - J_m dw/dt), dw the motor speed's change since the last tick),
-    low-passed (p[28] per tick): (the filtered residual [N m], ticks over p[29])."""
-    omega, deflection = sensed[i], sensed[3 * n + i]
-    change = omega - state[safety + 3 * n + i] if state[safety + 10 * n + i] != 0.0 else 0.0
-    implied = (p[23, i] * current - p[24, i] * math.tanh(omega * p[25, i]) - p[26, i] * omega
-               - p[27, i] * change)
-    residual = p[22, i] * deflection - implied
-    filtered = p[28, i] * state[safety + 11 * n + i] + (1.0 - p[28, i]) * residual
-    ticks = state[safety + 12 * n + i] + 1.0 if abs(filtered) > p[29, i] else 0.0
+    low-passed (torque_decay per tick): (the filtered residual [N m], ticks over
+    torque_tolerance)."""
+    omega = sensed[SENSED.motor_velocity * n + i]
+    deflection = sensed[SENSED.spring_deflection * n + i]
+    change = omega - state[safety + S.speed * n + i] \
+        if state[safety + S.primed * n + i] != 0.0 else 0.0
+    implied = (p[P.motor_torque, i] * current
+               - p[P.coulomb, i] * math.tanh(omega * p[P.inverse_smoothing, i])
+               - p[P.viscous, i] * omega - p[P.inertia_rate, i] * change)
+    residual = p[P.spring_stiffness, i] * deflection - implied
+    decay = p[P.torque_decay, i]
+    filtered = decay * state[safety + S.torque_residual * n + i] + (1.0 - decay) * residual
+    ticks = state[safety + S.torque_ticks * n + i] + 1.0 \
+        if abs(filtered) > p[P.torque_tolerance, i] else 0.0
     return filtered, ticks
 
 
@@ -162,28 +188,29 @@ def _sensor_check(p, sensed, encoder, state, safety, n, i, series_elastic):
     implausible, motor residual, link residual, encoder motor position, link position, all
     finite). The motor encoder against the integrated motor speed (code 4), against the link
     position plus the spring deflection (code 5), the link position against the integrated
-    link speed (code 6); the residuals of the integrals leak by p[18] per tick."""
-    omega, position, velocity = sensed[i], sensed[n + i], sensed[2 * n + i]
-    deflection = sensed[3 * n + i] if series_elastic else 0.0
-    theta, period, leak = encoder[i], p[20, i], p[18, i]
+    link speed (code 6); the residuals of the integrals leak by `leak` per tick."""
+    omega = sensed[SENSED.motor_velocity * n + i]
+    position, velocity = sensed[SENSED.position * n + i], sensed[SENSED.velocity * n + i]
+    deflection = sensed[SENSED.spring_deflection * n + i] if series_elastic else 0.0
+    theta, period, leak = encoder[ENCODER.motor_position * n + i], p[P.period, i], p[P.leak, i]
     ok = (math.isfinite(theta) and math.isfinite(position) and math.isfinite(velocity)
           and math.isfinite(deflection))
     if not ok:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
     r_motor, r_link = 0.0, 0.0
-    if state[safety + 10 * n + i] != 0.0:  # primed: last tick's positions are known
-        r_motor = leak * state[safety + 6 * n + i] + period * omega - (
-            theta - state[safety + 8 * n + i])
-        r_link = leak * state[safety + 7 * n + i] + period * velocity - (
-            position - state[safety + 9 * n + i])
+    if state[safety + S.primed * n + i] != 0.0:  # last tick's positions are known
+        r_motor = leak * state[safety + S.motor_residual * n + i] + period * omega - (
+            theta - state[safety + S.motor_position * n + i])
+        r_link = leak * state[safety + S.link_residual * n + i] + period * velocity - (
+            position - state[safety + S.link_position * n + i])
     code = 0.0
-    if abs(r_motor) > p[16, i]:
+    if abs(r_motor) > p[P.speed_tolerance, i]:
         code = 4.0
-    elif abs(theta / p[15, i] - position - deflection) > p[17, i]:
+    elif abs(theta / p[P.gear_ratio, i] - position - deflection) > p[P.position_tolerance, i]:
         code = 5.0
-    elif abs(r_link) > p[17, i]:
+    elif abs(r_link) > p[P.position_tolerance, i]:
         code = 6.0
-    ticks = state[safety + 5 * n + i] + 1.0 if code != 0.0 else 0.0
+    ticks = state[safety + S.sensor_ticks * n + i] + 1.0 if code != 0.0 else 0.0
     return code, ticks, r_motor, r_link, theta, position, True
 
 
@@ -191,53 +218,64 @@ def _sensor_check(p, sensed, encoder, state, safety, n, i, series_elastic):
 def current_update(p, bundle, applied, check, any_sensed, all_sensed, period, state):
     """`check`: compare each sensed joint's measured current vector (q and d) with the
     winding model's prediction (q only) from the last estimate and the applied voltage
-    (`applied`); the estimate is then an observer: the prediction corrected by p[21] x the
-    q error until the phases are no longer believed (so a fault that grows over the
+    (`applied`); the estimate is then an observer: the prediction corrected by observer_gain
+    x the q error until the phases are no longer believed (so a fault that grows over the
     tolerance is mostly not taken in when the joint goes sensorless). Sensorless (fault 3)
     the state holds the model stepped over the tick's own voltage: the current at the next
     tick, which that tick's law reads. Unchecked, the estimate is the measurement."""
-    n = bundle.size // 17
-    safety = n * ((1 if any_sensed else 0) + (0 if all_sensed else 1))
+    n = p.shape[1]
+    prediction, safety = _state_starts(n, any_sensed, all_sensed)
     for i in range(n):
-        fault = bundle[5 * n + i]
+        fault = bundle[B.joint_fault * n + i]
         is_open = fault != 0.0 and fault != 3.0
-        if any_sensed and not is_open and p[3, i] != 0.0 and fault != 3.0:
+        measured = bundle[B.measured * n + i]
+        speed = bundle[B.motor_velocity * n + i]
+        if any_sensed and not is_open and p[P.sensed, i] != 0.0 and fault != 3.0:
             # the error the last tick's held voltage left: its command against this current
-            v, measured = bundle[i], bundle[6 * n + i]
-            residual = state[safety + 13 * n + i] - measured
-            winding = bundle[n + i] != 0.0 and residual * v > 0.0
+            v = bundle[B.voltage * n + i]
+            residual = state[safety + S.command * n + i] - measured
+            winding = bundle[B.voltage_saturated * n + i] != 0.0 and residual * v > 0.0
             state[i] = state[i] + (0.0 if winding else period * residual)
-            state[safety + 13 * n + i] = bundle[2 * n + i] + measured  # this tick's command
+            # this tick's command
+            state[safety + S.command * n + i] = bundle[B.error * n + i] + measured
         if not all_sensed:
-            state[(n if any_sensed else 0) + i] = bundle[3 * n + i]
-        state[safety + i] = bundle[4 * n + i]
-        estimate, implausible = bundle[6 * n + i], 0.0
-        if check and p[3, i] != 0.0 and not is_open:
+            state[prediction + i] = bundle[B.predicted * n + i]
+        state[safety + S.over_ticks * n + i] = bundle[B.over_ticks * n + i]
+        estimate, implausible = measured, 0.0
+        if check and p[P.sensed, i] != 0.0 and not is_open:
             if fault != 3.0:  # the phases are still believed: check them
-                predicted = _winding_step(p, i, state[safety + 2 * n + i], applied[i],
-                                          state[safety + 3 * n + i])
-                q_error, d_error = bundle[6 * n + i] - predicted, bundle[8 * n + i]
+                predicted = _winding_step(p, i, state[safety + S.estimate * n + i],
+                                          applied[i], state[safety + S.speed * n + i])
+                q_error, d_error = measured - predicted, bundle[B.d_current * n + i]
                 estimate = predicted
-                if math.sqrt(q_error * q_error + d_error * d_error) > p[12, i]:
-                    implausible = state[safety + 4 * n + i] + 1.0
-                if implausible >= p[13, i]:
+                if (math.sqrt(q_error * q_error + d_error * d_error)
+                        > p[P.plausibility_tolerance, i]):
+                    implausible = state[safety + S.implausible_ticks * n + i] + 1.0
+                if implausible >= p[P.plausibility_ticks, i]:
                     fault = 3.0
                 else:  # the observer leans toward the measurement
-                    estimate = predicted + p[21, i] * q_error
+                    estimate = predicted + p[P.observer_gain, i] * q_error
             if fault == 3.0:  # sensorless from the next tick: it reads the winding model
                 # stepped over this tick's commanded voltage, the current it will hold then
                 # (a bridge that does not apply it is left to the phase-magnitude trip)
-                estimate = _winding_step(p, i, estimate, bundle[i], bundle[7 * n + i])
-        state[safety + n + i] = fault
+                estimate = _winding_step(p, i, estimate, bundle[B.voltage * n + i], speed)
+        state[safety + S.fault * n + i] = fault
         if is_open:  # the bridge is open: nothing more to estimate
             continue
-        state[safety + 2 * n + i] = estimate
-        state[safety + 3 * n + i] = bundle[7 * n + i]
-        state[safety + 4 * n + i] = implausible
-        if any_sensed and p[14, i] != 0.0:
-            for k in range(5):  # sensor ticks, the residuals, the positions
-                state[safety + (5 + k) * n + i] = bundle[(9 + k) * n + i]
-            state[safety + 10 * n + i] = 1.0
-            state[safety + 11 * n + i] = bundle[15 * n + i]  # the torque check's residual
-            state[safety + 12 * n + i] = bundle[16 * n + i]  # and ticks
+        state[safety + S.estimate * n + i] = estimate
+        state[safety + S.speed * n + i] = speed
+        state[safety + S.implausible_ticks * n + i] = implausible
+        if any_sensed and p[P.sensor_check, i] != 0.0:
+            for field, source in ((S.sensor_ticks, B.sensor_ticks),
+                                  (S.motor_residual, B.motor_residual),
+                                  (S.link_residual, B.link_residual),
+                                  (S.motor_position, B.motor_position),
+                                  (S.link_position, B.link_position),
+                                  (S.torque_residual, B.torque_residual),
+                                  (S.torque_ticks, B.torque_ticks)):
+                state[safety + field * n + i] = bundle[source * n + i]
+            state[safety + S.primed * n + i] = 1.0
+
+
+layout.recompile_if_stale(globals(), JIT(lambda: layout.FINGERPRINT))
 

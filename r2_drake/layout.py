@@ -81,6 +81,11 @@ def _layout(n: int, *fields) -> Layout:
     return Layout(tuple((f, n) if isinstance(f, str) else f for f in fields))
 
 
+def per_joint(field_set, n: int) -> Layout:
+    """The vector of `field_set` (a `fields` set), n entries each."""
+    return _layout(n, *field_set._fields)
+
+
 SENSED = fields("motor_velocity", "position", "velocity", "spring_deflection")
 ENCODER = fields("motor_position", "electrical_angle", "counts")
 PHASE_CURRENTS = fields("phase_current_a", "phase_current_b")
@@ -211,17 +216,12 @@ CURRENT_PARAMS = fields(
     "speed_tolerance", "position_tolerance", "leak", "sensor_ticks", "period",
     "observer_gain", "spring_stiffness", "motor_torque", "coulomb", "inverse_smoothing",
     "viscous", "inertia_rate", "torque_decay", "torque_tolerance", "torque_ticks")
+# After the integral (n, where any joint is sensed) and the prediction (n, where any is
+# sensorless).
 CURRENT_STATE = fields(
     "over_ticks", "fault", "estimate", "speed", "implausible_ticks", "sensor_ticks",
     "motor_residual", "link_residual", "motor_position", "link_position", "primed",
     "torque_residual", "torque_ticks", "command")
-
-
-def current_state(n: int) -> Layout:
-    """The CurrentLoop's state after its integral (n, where any joint is sensed) and its
-    prediction (n, where any is sensorless)."""
-    return _layout(n, *CURRENT_STATE._fields)
-
 
 VELOCITY_PARAMS = fields("speed_limit", "gear_ratio", "twice_deceleration", "upper", "lower",
                          "kp", "ki", "coulomb", "viscous", "inertia",

@@ -163,7 +163,7 @@ class CurrentLoop(BundleLoop):
         # tick, primed, the torque check's filtered residual [N m] and ticks, the command
         # i_cmd the law held [A]]
         self._safety = n * (self._any_sensed + (not self._all_sensed))
-        self.DeclareDiscreteState(self._safety + layout.current_state(n).size)
+        self.DeclareDiscreteState(self._safety + layout.per_joint(layout.CURRENT_STATE, n).size)
         # The bridges' applied voltage (MotorElectrics.applied_voltage): read by the update's
         # plausibility check only; unconnected, the phases are not checked.
         self._applied_voltage_port = self.DeclareVectorInputPort("applied_voltage", n)
@@ -223,7 +223,7 @@ class CurrentLoop(BundleLoop):
         if not self._all_sensed:  # the prediction p, after the integral where any is sensed
             start = n if self._any_sensed else 0
             state[start:start + n] = current
-        safety = layout.current_state(n)
+        safety = layout.per_joint(layout.CURRENT_STATE, n)
         rest = state[self._safety:]
         rest[safety.slice("estimate")] = current
         rest[safety.slice("speed")] = 0.0

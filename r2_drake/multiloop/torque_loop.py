@@ -66,19 +66,21 @@ class TorqueLoop(BundleLoop):
         inv_k = 1.0 / stiffness
         gear = actuators.gear_ratio
         rate_ff = stack(configs, "rate_feedforward")
-        self._params = np.array([  # rows of kernels.torque.torque_law
-            stiffness, rate_ff, rate_ff * inv_k / self._period,
-            nonnegative(configs, "kp", "TorqueLoop") * inv_k,
-            nonnegative(configs, "ki", "TorqueLoop") * inv_k, gear,
-            stack(configs, "acceleration_feedforward") * gear])
+        self._params = layout.table(  # kernels.torque.torque_law's
+            layout.TORQUE_PARAMS, stiffness=stiffness, rate_feedforward=rate_ff,
+            rate_gain=rate_ff * inv_k / self._period,
+            kp=nonnegative(configs, "kp", "TorqueLoop") * inv_k,
+            ki=nonnegative(configs, "ki", "TorqueLoop") * inv_k, gear_ratio=gear,
+            acceleration_feedforward=stack(configs, "acceleration_feedforward") * gear)
         self._stiffness = stiffness
         self._sensed = layout.sensed(n, series_elastic=True)
 
         self._torque_command_port = self.DeclareVectorInputPort(
             "torque_command", layout.impedance(n).size)
         self._sensed_port = self.DeclareVectorInputPort("sensed", self._sensed.size)
-        # [integral of e (n) [N m s], tau_des at the last tick (n) [N m]]
-        self.DeclareDiscreteState(2 * n)
+        # `layout.TORQUE_STATE`: integral of e (n) [N m s], tau_des at the last tick (n) [N m]
+        self._state = layout.per_joint(layout.TORQUE_STATE, n)
+        self.DeclareDiscreteState(self._state.size)
         self._declare_update()
         tickets = {self.xd_ticket(), self._torque_command_port.ticket(),
                    self._sensed_port.ticket()}
@@ -98,8 +100,9 @@ class TorqueLoop(BundleLoop):
         (from 0, the rate feedforward would ask for torque / (k_s T) in one tick)."""
         n = self._stiffness.size
         state = context.get_mutable_discrete_state_vector().get_mutable_value()
-        state[:n] = 0.0
-        state[n:] = layout.finite_vector(torque, n, "TorqueLoop initial torque", "N m")
+        state[self._state.slice("integral")] = 0.0
+        state[self._state.slice("previous_command")] = layout.finite_vector(
+            torque, n, "TorqueLoop initial torque", "N m")
 
     def _calc_bundle(self, context, out):
         kernel.torque_law(self._params, self._torque_command_port.Eval(context),

@@ -74,14 +74,17 @@ class VelocityLoop(BundleLoop):
                              "between position_lower and position_upper")
         friction = stack(configs, "friction_feedforward")
         self._inv_smoothing = 1.0 / smoothing
-        self._params = np.array([  # rows of kernels.velocity: reference and law
-            actuators.gear_ratio * actuators.velocity_limit, actuators.gear_ratio,
-            2.0 * deceleration, actuators.position_upper - margin,
-            actuators.position_lower + margin,
-            nonnegative(configs, "kp", "VelocityLoop"), nonnegative(configs, "ki", "VelocityLoop"),
-            friction * actuators.coulomb_friction, friction * actuators.viscous_friction,
-            stack(configs, "inertia_feedforward") * actuators.rotor_inertia,
-            1.0 / actuators.torque_constant])
+        self._params = layout.table(  # kernels.velocity's: reference and law
+            layout.VELOCITY_PARAMS,
+            speed_limit=actuators.gear_ratio * actuators.velocity_limit,
+            gear_ratio=actuators.gear_ratio, twice_deceleration=2.0 * deceleration,
+            upper=actuators.position_upper - margin, lower=actuators.position_lower + margin,
+            kp=nonnegative(configs, "kp", "VelocityLoop"),
+            ki=nonnegative(configs, "ki", "VelocityLoop"),
+            coulomb=friction * actuators.coulomb_friction,
+            viscous=friction * actuators.viscous_friction,
+            inertia=stack(configs, "inertia_feedforward") * actuators.rotor_inertia,
+            inverse_torque_constant=1.0 / actuators.torque_constant)
         self._current_limit = actuators.current_limit
         self._n = n
         self._w_ref = layout.velocity(n).slice("error")  # holds w_ref until the law ends
@@ -106,7 +109,8 @@ class VelocityLoop(BundleLoop):
         `current` [A]: a drive switched on holding a load already carries its current.
         Joints with ki = 0 cannot hold a current without an error; theirs stays 0."""
         current = layout.finite_vector(current, self._n, "VelocityLoop initial current", "A")
-        ki, inv_kt = self._params[6], self._params[10]
+        ki = self._params[layout.VELOCITY_PARAMS.ki]
+        inv_kt = self._params[layout.VELOCITY_PARAMS.inverse_torque_constant]
         state = context.get_mutable_discrete_state_vector().get_mutable_value()
         state[:] = np.divide(current, ki * inv_kt, out=np.zeros(self._n), where=ki > 0)
 

@@ -1,27 +1,40 @@
 """The series-elastic TorqueLoop's law and update, compiled."""
 
+from r2_drake import layout
+from r2_drake.layout import IMPEDANCE, SENSED, TORQUE
+from r2_drake.layout import TORQUE_PARAMS as P
+from r2_drake.layout import TORQUE_STATE as S
 from r2_drake.multiloop.kernels import JIT
 
 
 @JIT
 def torque_law(p, command, sensed, state, out):
-    """TorqueLoop. p rows: 0 k_s, 1 rate feedforward, 2 torque-rate gain, 3 kp / k_s,
-    4 ki / k_s, 5 gear, 6 gear * acceleration feedforward. state = [I, tau_des[k-1]];
-    out: `layout.torque`."""
+    """TorqueLoop. p rows (`layout.TORQUE_PARAMS`): stiffness k_s, rate_feedforward (1/0),
+    rate_gain (the torque rate's), kp / k_s, ki / k_s, gear_ratio, acceleration_feedforward
+    (gear, or 0). state: `layout.TORQUE_STATE` = [I, tau_des[k-1]]; command: the
+    ImpedanceLoop's bundle; out: `layout.torque`."""
     n = p.shape[1]
     for i in range(n):
-        tau_des = command[i]
-        error = tau_des - p[0, i] * sensed[3 * n + i]
-        link_rate = p[1, i] * sensed[2 * n + i] + p[2, i] * (tau_des - state[n + i])
-        out[i] = p[5, i] * (link_rate + p[3, i] * error + p[4, i] * state[i])
-        out[n + i] = p[6, i] * command[n + i]
-        out[2 * n + i] = error
-        out[3 * n + i] = tau_des
+        tau_des = command[IMPEDANCE.torque_desired * n + i]
+        integral = state[S.integral * n + i]
+        error = tau_des - p[P.stiffness, i] * sensed[SENSED.spring_deflection * n + i]
+        link_rate = (p[P.rate_feedforward, i] * sensed[SENSED.velocity * n + i]
+                     + p[P.rate_gain, i] * (tau_des - state[S.previous_command * n + i]))
+        out[TORQUE.motor_velocity_desired * n + i] = p[P.gear_ratio, i] * (
+            link_rate + p[P.kp, i] * error + p[P.ki, i] * integral)
+        out[TORQUE.motor_acceleration_desired * n + i] = \
+            p[P.acceleration_feedforward, i] * command[IMPEDANCE.acceleration_desired * n + i]
+        out[TORQUE.error * n + i] = error
+        out[TORQUE.torque_desired * n + i] = tau_des
 
 
 @JIT
 def torque_update(bundle, period, state):
-    n = state.size // 2
+    n = state.size // len(S)
     for i in range(n):
-        state[i] = state[i] + period * bundle[2 * n + i]
-        state[n + i] = bundle[3 * n + i]
+        integral = S.integral * n + i
+        state[integral] = state[integral] + period * bundle[TORQUE.error * n + i]
+        state[S.previous_command * n + i] = bundle[TORQUE.torque_desired * n + i]
+
+
+layout.recompile_if_stale(globals(), JIT(lambda: layout.FINGERPRINT))

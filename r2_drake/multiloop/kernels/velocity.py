@@ -3,6 +3,9 @@ compiled."""
 
 import math
 
+from r2_drake import layout
+from r2_drake.layout import ENCODER, SENSED, VELOCITY, VELOCITY_COMMAND
+from r2_drake.layout import VELOCITY_PARAMS as P
 from r2_drake.multiloop.kernels import JIT
 
 
@@ -15,41 +18,50 @@ _clip = JIT(_clip)
 
 
 @JIT
-def velocity_reference(p, command, motor_position, out):
-    """VelocityLoop, first half: w_cmd into out[2n:3n] (scratch), w_ref into out[3n:4n].
-    p rows: 0 speed limit, 1 gear, 2 2 a_hs, 3 upper, 4 lower."""
+def velocity_reference(p, command, encoder, out):
+    """VelocityLoop, first half: w_cmd into out's hardstop_active and w_ref into its error
+    (scratch until `velocity_law`). p rows (`layout.VELOCITY_PARAMS`): speed_limit,
+    gear_ratio, twice_deceleration 2 a_hs, upper and lower (the hardstops' margins in)."""
     n = p.shape[1]
     for i in range(n):
-        w_cmd = _clip(command[i], -p[0, i], p[0, i])
-        q_m = motor_position[i] / p[1, i]
-        w_up = p[1, i] * math.sqrt(p[2, i] * max(p[3, i] - q_m, 0.0))
-        w_lo = -p[1, i] * math.sqrt(p[2, i] * max(q_m - p[4, i], 0.0))
-        out[2 * n + i] = w_cmd
-        out[3 * n + i] = _clip(w_cmd, w_lo, w_up)
+        limit, gear = p[P.speed_limit, i], p[P.gear_ratio, i]
+        w_cmd = _clip(command[VELOCITY_COMMAND.motor_velocity_desired * n + i], -limit, limit)
+        q_m = encoder[ENCODER.motor_position * n + i] / gear
+        w_up = gear * math.sqrt(p[P.twice_deceleration, i] * max(p[P.upper, i] - q_m, 0.0))
+        w_lo = -gear * math.sqrt(p[P.twice_deceleration, i] * max(q_m - p[P.lower, i], 0.0))
+        out[VELOCITY.hardstop_active * n + i] = w_cmd
+        out[VELOCITY.error * n + i] = _clip(w_cmd, w_lo, w_up)
 
 
 @JIT
 def velocity_law(p, command, sensed, state, tanh_ref, out):
     """VelocityLoop, second half, after `velocity_reference` and numpy's
-    tanh(w_ref / w_s). p rows (after the reference's): 5 kp, 6 ki, 7 F_c, 8 b, 9 J,
-    10 1 / k_t. state = [I]; out: `layout.velocity`."""
+    tanh(w_ref / w_s). p rows (after the reference's): kp, ki, coulomb F_c, viscous b,
+    inertia J, inverse_torque_constant 1 / k_t. state = [I]; out: `layout.velocity`."""
     n = p.shape[1]
     for i in range(n):
-        desired, w_cmd, w_ref = command[i], out[2 * n + i], out[3 * n + i]
-        alpha = 0.0 if w_ref != desired else command[n + i]
-        error = w_ref - sensed[i]
-        torque = (p[5, i] * error + p[6, i] * state[i] + p[7, i] * tanh_ref[i]
-                  + p[8, i] * w_ref + p[9, i] * alpha)
-        out[i] = torque * p[10, i]
-        out[n + i] = 1.0 if w_cmd != desired else 0.0
-        out[2 * n + i] = 1.0 if w_ref != w_cmd else 0.0
-        out[3 * n + i] = error
+        desired = command[VELOCITY_COMMAND.motor_velocity_desired * n + i]
+        w_cmd = out[VELOCITY.hardstop_active * n + i]
+        w_ref = out[VELOCITY.error * n + i]
+        alpha = 0.0 if w_ref != desired \
+            else command[VELOCITY_COMMAND.motor_acceleration_desired * n + i]
+        error = w_ref - sensed[SENSED.motor_velocity * n + i]
+        torque = (p[P.kp, i] * error + p[P.ki, i] * state[i] + p[P.coulomb, i] * tanh_ref[i]
+                  + p[P.viscous, i] * w_ref + p[P.inertia, i] * alpha)
+        out[VELOCITY.current_desired * n + i] = torque * p[P.inverse_torque_constant, i]
+        out[VELOCITY.velocity_limited * n + i] = 1.0 if w_cmd != desired else 0.0
+        out[VELOCITY.hardstop_active * n + i] = 1.0 if w_ref != w_cmd else 0.0
+        out[VELOCITY.error * n + i] = error
 
 
 @JIT
 def velocity_update(bundle, current_limit, period, state):
-    n = state.size
+    n = state.size  # the integral alone
     for i in range(n):
-        current, error = bundle[i], bundle[3 * n + i]
+        current = bundle[VELOCITY.current_desired * n + i]
+        error = bundle[VELOCITY.error * n + i]
         winding = abs(current) > current_limit[i] and error * current > 0.0
         state[i] = state[i] + (0.0 if winding else period * error)
+
+
+layout.recompile_if_stale(globals(), JIT(lambda: layout.FINGERPRINT))

@@ -133,9 +133,13 @@ REFERENCE = fields("position_reference", "velocity_reference", "acceleration_ref
                    "stale")
 
 
+CRUMBS_PER_JOINT = len(CRUMBS) + 1  # and each joint's own crumb time
+CRUMBS_SHARED = len(CRUMB_CLOCK)
+
+
 def crumbs_size(n: int) -> int:
     """The breadcrumb state of n joints (`kernels.breadcrumb_reference`)."""
-    return (len(CRUMBS) + 1) * n + len(CRUMB_CLOCK)
+    return CRUMBS_PER_JOINT * n + CRUMBS_SHARED
 
 
 def reference(n: int) -> Layout:

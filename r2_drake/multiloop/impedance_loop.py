@@ -67,23 +67,27 @@ class ImpedanceLoop(BundleLoop):
         enabled = stack(configs, "integrator_enabled")
         time_constant = nonnegative(configs, "filter_time_constant", "ImpedanceLoop")
         max_extrapolation = nonnegative(configs, "max_extrapolation", "ImpedanceLoop")
-        self._params = np.array([  # rows of kernels.impedance.impedance_law
-            max_extrapolation, enabled * nonnegative(configs, "ki", "ImpedanceLoop"),
-            self._period / (self._period + time_constant)])
-        self._max_extrapolation = self._params[0].copy()
+        self._params = layout.table(  # kernels.impedance.impedance_law's
+            layout.IMPEDANCE_PARAMS, max_extrapolation=max_extrapolation,
+            ki=enabled * nonnegative(configs, "ki", "ImpedanceLoop"),
+            smoothing=self._period / (self._period + time_constant))
+        self._max_extrapolation = self._params[layout.IMPEDANCE_PARAMS.max_extrapolation].copy()
         self._deceleration = stop_deceleration(deceleration, n, "ImpedanceLoop")
         self._enabled = enabled.astype(bool)
         self._any_integrator = bool(self._enabled.any())
-        self._scratch = np.zeros(8 * n + 3)  # the reference, consumed within one law call
+        self._scratch = np.zeros(layout.reference(n).size)  # consumed within one law call
         self._crumbs = layout.crumbs_size(n)
+        self._state = layout.per_joint(layout.IMPEDANCE_STATE, n)  # after the breadcrumbs
 
         self._sensed_port = self.DeclareVectorInputPort(
             "sensed", layout.sensed(n, series_elastic=True).size)
-        self._desired_state_port = self.DeclareVectorInputPort("desired_state", 2 * n)
+        self._desired_state_port = self.DeclareVectorInputPort(
+            "desired_state", layout.desired_state(n).size)
         self._dynamics_port = self.DeclareVectorInputPort("dynamics", layout.dynamics(n).size)
-        # [breadcrumbs (4n+2), integral of e (n) [rad s], tau at the last tick (n) [N m],
-        # the last finite dynamics packet (5n, as the input)]
-        self.DeclareDiscreteState(np.zeros(layout.crumbs_size(n) + 7 * n))
+        # [breadcrumbs, `layout.IMPEDANCE_STATE`: integral of e (n) [rad s], tau at the last
+        # tick (n) [N m], then the last finite dynamics packet (as the input)]
+        self.DeclareDiscreteState(np.zeros(
+            self._crumbs + self._state.size + layout.dynamics(n).size))
         self._declare_update()
         tickets = {self.time_ticket(), self.xd_ticket(), self._sensed_port.ticket(),
                    self._desired_state_port.ticket(), self._dynamics_port.ticket()}
@@ -100,7 +104,7 @@ class ImpedanceLoop(BundleLoop):
         """Start the smoothing filter at `torque` (N m) instead of 0: a robot switched on
         holding its posture already commands its feedforward and gravity torques."""
         state = context.get_mutable_discrete_state_vector().get_mutable_value()
-        state[self._crumbs + self._n:self._crumbs + 2 * self._n] = layout.finite_vector(
+        state[self._crumbs:][self._state.slice("previous_torque")] = layout.finite_vector(
             torque, self._n, "ImpedanceLoop initial torque", "N m")
 
     def _calc_bundle(self, context, out):

@@ -60,18 +60,22 @@ class PositionLoop(BundleLoop):
         feedforward = stack(configs, "velocity_feedforward")
         max_extrapolation = nonnegative(configs, "max_extrapolation", "PositionLoop")
         gear = actuators.gear_ratio
-        self._params = np.array([  # rows of kernels.position.position_law
-            max_extrapolation, nonnegative(configs, "kp", "PositionLoop"), ki, feedforward,
-            gear, gear * feedforward])
+        self._params = layout.table(  # kernels.position.position_law's
+            layout.POSITION_PARAMS, max_extrapolation=max_extrapolation,
+            kp=nonnegative(configs, "kp", "PositionLoop"), ki=ki,
+            velocity_feedforward=feedforward, gear_ratio=gear,
+            acceleration_feedforward=gear * feedforward)
         self._max_extrapolation = max_extrapolation.copy()
         self._deceleration = stop_deceleration(deceleration, n, "PositionLoop")
-        self._scratch = np.zeros(8 * n + 3)  # the reference, consumed within one law call
+        self._scratch = np.zeros(layout.reference(n).size)  # consumed within one law call
 
         self._sensed_port = self.DeclareVectorInputPort(
             "sensed", layout.sensed(n, series_elastic=False).size)
-        self._desired_state_port = self.DeclareVectorInputPort("desired_state", 2 * n)
-        # [breadcrumbs (4n+2), integral of e (n) [rad s]]
-        self.DeclareDiscreteState(np.zeros(layout.crumbs_size(n) + n))
+        self._desired_state_port = self.DeclareVectorInputPort(
+            "desired_state", layout.desired_state(n).size)
+        # [breadcrumbs, `layout.POSITION_STATE`: integral of e (n) [rad s]]
+        self.DeclareDiscreteState(np.zeros(
+            layout.crumbs_size(n) + layout.per_joint(layout.POSITION_STATE, n).size))
         self._declare_update()
         tickets = {self.time_ticket(), self.xd_ticket(), self._sensed_port.ticket(),
                    self._desired_state_port.ticket()}

@@ -2,19 +2,25 @@
 
 import math
 
+from r2_drake import layout
+from r2_drake.layout import CRUMB_CLOCK as K
+from r2_drake.layout import CRUMBS as C
+from r2_drake.layout import DESIRED_STATE as D
+from r2_drake.layout import REFERENCE as R
 from r2_drake.multiloop.kernels import JIT
 
 
 @JIT
 def _finite_crumb(crumb, n, i):
-    return math.isfinite(crumb[i]) and math.isfinite(crumb[n + i])
+    return (math.isfinite(crumb[D.position_command * n + i])
+            and math.isfinite(crumb[D.velocity_command * n + i]))
 
 
 @JIT
 def breadcrumb_reference(state, crumb, t, max_extrapolation, deceleration, out, at):
-    """The outer loops' reference at time t for the input crumb [q_cmd, v_cmd], written to
-    out[at:]: q_ref, v_ref, a_ref, stale (n each), the next state (4 n + 2) and 1.0 if the
-    state changes.
+    """The outer loops' reference at time t for the input crumb (`layout.DESIRED_STATE`),
+    written to out[at:] (`layout.reference`): q_ref, v_ref, a_ref, stale (n each), the next
+    state (`layout.crumbs_size`) and 1.0 if the state changes.
 
     RoboDyn sends (q_cmd, v_cmd) per joint at 50 Hz; the 5 kHz ImpedanceLoop and PositionLoop
     must not step their reference every 20 ms. A breadcrumb is taken as new at the first tick at
@@ -49,66 +55,68 @@ def breadcrumb_reference(state, crumb, t, max_extrapolation, deceleration, out, 
 
     continuous in position and velocity at the loss (no step to zero velocity).
 
-    State layout (one discrete-state group of size 4 n + 2):
-    [q_cmd (n), v_cmd (n), a (n), t_crumb, primed, t_j (n)].
+    State layout (`layout.CRUMBS`, `layout.CRUMB_CLOCK`, one discrete-state group of size
+    `layout.crumbs_size`): [q_cmd (n), v_cmd (n), a (n), t_crumb, primed, t_j (n)].
 
     Runs at every 5 kHz tick: an unchanged crumb leaves the state as it is (the changed flag
     0).
     """
-    n = crumb.size // 2
-    q_ref, v_ref, a_ref, stale = at, at + n, at + 2 * n, at + 3 * n
-    nxt = at + 4 * n
-    stamps = nxt + 3 * n + 2
-    changed = nxt + 4 * n + 2
-    primed = state[3 * n + 1]
+    n = crumb.size // len(D)
+    q_at, v_at, a_at = C.position_command * n, C.velocity_command * n, C.acceleration * n
+    clock = len(C) * n  # t_crumb and primed, then each joint's t_j
+    stamps = clock + len(K)
+    nxt = at + len(R) * n
+    changed = nxt + stamps + n
+    primed = state[clock + K.primed]
     same = True
     for i in range(n):  # a corrupted (non-finite) crumb is no crumb: the last one stays
-        if _finite_crumb(crumb, n, i) and (crumb[i] != state[i] or crumb[n + i] != state[n + i]):
+        q_cmd, v_cmd = crumb[D.position_command * n + i], crumb[D.velocity_command * n + i]
+        if _finite_crumb(crumb, n, i) and (q_cmd != state[q_at + i] or v_cmd != state[v_at + i]):
             same = False
             break
     if not primed:  # the first crumb
-        for i in range(2 * n):
-            out[nxt + i] = crumb[i]
         for i in range(n):
-            out[nxt + 2 * n + i] = 0.0
-            out[stamps + i] = t
-        out[nxt + 3 * n] = t
-        out[nxt + 3 * n + 1] = 1.0
+            out[nxt + q_at + i] = crumb[D.position_command * n + i]
+            out[nxt + v_at + i] = crumb[D.velocity_command * n + i]
+            out[nxt + a_at + i] = 0.0
+            out[nxt + stamps + i] = t
+        out[nxt + clock + K.time] = t
+        out[nxt + clock + K.primed] = 1.0
         out[changed] = 1.0
     elif same:
-        for i in range(4 * n + 2):
+        for i in range(stamps + n):
             out[nxt + i] = state[i]
-        out[nxt + 3 * n + 1] = 1.0
+        out[nxt + clock + K.primed] = 1.0
         out[changed] = 0.0 if primed == 1.0 else 1.0
     else:  # a new crumb
-        t_c = state[3 * n]
+        t_c = state[clock + K.time]
         for i in range(n):  # a crumb at rest (v_cmd exactly 0) is a hold: no acceleration
             if not _finite_crumb(crumb, n, i):
-                for k in range(3):
-                    out[nxt + k * n + i] = state[k * n + i]
-                out[stamps + i] = state[3 * n + 2 + i]
+                for field in (q_at, v_at, a_at):
+                    out[nxt + field + i] = state[field + i]
+                out[nxt + stamps + i] = state[stamps + i]
                 continue
-            v_cmd = crumb[n + i]
-            out[nxt + i], out[nxt + n + i] = crumb[i], v_cmd
-            out[nxt + 2 * n + i] = (v_cmd - state[n + i]) / (t - t_c) \
+            q_cmd, v_cmd = crumb[D.position_command * n + i], crumb[D.velocity_command * n + i]
+            out[nxt + q_at + i], out[nxt + v_at + i] = q_cmd, v_cmd
+            out[nxt + a_at + i] = (v_cmd - state[v_at + i]) / (t - t_c) \
                 if t > t_c and v_cmd != 0.0 else 0.0
-            mine = crumb[i] != state[i] or v_cmd != state[n + i]
-            out[stamps + i] = t if mine else state[3 * n + 2 + i]
-        out[nxt + 3 * n] = t
-        out[nxt + 3 * n + 1] = 1.0
+            mine = q_cmd != state[q_at + i] or v_cmd != state[v_at + i]
+            out[nxt + stamps + i] = t if mine else state[stamps + i]
+        out[nxt + clock + K.time] = t
+        out[nxt + clock + K.primed] = 1.0
         out[changed] = 1.0
     for i in range(n):
-        q_c, v_c, a_c = out[nxt + i], out[nxt + n + i], out[nxt + 2 * n + i]
-        age = t - out[stamps + i]
+        q_c, v_c, a_c = out[nxt + q_at + i], out[nxt + v_at + i], out[nxt + a_at + i]
+        age = t - out[nxt + stamps + i]
         dt = min(age, max_extrapolation[i])
         is_stale = age > max_extrapolation[i] and (v_c != 0.0 or a_c != 0.0)
         q, v, a = q_c + v_c * dt + 0.5 * a_c * dt * dt, v_c + a_c * dt, a_c
         if is_stale:  # the link is lost: brake from the reference at the loss to rest
             q, v, a = _brake(q, v, age - max_extrapolation[i], deceleration[i])
-        out[q_ref + i] = q
-        out[v_ref + i] = v
-        out[a_ref + i] = a
-        out[stale + i] = 1.0 if is_stale else 0.0
+        out[at + R.position_reference * n + i] = q
+        out[at + R.velocity_reference * n + i] = v
+        out[at + R.acceleration_reference * n + i] = a
+        out[at + R.stale * n + i] = 1.0 if is_stale else 0.0
 
 
 @JIT
@@ -121,3 +129,6 @@ def _brake(q_lost, v_lost, s, deceleration):
         return q_lost + 0.5 * v_lost * stop, 0.0, 0.0
     return q_lost + v_lost * s - 0.5 * sign * deceleration * s * s, \
         v_lost - sign * deceleration * s, -sign * deceleration
+
+
+layout.recompile_if_stale(globals(), JIT(lambda: layout.FINGERPRINT))

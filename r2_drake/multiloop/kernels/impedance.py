@@ -3,6 +3,11 @@
 
 import math
 
+from r2_drake import layout
+from r2_drake.layout import CRUMBS_PER_JOINT, CRUMBS_SHARED, DYNAMICS, IMPEDANCE, SENSED
+from r2_drake.layout import IMPEDANCE_PARAMS as P
+from r2_drake.layout import IMPEDANCE_STATE as S
+from r2_drake.layout import REFERENCE as R
 from r2_drake.multiloop.kernels import JIT
 
 
@@ -16,46 +21,51 @@ _clip = JIT(_clip)
 
 @JIT
 def impedance_law(p, sensed, dynamics, state, any_integrator, ref, out):
-    """ImpedanceLoop. p rows: 0 max_extrapolation, 1 k_i (0 where disabled), 2 alpha.
-    state = [crumbs (4n+2), I (n), tau[k-1] (n), the last finite dynamics packet (5n)];
-    ref: this tick's `breadcrumb.breadcrumb_reference` (8 n + 3 entries); out:
-    `layout.impedance`. A joint's dynamics with a non-finite field (a corrupted packet) is
-    taken as no packet: the last finite one stays. Once the joint's link is lost (ref's
-    stale), its torque feedforward (the lost trajectory's inertial torque) is dropped; the
-    gravity torque stays. Returns False if a torque limit is negative."""
+    """ImpedanceLoop. p rows (`layout.IMPEDANCE_PARAMS`): max_extrapolation, ki (0 where
+    disabled), smoothing alpha. state = [crumbs (`layout.crumbs_size`),
+    `layout.IMPEDANCE_STATE` = I, tau[k-1] (n each), the last finite dynamics packet
+    (`layout.DYNAMICS`)]; ref: this tick's `breadcrumb.breadcrumb_reference`
+    (`layout.reference`); out: `layout.impedance`. A joint's dynamics with a non-finite
+    field (a corrupted packet) is taken as no packet: the last finite one stays. Once the
+    joint's link is lost (ref's stale), its torque feedforward (the lost trajectory's
+    inertial torque) is dropped; the gravity torque stays. Returns False if a torque limit
+    is negative."""
     n = p.shape[1]
-    crumbs = 4 * n + 2
-    held = crumbs + 2 * n
+    crumbs = CRUMBS_PER_JOINT * n + CRUMBS_SHARED
+    held = crumbs + len(S) * n
     ok = True
     for i in range(n):
         src, at = (dynamics, i) if _finite_packet(dynamics, n, i) else (state, held + i)
-        k, d, limit = src[at], src[at + n], src[at + 2 * n]
-        torque_ff = 0.0 if ref[3 * n + i] != 0.0 else src[at + 3 * n]
+        k, d = src[at + DYNAMICS.stiffness * n], src[at + DYNAMICS.damping * n]
+        limit = src[at + DYNAMICS.torque_limit * n]
+        stale = ref[R.stale * n + i]
+        torque_ff = 0.0 if stale != 0.0 else src[at + DYNAMICS.torque_feedforward * n]
         if limit < 0.0:
             ok = False
-        error = ref[i] - sensed[n + i]
-        feedback = k * error + d * (ref[n + i] - sensed[2 * n + i])
+        error = ref[R.position_reference * n + i] - sensed[SENSED.position * n + i]
+        feedback = k * error + d * (ref[R.velocity_reference * n + i]
+                                    - sensed[SENSED.velocity * n + i])
         if any_integrator:
-            feedback = feedback + p[1, i] * state[crumbs + i]
+            feedback = feedback + p[P.ki, i] * state[crumbs + S.integral * n + i]
         tau_fb = _clip(feedback, -limit, limit)
-        raw = tau_fb + torque_ff + src[at + 4 * n]
-        previous = state[crumbs + n + i]
-        out[i] = previous + p[2, i] * (raw - previous)
-        out[n + i] = ref[2 * n + i]
-        out[2 * n + i] = tau_fb
-        out[3 * n + i] = 1.0 if abs(feedback) > limit else 0.0
-        out[4 * n + i] = ref[3 * n + i]
-        out[5 * n + i] = error
-        out[6 * n + i] = feedback
-    for i in range(crumbs + 1):
-        out[7 * n + i] = ref[4 * n + i]
+        raw = tau_fb + torque_ff + src[at + DYNAMICS.gravity_torque * n]
+        previous = state[crumbs + S.previous_torque * n + i]
+        out[IMPEDANCE.torque_desired * n + i] = previous + p[P.smoothing, i] * (raw - previous)
+        out[IMPEDANCE.acceleration_desired * n + i] = ref[R.acceleration_reference * n + i]
+        out[IMPEDANCE.feedback_torque * n + i] = tau_fb
+        out[IMPEDANCE.feedback_saturated * n + i] = 1.0 if abs(feedback) > limit else 0.0
+        out[IMPEDANCE.command_stale * n + i] = stale
+        out[IMPEDANCE.error * n + i] = error
+        out[IMPEDANCE.feedback * n + i] = feedback
+    for i in range(crumbs + 1):  # the next breadcrumbs and whether they changed
+        out[IMPEDANCE.crumbs_next * n + i] = ref[len(R) * n + i]
     return ok
 
 
 @JIT
 def _finite_packet(dynamics, n, i):
-    """Joint i's five dynamics fields are all finite."""
-    for field in range(5):
+    """Joint i's dynamics fields are all finite."""
+    for field in range(len(DYNAMICS)):
         if not math.isfinite(dynamics[field * n + i]):
             return False
     return True
@@ -64,19 +74,24 @@ def _finite_packet(dynamics, n, i):
 @JIT
 def impedance_update(p, bundle, dynamics, enabled, period, any_integrator, state):
     n = p.shape[1]
-    crumbs = 4 * n + 2
-    held = crumbs + 2 * n
+    crumbs = CRUMBS_PER_JOINT * n + CRUMBS_SHARED
+    held = crumbs + len(S) * n
     for i in range(n):
         if _finite_packet(dynamics, n, i):
-            for field in range(5):
+            for field in range(len(DYNAMICS)):
                 state[held + field * n + i] = dynamics[field * n + i]
-    if bundle[7 * n + crumbs] != 0.0:
+    if bundle[IMPEDANCE.crumbs_next * n + crumbs] != 0.0:  # crumbs_changed
         for i in range(crumbs):
-            state[i] = bundle[7 * n + i]
+            state[i] = bundle[IMPEDANCE.crumbs_next * n + i]
     for i in range(n):
         if any_integrator:
-            error, feedback = bundle[5 * n + i], bundle[6 * n + i]
-            winding = bundle[3 * n + i] != 0.0 and error * feedback > 0.0
-            state[crumbs + i] = state[crumbs + i] + (
+            error, feedback = bundle[IMPEDANCE.error * n + i], bundle[IMPEDANCE.feedback * n + i]
+            winding = bundle[IMPEDANCE.feedback_saturated * n + i] != 0.0 \
+                and error * feedback > 0.0
+            integral = crumbs + S.integral * n + i
+            state[integral] = state[integral] + (
                 period * error if enabled[i] and not winding else 0.0)
-        state[crumbs + n + i] = bundle[i]
+        state[crumbs + S.previous_torque * n + i] = bundle[IMPEDANCE.torque_desired * n + i]
+
+
+layout.recompile_if_stale(globals(), JIT(lambda: layout.FINGERPRINT))

@@ -43,9 +43,10 @@ class MotorEncoder(LeafSystem):
         drives = drive_index(plant, joint_names, actuation, owner="MotorEncoder")
         counts_per_rev = drives.column("encoder_counts_per_rev")
         rad_per_count = 2.0 * np.pi / counts_per_rev
-        self._params = np.array([  # rows of kernels.encoder_counts
-            drives.column("gear_ratio"), counts_per_rev / (2.0 * np.pi), rad_per_count,
-            drives.column("pole_pairs") * rad_per_count])
+        self._params = layout.table(  # kernels.encoder_counts's
+            layout.ENCODER_PARAMS, gear_ratio=drives.column("gear_ratio"),
+            counts_per_rad=counts_per_rev / (2.0 * np.pi), rad_per_count=rad_per_count,
+            electrical_per_count=drives.column("pole_pairs") * rad_per_count)
         self._q_index = drives.motor_q
         self._quantised = config.encoder_quantised
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())

@@ -56,9 +56,9 @@ class PhaseCurrentSensor(LeafSystem):
         self._resolution = config.phase_current_resolution
         self._motor_current_port = self.DeclareVectorInputPort("motor_current", len(order))
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
-        self._noise = NoiseStream(self, np.full(2 * n, config.phase_current_noise),
-                                  seed=config.seed, stream=_STREAM, period=config.period)
         self._layout = layout.phase_currents(n)
+        self._noise = NoiseStream(self, np.full(self._layout.size, config.phase_current_noise),
+                                  seed=config.seed, stream=_STREAM, period=config.period)
         tickets = {self._state_port.ticket(), self._motor_current_port.ticket(),
                    self.xd_ticket()}
         self._phase_currents_port = self.DeclareVectorOutputPort(
@@ -70,7 +70,8 @@ class PhaseCurrentSensor(LeafSystem):
         self._phase_current_b_port = ports["phase_current_b"]
         self._phase_current_c_port = self.DeclareVectorOutputPort(
             "phase_current_c", n, lambda c, out: out.SetFromVector(
-                -sum(np.split(self._phase_currents_port.Eval(c), 2))), tickets)
+                -sum(np.split(self._phase_currents_port.Eval(c),
+                              len(layout.PHASE_CURRENTS)))), tickets)
 
     def _calc_phases(self, context, out):
         kernels.phase_currents(self._electrical_per_joint, self._state_port.Eval(context),

@@ -50,11 +50,13 @@ inverse_dynamics:
   gravity_root: r2/robot_base
 desired_dynamics:
   min_damping: [2.0]        # N m s/rad
-  # No damping cap: the leg drives render the damping sized on M_jj (up to about 630 N m
-  # s/rad here once the stiffness is capped: 2 zeta sqrt(k m)) since their velocity loop runs
-  # at 2000 rad/s (diagrams/multiloop_gains.yaml; models/README.md, "Multi-Loop gains"). At
-  # 400 rad/s it chattered at 45-70 Hz and needed a cap of 60, which equation (3) turned into
-  # a base-leg stiffness of only 39-107 N m/rad (a 2 mm grasp).
+  # N m s/rad: the base leg carries the whole robot, and the damping sized on its M_jj
+  # (2 zeta sqrt(k m), k at max_stiffness) reaches 915 on left joint2, more than the leg drives
+  # render (their 2000 rad/s velocity loop held up to about 630 on the legs alone): the hold
+  # oscillated from 1.2 s on (1433 feedback-limit excesses, a 3.6 mm grasp on one step,
+  # measured). Capped at 700 (equation (3) lowers that joint's stiffness to keep zeta): 0
+  # excesses, 0.27 mm. The upper body's own damping is set low by the climb (upper_body).
+  max_damping: [700.0]
   # N m/rad: half the leg spring's 6000. An SEA rendering a stiffness above its spring's is
   # not passive (it chatters against the torque limit); the paper's "stability safety check".
   max_stiffness: [3000.0]

@@ -46,6 +46,7 @@ from r2_drake.experiments.experiment import Result, Script, run_experiment
 from r2_drake.experiments.harness import ExperimentHarness
 from r2_drake.model.builder import X_WORLD_ROBOT_BASE
 from r2_drake.model.world import grasp_map
+from r2_drake.robodyn.dynamics.gravity_scale import limb_of_joint
 from r2_drake.robodyn.kinematics.inverse_kinematics import IkNode
 from r2_drake.station import StationConfig, load_station_config
 
@@ -145,6 +146,11 @@ class ClimbScript(Script):
         for leg in LEGS:
             robot.set_desired_dynamics([leg], natural_frequency=p.stiff[0],
                                        damping_ratio=p.stiff[1])
+        upper = sorted({limb_of_joint(n) for n in self.robot.station.columns("stiffness")}
+                       - set(LEGS))
+        if upper:
+            robot.set_desired_dynamics(upper, natural_frequency=p.upper_body[0],
+                                       damping_ratio=p.upper_body[1])
 
     # --- goals --------------------------------------------------------------------------
     def wait_for(self, goal_id: int):

@@ -41,6 +41,11 @@ class ClimbParams:
     capture_radius: float = 0.015
     stiff: list[float] = dataclasses.field(default_factory=lambda: [20.0, 1.2])  # wn, zeta
     soft: list[float] = dataclasses.field(default_factory=lambda: [0.5, 1.5])  # wn, zeta
+    # wn, zeta of the carried upper body (waist, arms): held, not moved. At the legs' wn 20
+    # the waist's and shoulders' damping, sized on their large M_jj (342 and 217 N m s/rad),
+    # is more than their 400 rad/s velocity loops render: the hold oscillated and saturated
+    # within 0.4 s (measured); at wn 8 it is about a third.
+    upper_body: list[float] = dataclasses.field(default_factory=lambda: [8.0, 1.0])
     # Gravity factor of the base leg: with ARGOS through the centre of mass and the body as
     # the gravity root, this compensates the base leg's own weight only (0: the paper's
     # "effectively offloaded", which leaves that weight to the feedback).
@@ -98,7 +103,7 @@ class ClimbParams:
             value = getattr(p, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} = {value}; must be > 0")
-        for name in ("stiff", "soft"):
+        for name in ("stiff", "soft", "upper_body"):
             value = getattr(p, name)
             if len(value) != 2 or min(value) <= 0:
                 raise ValueError(f"{name} = {value}; expected [natural frequency > 0 (rad/s), "

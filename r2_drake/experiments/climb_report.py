@@ -108,11 +108,12 @@ def metrics(h, climb) -> dict:
 def analyse(h, climb) -> Analysis:
     files = common.standard_plots(h, h.out, joints=("r2/left_leg", "r2/right_leg"))
     load = h.series("load_cell_wrench")
-    forces = np.stack([np.linalg.norm(load.values[:, 6 * i + 3:6 * i + 6], axis=1)
-                       for i in range(load.values.shape[1] // 6)], axis=1)
+    forces = np.stack([np.linalg.norm(
+        load.values[:, [load.names.index(f"{leg}/ati/{axis}") for axis in ("fx", "fy", "fz")]],
+        axis=1) for leg in LEGS], axis=1)
     files["contact_force"] = plots.plot_contact_force(
         h.out / "contact_force.png", load.t, forces,
-        ["left foot load cell |f|", "right foot load cell |f|"],
+        [f"{leg.split('/')[1].replace('_', ' ')} foot load cell |f|" for leg in LEGS],
         title="Foot load cells (grasp and reach forces)")
     info = {"steps": [{"leg": s.leg, "rail": s.rail, "t_start": s.t_start,
                        "t_grasp": s.t_grasp, "corrections": s.corrections}

@@ -1,4 +1,5 @@
-"""The climb (paper IV-A), short: one step of the right leg onto handrail_1 under ARGOS.
+"""The climb (paper IV-A), short: the whole robot (climb.yaml, no_hands), one step of the right
+leg onto handrail_1 under ARGOS.
 
 Targets are the experiment's own (`ClimbParams.target_*`, the paper's < 1 cm grasp error)."""
 
@@ -51,6 +52,7 @@ class TestShortClimb(unittest.TestCase):
         self.assertLessEqual(error, SHORT.target_grasp_error_m)
         grasp = self.metrics["max_grasp_position_error_m"]
         self.assertEqual(grasp.target, f"<= {SHORT.target_grasp_error_m:g}")
+        self.assertAlmostEqual(self.value("robot_mass_kg"), 215.5, delta=0.1)  # the whole R2
         (reach,) = self.value("step_reach_m")
         self.assertGreater(reach, 0.5)  # hover beside handrail_0 to handrail_1, 0.6 m ahead
         self.assertLessEqual(self.value("max_torque_command_step_nm"),
@@ -74,7 +76,7 @@ class TestShortClimb(unittest.TestCase):
         for channel in CHANNELS:
             self.assertGreater(len(contents.topic(channel)), 10, channel)
         states = contents.topic("/joint_states")[-1].data
-        self.assertEqual(len(states["name"]), 14)
+        self.assertEqual(len(states["name"]), 25)  # no_hands' series-elastic joints
         html = (self.out / "climb.html").read_text(encoding="utf-8")
         self.assertGreater(animation_keyframes(html), 100)
         self.assertIn("<title>climb: r2_climb", html)  # names the experiment

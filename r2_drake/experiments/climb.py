@@ -133,11 +133,37 @@ class ClimbScript(Script):
             raise ValueError(f"pelvis_start {p.pelvis_start} / hover_start {p.hover_start}: "
                              f"no posture reaches them (residual {result.position_residual:.3g}"
                              " m); choose closer values")
+        self._check_reachable(result.q)
         posture = dict(stowed) | {n: float(q) for n, q in zip(names, result.q, strict=True)
                                   if n.startswith(LEGS) and "gripper" not in n}
         self.h.station.initialize(self.h.context, posture)
         base_leg, free_leg = LEGS
         self._set_roles(base=base_leg, reaching=free_leg)
+
+    def _check_reachable(self, q: np.ndarray) -> None:
+        """Refuses, before anything moves, a run of handrails the legs cannot reach: for each
+        step, RoboDyn's IK from the base rail (the map's place) must put the reaching tip on
+        its approach pose over the next rail with the pelvis where the climb will put it."""
+        p = self.params
+        approach = RigidTransform([0.0, 0.0, p.approach_height])
+        free = self.joints(LEGS[0]) + self.joints(LEGS[1])
+        for k in range(1, p.steps + 1):
+            reaching, base = LEGS[k % 2], LEGS[(k + 1) % 2]
+            rail, held = f"handrail_{k}", f"handrail_{k - 1}"
+            X_WH = self.map[held]
+            pelvis = RigidTransform([X_WH.translation()[0] + p.pelvis_ahead,
+                                     *p.pelvis_start[1:]]) @ X_WORLD_ROBOT_BASE
+            nodes = [IkNode(self.tip(reaching), X_WH.inverse() @ approach @ self.map[rail]),
+                     IkNode("r2/robot_base", X_WH.inverse() @ pelvis)]
+            result = self.robot.inverse_kinematics(self.tip(base)).solve(q, nodes,
+                                                                         free_joints=free)
+            if not result.converged:
+                place = np.round(self.map[rail].translation(), 3).tolist()
+                raise ValueError(
+                    f"world.handrails[{k}] ({rail}, its grasp point at {place} m): {reaching} "
+                    f"cannot reach it from {held} (IK residual {result.position_residual:.3g}"
+                    " m); place it closer, or climb fewer steps")
+            q = result.q
 
     def _set_roles(self, *, base: str, reaching: str) -> None:
         p, robot = self.params, self.robot

@@ -114,6 +114,15 @@ class TestBadInput(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, r"steps = 4; allowed 1\.\.3 .*has 4"):
             run_climb(params=dataclasses.replace(SHORT, steps=4), out=Path(self._tmp.name),
                       end_time=1.0)
+        config = load_station_config("climb_legs.yaml")
+        far = dataclasses.replace(config, world=dataclasses.replace(
+            config.world, handrails=[[0.0, 0.0, 0.0, 0.0], [0.6, 0.0, 0.0, 0.0],
+                                     [2.0, 0.0, 0.0, 0.0]]))
+        with self.assertRaisesRegex(ValueError, r"world.handrails\[2\] \(handrail_2, its "
+                                                r"grasp point at \[2.0, 0.0, 0.06\] m\): "
+                                                r"r2/left_leg cannot reach it from handrail_1"):
+            run_climb(params=dataclasses.replace(SHORT, steps=2), config=far,
+                      out=Path(self._tmp.name), end_time=1.0)
         with self.assertRaisesRegex(ValueError, r"capture_radius = -0\.01; must be > 0"):
             run_climb(params=dataclasses.replace(SHORT, capture_radius=-0.01),
                       out=Path(self._tmp.name), end_time=1.0)

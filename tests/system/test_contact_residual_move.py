@@ -3,9 +3,9 @@
 residual when it runs into the person's forearm.
 
 The free-space run is the station without its `obstacle`; the contact run keeps it: the
-forearm enters the arm's path at 0.8 s and the upper arm reaches it at about 1 s (this run,
-not a false positive, is what made the README's script example shrink to 0.3 rad). At 50 Hz
-the free run's largest residual was 2.3 N m (left joint1, the start of the move) with the
+forearm enters the arm's path at 0.8 s and the upper arm reaches it at about 1 s (the README's
+script example is this move: without the person it finishes, with it the residual stops it).
+At 50 Hz the free run's largest residual was 2.3 N m (left joint1, the start of the move) with the
 diagonal inertia correction, 1.8 N m with the full M_SS one, against the 7.5 N m threshold."""
 
 import dataclasses

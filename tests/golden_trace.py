@@ -1,6 +1,6 @@
 """The golden trace: every 5 kHz sample of a moving station, to pin the hot path's results.
 
-Two runs, both on the stanchion of `interact.yaml` (the bench's station, `bench_config`):
+Two runs, both on the bench station (`diagrams/bench.yaml`, `bench_config`):
 
 - `legs`, 0.5 s: the experiments' sensors (quantised encoders, no noise); at t = 0 RoboDyn
   is sent a 0.4 s joint goal on three joints of each leg, so the breadcrumbs, the impedance,

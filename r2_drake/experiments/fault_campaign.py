@@ -1,8 +1,8 @@
 """The fault campaign: every fault kind on every signal of a moving leg joint and
 a moving arm joint, each against its fault-free twin.
 
-Each case is the bench's `no_hands` stanchion station (`bench_config`) with one `faults:`
-entry starting at FAULT_START and lasting to the end, while a joint goal moves both joints
+Each case is the bench's `no_hands` stanchion station (bench.yaml, `bench_config`) with one
+`faults:` entry starting at FAULT_START and lasting to the end, while a joint goal moves both joints
 by GOAL_OFFSET over GOAL_SECONDS. Per case, from the plant's own state and the windings'
 true currents at every 5 kHz tick: whether the drive flagged the joint (joint_fault; for the
 command link: its watchdog holding the joint, command_stale) and when, the longest stretch

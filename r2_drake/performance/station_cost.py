@@ -1,8 +1,9 @@
 """What the Python systems cost: wall seconds per simulated second of the R2 station against
 its plant alone and against the same plant under Drake's own C++ controllers.
 
-Each variant runs on the stanchion of `interact.yaml` (welded at `r2/robot_base`, Earth
-gravity; the obstacle removed; `legs` at the model's default angles) and four diagrams are timed:
+Each variant runs on the bench station, `diagrams/bench.yaml` (welded on the stanchion at
+`r2/robot_base`, Earth gravity, no obstacle; `legs` at the model's default angles) and four
+diagrams are timed:
 
 - `plant`: the bare series-elastic plant (SAP, 5 kHz), zero actuation.
 - `plant_side`: the station's plant side, the plant with the motor electrics
@@ -39,9 +40,10 @@ from r2_drake.plant.drive_index import actuator_names, drive_index
 from r2_drake.station import StationConfig, add_station, load_station_config
 from r2_drake.station.plant_side import add_plant, add_plant_side
 
+BENCH_CONFIG = "bench.yaml"  # the bench station (diagrams/), no experiment's config
 BENCH_VARIANTS = ("legs", "no_hands")
 CASES = ("plant", "plant_side", "station", "drake")
-SETUP = ("stanchion of interact.yaml: welded at r2/robot_base, Earth gravity, no obstacle; "
+SETUP = ("bench.yaml: stanchion, welded at r2/robot_base, Earth gravity, no obstacle; "
          "legs variant at the model's default angles")
 WARMUP_STEPS = 10  # plant steps run before the clock starts
 PD_BANDWIDTH = 100.0  # rad/s, the baseline PD's natural frequency on the reflected rotor
@@ -102,12 +104,13 @@ class ProfileEntry:
 
 
 def bench_config(variant: str) -> StationConfig:
-    """interact.yaml's stanchion station without the obstacle, for `variant`."""
-    config = load_station_config("interact.yaml")
+    """The bench station for `variant` (its own posture for bench.yaml's variant, else the
+    model's default angles)."""
+    config = load_station_config(BENCH_CONFIG)
     robot = config.robot
     if variant != robot.variant:
         robot = dataclasses.replace(robot, variant=variant, initial_posture={})
-    return dataclasses.replace(config, name=f"bench_{variant}", robot=robot, obstacle=None)
+    return dataclasses.replace(config, name=f"bench_{variant}", robot=robot)
 
 
 def _add_drake_controllers(builder, plant, config: StationConfig, actuation: ActuationConfig,

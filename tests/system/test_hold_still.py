@@ -1,4 +1,4 @@
-"""The bench `no_hands` station (interact.yaml's stanchion: legs hanging, Earth gravity, stiff
+"""The bench `no_hands` station (bench.yaml: stanchion, legs hanging, Earth gravity, stiff
 impedance, 15 N m feedback limit, no damping cap) holding still after a small leg move must not
 limit-cycle.
 

@@ -17,6 +17,7 @@ from r2_drake.performance.station_cost import (
     PD_BANDWIDTH,
     SETUP,
     WARMUP_STEPS,
+    BenchRow,
     bench_row,
     count_crossings,
     measure_all,
@@ -72,11 +73,7 @@ def bench(variants, sim_seconds: float, repeats: int, profile_seconds: float) ->
                      "InverseDynamics gravity compensation behind a 0.02 s ZOH",
         },
         "rows": [dataclasses.asdict(r) for r in rows],
-        "targets": [{"variant": r.variant, "metric": "station_over_plant_side",
-                     "value": r.station_over_plant_side,
-                     "target": STATION_OVER_PLANT_SIDE_TARGETS[r.variant],
-                     "met": r.station_over_plant_side
-                     <= STATION_OVER_PLANT_SIDE_TARGETS[r.variant]} for r in rows],
+        "targets": station_targets(rows),
         "crossings": [dataclasses.asdict(count_crossings(v, CROSSINGS_SECONDS))
                       for v in variants],
         "measurements": [dict(dataclasses.asdict(m), wall_per_sim_second=m.wall_per_sim_second)
@@ -90,6 +87,15 @@ def bench(variants, sim_seconds: float, repeats: int, profile_seconds: float) ->
             "by_function": [dataclasses.asdict(e) for e in by_function],
         }
     return result
+
+
+def station_targets(rows: list[BenchRow]) -> list[dict]:
+    """Each row's station / plant side ratio against its variant's target (met up to it)."""
+    return [{"variant": r.variant, "metric": "station_over_plant_side",
+             "value": r.station_over_plant_side,
+             "target": STATION_OVER_PLANT_SIDE_TARGETS[r.variant],
+             "met": r.station_over_plant_side <= STATION_OVER_PLANT_SIDE_TARGETS[r.variant]}
+            for r in rows]
 
 
 def table(result: dict) -> str:

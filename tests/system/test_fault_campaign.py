@@ -1,4 +1,5 @@
-"""`r2-sim faults --quick`: the short campaign runs end to end and writes its table."""
+"""`r2-sim faults --quick`: the short campaign runs end to end, meets every target (0 crashes,
+0 NaN in the plant, ...) and writes its table."""
 
 import json
 import subprocess
@@ -10,6 +11,9 @@ from pathlib import Path
 FIELDS = {"signal", "kind", "joint", "detected", "detection_time_s", "max_current_over_limit",
           "time_above_bound_s", "max_torque_over_rating", "max_position_excursion_m",
           "tip_drift_m", "nan_in_plant", "crashed"}
+# The campaign's targets, each a count that must be 0 (`r2-sim faults --help`).
+TARGETS = ("crashes", "nan_in_plant", "current_above_bound_too_long", "link_hold_too_late",
+           "link_drift_too_large", "bridge_trip_too_late")
 
 
 class QuickCampaignTest(unittest.TestCase):
@@ -18,17 +22,19 @@ class QuickCampaignTest(unittest.TestCase):
             result = subprocess.run([sys.executable, "-m", "r2_drake", "faults", "--quick",
                                      "--out", out], capture_output=True, text=True,
                                     timeout=600)
-            self.assertIn(result.returncode, (0, 1), result.stderr)  # 1: a target missed
             report = json.loads((Path(out) / "faults.json").read_text())
+            self.assertEqual(result.returncode, 0, result.stdout[-2000:] + result.stderr)
             self.assertGreater((Path(out) / "faults.png").stat().st_size, 1000)
         cases = {(c["signal"], c["kind"]): c for c in report["cases"]}
         self.assertEqual(len(cases), 6)
         for case in cases.values():
             self.assertEqual(set(case), FIELDS)
+        self.assertTrue(report["passed"])
+        self.assertEqual(report["targets"], dict.fromkeys(TARGETS, 0))
         totals = report["totals"]
         self.assertEqual(totals["cases"], 6)
-        self.assertEqual((totals["crashes"], totals["nan_in_plant"]), (0, 0))
-        self.assertEqual(report["passed"], result.returncode == 0)
+        self.assertEqual({k: totals[k] for k in TARGETS}, dict.fromkeys(TARGETS, 0))
+        self.assertEqual(totals["undetected"], 0)  # every quick fault is one the drive sees
         nan = cases["spring_deflection", "nan"]  # the drive sees it at the fault's first tick
         self.assertTrue(nan["detected"])
         self.assertLess(nan["detection_time_s"], 0.001)

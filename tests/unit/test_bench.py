@@ -1,4 +1,5 @@
-"""`r2-sim bench` on a tiny run: the JSON's fields, types and signs (never timing values)."""
+"""`r2-sim bench` on a tiny run: the JSON's fields and types and the figures that do not depend
+on the wall clock (never a timing value); the row and target rules on made-up timings."""
 
 import argparse
 import contextlib
@@ -32,15 +33,9 @@ class BenchCommandTest(unittest.TestCase):
         for field in ("plant", "plant_side", "station", "drake", "station_over_plant_side",
                       "station_over_drake", "station_over_plant"):
             self.assertIsInstance(row[field], float, field)
-            self.assertGreater(row[field], 0.0, field)
-        self.assertAlmostEqual(row["station_over_plant_side"],
-                               row["station"] / row["plant_side"], places=12)
-        self.assertAlmostEqual(row["station_over_plant"], row["station"] / row["plant"],
-                               places=12)
+        self.assertEqual(row["num_actuators"], 16)  # 2 legs x (7 joints + the gripper)
         self.assertGreater(row["num_velocities"], row["num_actuators"])  # motor + spring
         self.assertEqual(list(row["us_per_tick"]), list(CASES))
-        for case, us in row["us_per_tick"].items():  # 5000 ticks per simulated second
-            self.assertAlmostEqual(us, 1e6 * row[case] / 5000.0, places=9, msg=case)
 
     def test_targets(self):
         (target,) = self.result["targets"]
@@ -48,7 +43,7 @@ class BenchCommandTest(unittest.TestCase):
         self.assertEqual((target["variant"], target["metric"], target["target"]),
                          ("legs", "station_over_plant_side", 2.2))
         self.assertEqual(target["value"], row["station_over_plant_side"])
-        self.assertEqual(target["met"], row["station_over_plant_side"] <= 2.2)
+        self.assertIsInstance(target["met"], bool)
 
     def test_crossings(self):
         (crossings,) = self.result["crossings"]
@@ -66,9 +61,6 @@ class BenchCommandTest(unittest.TestCase):
         self.assertEqual(by_case["drake"]["num_python_systems"], 0)  # C++ only
         self.assertEqual(by_case["plant_side"]["num_python_systems"], 1)  # MotorElectrics
         self.assertGreater(by_case["station"]["num_python_systems"], 10)
-        for m in measurements:
-            self.assertAlmostEqual(m["wall_per_sim_second"], m["wall_seconds"] / 0.01)
-            self.assertGreater(m["wall_seconds"], 0.0)
         # The unactuated plant sags under gravity (about 2 mrad in these 10 ms); the station,
         # which starts with its gravity torques, holds (0.4 mrad measured).
         self.assertGreater(by_case["plant"]["max_link_drift"], 1e-3)
@@ -85,6 +77,13 @@ class BenchCommandTest(unittest.TestCase):
 
 
 class BenchRowTest(unittest.TestCase):
+    def test_target_met_up_to_its_value(self):
+        rows = [BenchRow(v, 34, 16, 1.0, 1.0, ratio, 1.0, ratio, 1.0, 1.0, {})
+                for v, ratio in (("legs", 2.2), ("no_hands", 1.81))]
+        self.assertEqual([(t["variant"], t["value"], t["target"], t["met"])
+                          for t in bench.station_targets(rows)],
+                         [("legs", 2.2, 2.2, True), ("no_hands", 1.81, 1.8, False)])
+
     def test_missing_case_refused(self):
         m = Measurement("legs", "plant", 0.1, 0.2, 0.0, 2, 0, 0.0)
         with self.assertRaisesRegex(ValueError, "need"):

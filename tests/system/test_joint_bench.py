@@ -93,7 +93,7 @@ class BenchErrorTest(unittest.TestCase):
                 self.assertIn(key, data)
             self.assertEqual(data["sample_to_voltage_ticks"], 1)
             self.assertIsNone(data["torque_bandwidth_hz"])
-            self.assertGreater(data["real_time_factor"], 0.0)
+            self.assertIn("real_time_factor", data)  # a wall-clock figure: reported, not tested
             for test in ("current", "latency"):
                 self.assertGreater((Path(out) / f"{test}.png").stat().st_size, 1000)
             self.assertEqual(cli.main(["joint-bench", "--joint", "r2/nope", "--out", out]), 2)

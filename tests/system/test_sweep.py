@@ -217,7 +217,11 @@ class SweepTest(unittest.TestCase):
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         self.addCleanup(_stop, scheduler)
         deadline = time.monotonic() + 60
-        while not scheduler_file.is_file() and time.monotonic() < deadline:
+        while not scheduler_file.is_file():
+            self.assertIsNone(scheduler.poll(), "`dask scheduler` ended before it wrote "
+                              f"{scheduler_file}")
+            self.assertLess(time.monotonic(), deadline, f"`dask scheduler` did not write "
+                            f"{scheduler_file} within 60 s")
             time.sleep(0.2)
         address = json.loads(scheduler_file.read_text())["address"]
         self.assertTrue(address.startswith("tcp://127.0.0.1:"))

@@ -50,10 +50,8 @@ from r2_drake.multiloop.wiring import (
     connect_driver_signals,
 )
 from r2_drake.plant.config import PlantConfig
-from r2_drake.plant.linear_sensors import add_linear_sensors
+from r2_drake.plant.driver_sensors import add_driver_sensors
 from r2_drake.plant.motor_electrics import MotorElectrics
-from r2_drake.plant.motor_encoder import MotorEncoder
-from r2_drake.plant.phase_current_sensor import PhaseCurrentSensor
 
 CLAMP_STIFFNESS = 100.0  # a locked link's clamp, in spring stiffnesses
 
@@ -123,27 +121,21 @@ class StandDiagram:
         plant.Finalize()
         self.plant = plant
         names, state = [stand.name], plant.get_state_output_port()
-        sensors, elastic = plant_config.sensors, stand.series_elastic
+        elastic = stand.series_elastic
 
-        def add(system):
-            builder.AddSystem(system)
-            if hasattr(system, "get_state_input_port"):
-                builder.Connect(state, system.get_state_input_port())
-            return system
-
-        self.electrics = add(MotorElectrics(plant, actuation=actuation,
-                                            config=plant_config.electrics))
-        encoder = add(MotorEncoder(plant, names, actuation=actuation, config=sensors))
-        phases = add(PhaseCurrentSensor(plant, names, actuation=actuation, config=sensors))
+        self.electrics = builder.AddSystem(MotorElectrics(plant, actuation=actuation,
+                                                          config=plant_config.electrics))
+        builder.Connect(state, self.electrics.get_state_input_port())
         builder.Connect(self.electrics.get_actuation_output_port(),
                         plant.get_actuation_input_port())
-        builder.Connect(self.electrics.get_motor_current_output_port(),
-                        phases.get_motor_current_input_port())
-        # Motor speed, link position and velocity, spring deflection: `layout.sensed`.
-        linear = add_linear_sensors(builder, plant, "stand", names, actuation=actuation,
-                                    config=sensors, series_elastic=elastic)
-        driver = dict(sensed=linear.sensed, encoder=encoder.get_encoder_output_port(),
-                      phase_currents=phases.get_phase_currents_output_port())
+        # The station's driver sensors; `linear.sensed` in `layout.sensed` order.
+        driver_sensors = add_driver_sensors(
+            builder, plant, self.electrics.get_motor_current_output_port(), "stand", names,
+            actuation=actuation, config=plant_config.sensors, series_elastic=elastic)
+        linear = driver_sensors.linear
+        driver = dict(sensed=linear.sensed,
+                      encoder=driver_sensors.encoder.get_encoder_output_port(),
+                      phase_currents=driver_sensors.phases.get_phase_currents_output_port())
         self.model_group = model_group or stand.group
         model = ActuatorModel.from_groups([self.model_group], position_lower=[stand.lower],
                                           position_upper=[stand.upper])

@@ -25,9 +25,10 @@ from r2_drake.multiloop.wiring import (
     connect_driver_signals,
 )
 from r2_drake.plant.drive_index import actuator_names
+from r2_drake.plant.driver_sensors import DriverSensors, add_driver_sensors
 from r2_drake.plant.fault_injector import FaultInjector, drive_channels
 from r2_drake.station.config import StationConfig
-from r2_drake.station.plant_side import DriverSensors, PlantSide, add_driver_sensors
+from r2_drake.station.plant_side import PlantSide
 
 
 @dataclasses.dataclass(frozen=True)
@@ -120,8 +121,9 @@ def _gather(builder, name, ports, chains, actuated) -> OutputPort:
 def _chain(builder, side, config, actuation, gains, prefix, names, *, series_elastic) -> Chain:
     groups = [actuation.group_name_of(n) for n in names]
     model = _actuator_model(side.plant, names, actuation)
-    sensors = add_driver_sensors(builder, side, prefix, names, actuation=actuation,
-                                 config=config, series_elastic=series_elastic)
+    sensors = add_driver_sensors(
+        builder, side.plant, side.electrics.get_motor_current_output_port(), prefix, names,
+        actuation=actuation, config=config.plant.sensors, series_elastic=series_elastic)
     if series_elastic:
         loops = add_series_elastic_loops(builder, gains.for_groups(groups), model,
                                          prefix=prefix, latch=False)

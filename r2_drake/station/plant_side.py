@@ -1,5 +1,5 @@
 """The physical side of the station: R2's series-elastic plant in its world, the ARGOS
-offload, every motor's electrics and the drivers' sensors."""
+offload, every motor's electrics (the drivers' sensors: `plant.driver_sensors`)."""
 
 import dataclasses
 
@@ -17,21 +17,9 @@ from r2_drake.model.world import World, add_world
 from r2_drake.plant.argos_offload import ArgosOffload
 from r2_drake.plant.end_effector_camera import EndEffectorCamera
 from r2_drake.plant.grasp_latch import GraspLatch
-from r2_drake.plant.linear_sensors import LinearSensors, add_linear_sensors
 from r2_drake.plant.motor_electrics import MotorElectrics
-from r2_drake.plant.motor_encoder import MotorEncoder
 from r2_drake.plant.obstacle_drivers import Obstacle, add_obstacle_drivers
-from r2_drake.plant.phase_current_sensor import PhaseCurrentSensor
 from r2_drake.station.config import StationConfig
-
-
-@dataclasses.dataclass(frozen=True)
-class DriverSensors:
-    """The sensors of one group of drives (one Multi-Loop chain), in the chain's order."""
-
-    encoder: MotorEncoder
-    phases: PhaseCurrentSensor
-    linear: LinearSensors  # motor velocity, link position and velocity, spring deflection
 
 
 @dataclasses.dataclass(frozen=True)
@@ -125,25 +113,3 @@ def add_plant(builder, config: StationConfig, actuation: ActuationConfig) -> Pla
     obstacle = add_obstacle_drivers(builder, plant, obstacle, r2,
                                     [offload.get_spatial_forces_output_port()] if offload else [])
     return Plant(plant, scene_graph, r2, world, welds, offload, obstacle)
-
-
-def add_driver_sensors(builder, side: PlantSide, prefix: str, joint_names, *,
-                       actuation: ActuationConfig, config: StationConfig,
-                       series_elastic: bool) -> DriverSensors:
-    """Encoder, phase-current and linear (link, spring, motor speed) sensors of
-    `joint_names`."""
-    plant, sensors = side.plant, config.plant.sensors
-
-    def add(kind, cls):
-        system = builder.AddNamedSystem(
-            f"{prefix}/{kind}", cls(plant, joint_names, actuation=actuation, config=sensors))
-        builder.Connect(plant.get_state_output_port(), system.get_state_input_port())
-        return system
-
-    encoder = add("motor_encoder", MotorEncoder)
-    phases = add("phase_current_sensor", PhaseCurrentSensor)
-    builder.Connect(side.electrics.get_motor_current_output_port(),
-                    phases.get_motor_current_input_port())
-    linear = add_linear_sensors(builder, plant, prefix, joint_names, actuation=actuation,
-                                config=sensors, series_elastic=series_elastic)
-    return DriverSensors(encoder, phases, linear)

@@ -11,18 +11,11 @@ under `objects/` (the ARGOS support point) carry no shape.
 import dataclasses
 
 import numpy as np
-from pydrake.geometry import (
-    AddContactMaterial,
-    Box,
-    Capsule,
-    CollisionFilterDeclaration,
-    ProximityProperties,
-    Shape,
-    Sphere,
-)
+from pydrake.geometry import Box, Capsule, CollisionFilterDeclaration, Shape, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import CoulombFriction
 
+from r2_drake.model.contact_material import contact_material
 from r2_drake.model.description import RobotDescription
 
 WHITE = np.array([0.93, 0.93, 0.90, 1.0])
@@ -113,15 +106,9 @@ def register_geometry(plant, instance, description: RobotDescription, links: lis
             plant.RegisterVisualGeometry(body, s.X_BG, s.shape, s.name, s.color)
             continue
         plant.RegisterVisualGeometry(body, s.X_BG, s.shape, f"{s.name}/visual", s.color)
-        plant.RegisterCollisionGeometry(body, s.X_BG, s.shape, s.name, _proximity())
-
-
-def _proximity() -> ProximityProperties:
-    props = ProximityProperties()
-    AddContactMaterial(dissipation=CONTACT_DISSIPATION, point_stiffness=CONTACT_STIFFNESS,
-                       friction=CONTACT_FRICTION, properties=props)
-    props.AddProperty("material", "relaxation_time", CONTACT_RELAXATION_TIME)
-    return props
+        plant.RegisterCollisionGeometry(body, s.X_BG, s.shape, s.name, contact_material(
+            stiffness=CONTACT_STIFFNESS, dissipation=CONTACT_DISSIPATION,
+            friction=CONTACT_FRICTION, relaxation_time=CONTACT_RELAXATION_TIME))
 
 
 def _contact_shapes(link: str):

@@ -15,11 +15,13 @@ its schedule and the tap.
 import dataclasses
 
 import numpy as np
-from pydrake.geometry import AddContactMaterial, Capsule, ProximityProperties
+from pydrake.geometry import Capsule
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import CoulombFriction
 from pydrake.multibody.tree import FixedOffsetFrame, PrismaticJoint, SpatialInertia, UnitInertia
 from pydrake.trajectories import PiecewisePolynomial
+
+from r2_drake.model.contact_material import contact_material
 
 SKIN = np.array([0.87, 0.68, 0.55, 1.0])
 
@@ -145,11 +147,9 @@ def add_obstacle(plant, config: ObstacleConfig | None) -> ObstacleModel | None:
     if plant.geometry_source_is_registered():
         plant.RegisterVisualGeometry(body, RigidTransform(), shape, f"{config.name}/visual",
                                      SKIN)
-        props = ProximityProperties()
-        AddContactMaterial(dissipation=config.contact_dissipation,
-                           point_stiffness=config.contact_stiffness,
-                           friction=CoulombFriction(config.friction, config.friction),
-                           properties=props)
-        props.AddProperty("material", "relaxation_time", config.contact_relaxation_time)
-        plant.RegisterCollisionGeometry(body, RigidTransform(), shape, config.name, props)
+        material = contact_material(
+            stiffness=config.contact_stiffness, dissipation=config.contact_dissipation,
+            friction=CoulombFriction(config.friction, config.friction),
+            relaxation_time=config.contact_relaxation_time)
+        plant.RegisterCollisionGeometry(body, RigidTransform(), shape, config.name, material)
     return ObstacleModel(config, instance, body, joint)

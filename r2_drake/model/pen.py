@@ -10,7 +10,7 @@ reasons: models/README.md, "Draw experiment".
 
 import dataclasses
 
-from pydrake.geometry import AddContactMaterial, Cylinder, ProximityProperties, Sphere
+from pydrake.geometry import Cylinder, Sphere
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import CoulombFriction
 from pydrake.multibody.tree import (
@@ -19,6 +19,8 @@ from pydrake.multibody.tree import (
     SpatialInertia,
     WeldJoint,
 )
+
+from r2_drake.model.contact_material import contact_material
 
 PEN_MODEL = "pen"
 PEN_BODY = "pen"
@@ -76,11 +78,8 @@ def add_pen(plant, holder_frame, config: PenConfig = PenConfig()) -> ModelInstan
         X_BS = RigidTransform([0.0, 0.0, config.protrusion - config.tip_radius])
         tip = Sphere(config.tip_radius)
         plant.RegisterVisualGeometry(body, X_BS, tip, "tip_visual", [0.05, 0.05, 0.3, 1.0])
-        props = ProximityProperties()
-        AddContactMaterial(dissipation=config.dissipation,
-                           point_stiffness=config.point_stiffness,
-                           friction=CoulombFriction(config.friction, config.friction),
-                           properties=props)
-        props.AddProperty("material", "relaxation_time", config.relaxation_time)
-        plant.RegisterCollisionGeometry(body, X_BS, tip, "tip", props)
+        plant.RegisterCollisionGeometry(body, X_BS, tip, "tip", contact_material(
+            stiffness=config.point_stiffness, dissipation=config.dissipation,
+            friction=CoulombFriction(config.friction, config.friction),
+            relaxation_time=config.relaxation_time))
     return instance

@@ -238,15 +238,23 @@ def stiffness(bench: Bench) -> Outcome:
                 "external torque [N m]": {"load": (t, external)}})
 
 
+def _position_step(bench: Bench, size: float, duration: float):
+    """(start angle, ticks, mask of the ticks after the step, desired [angle, 0] per tick)
+    of a `size` rad step at `config.settle`, held `duration` s: the step tests' one input."""
+    angle = bench.stand.start_angle()
+    t = bench.ticks(bench.config.settle + duration)
+    after = t >= bench.config.settle
+    reference = np.where(after, angle + size, angle)
+    return angle, t, after, np.stack((reference, np.zeros_like(t)), axis=1)
+
+
 def damping_step(bench: Bench) -> Outcome:
     """A position step through all four loops; zeta from the overshoot vs commanded zeta."""
     c = bench.config
-    angle = bench.stand.start_angle()
-    t = bench.ticks(c.settle + c.step_duration)
-    after = t >= c.settle
-    reference = np.where(after, angle + c.step_size, angle)
+    angle, t, after, desired = _position_step(bench, c.step_size, c.step_duration)
+    reference = desired[:, 0]
     signals = _hold_signals(bench, angle, c.step_damping_ratio)
-    signals["desired_state"] = np.stack((reference, np.zeros_like(t)), axis=1)
+    signals["desired_state"] = desired
     gains = bench.with_gains("impedance", integrator_enabled=False)
     q = bench.link(bench.diagram("impedance", signals, gains=gains).run(t[-1]))
     rise, overshoot = analysis.step_metrics(t[after], q[after], angle, angle + c.step_size)
@@ -337,11 +345,9 @@ def latency(bench: Bench) -> Outcome:
 def position_step(bench: Bench) -> Outcome:
     """A rigid joint's position step through Position + Velocity + Current (paper II-C)."""
     c = bench.config
-    angle = bench.stand.start_angle()
-    t = bench.ticks(c.settle + c.position_duration)
-    after = t >= c.settle
-    reference = np.where(after, angle + c.position_step, angle)
-    signals = {"desired_state": np.stack((reference, np.zeros_like(t)), axis=1)}
+    angle, t, after, desired = _position_step(bench, c.position_step, c.position_duration)
+    reference = desired[:, 0]
+    signals = {"desired_state": desired}
     q = bench.link(bench.diagram("position", signals).run(t[-1]))
     rise, overshoot = analysis.step_metrics(t[after], q[after], angle, angle + c.position_step)
     return Outcome(

@@ -183,12 +183,18 @@ def _proximity(element, *, attribute: bool) -> None:
             _sub(element, f"drake:{key}", _f(value))
 
 
-def _urdf_joint(robot, joint: JointDescription, variant, actuation) -> None:
+def _joint_element(parent, joint: JointDescription, variant, actuation):
+    """(the `joint` element, whether it moves) under `parent`, after the series-elastic note:
+    the same in URDF and SDFormat."""
     moving = is_moving(joint, variant)
     note = _series_elastic_note(joint, actuation) if moving else None
     if note:
-        robot.append(ET.Comment(note))
-    element = _sub(robot, "joint", name=joint.name, type="revolute" if moving else "fixed")
+        parent.append(ET.Comment(note))
+    return _sub(parent, "joint", name=joint.name, type="revolute" if moving else "fixed"), moving
+
+
+def _urdf_joint(robot, joint: JointDescription, variant, actuation) -> None:
+    element, moving = _joint_element(robot, joint, variant, actuation)
     _sub(element, "parent", link=joint.parent)
     _sub(element, "child", link=joint.child)
     X = joint_pose(joint, variant)
@@ -285,11 +291,7 @@ def _sdf_origin_geometry(element, X_BG, shape) -> None:
 
 
 def _sdf_joint(model, joint: JointDescription, variant, actuation) -> None:
-    moving = is_moving(joint, variant)
-    note = _series_elastic_note(joint, actuation) if moving else None
-    if note:
-        model.append(ET.Comment(note))
-    element = _sub(model, "joint", name=joint.name, type="revolute" if moving else "fixed")
+    element, moving = _joint_element(model, joint, variant, actuation)
     _sub(element, "parent", joint.parent)
     _sub(element, "child", joint.child)
     if not moving:

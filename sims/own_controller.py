@@ -1,6 +1,6 @@
 """Your own controller on R2's drives: a 50 Hz joint-space controller instead of RoboDyn.
 
-The legs station of `climb.yaml` is built with `drive_commands: external`: it holds no
+The legs station of `climb_legs.yaml` is built with `drive_commands: external`: it holds no
 RoboDyn, and its inputs are the drives' 50 Hz packet (breadcrumbs, impedance, feedforward).
 `JointSpaceController` below (a LeafSystem of a few dozen lines) sends the breadcrumbs and,
 as its gravity torque, the spring torques it measured at the start (they hold the posture's
@@ -90,7 +90,8 @@ class Outcome:
 def run(out: Path | None, *, hold: float = 2.0, move: float = 1.0, settle: float = 1.0,
         offset: float = 0.3) -> Outcome:
     """Build, simulate and measure; `out` None: no playback written."""
-    config = dataclasses.replace(load_station_config("climb.yaml"), drive_commands="external")
+    config = dataclasses.replace(load_station_config("climb_legs.yaml"),
+                                 drive_commands="external")
     builder = DiagramBuilder()
     station = add_station(builder, config)
     joints, elastic = station.columns("position_command"), station.columns("stiffness")
@@ -129,7 +130,7 @@ def run(out: Path | None, *, hold: float = 2.0, move: float = 1.0, settle: float
         visualizer.StopRecording()
         visualizer.PublishRecording()
         html = write_html(meshcat, Path(out) / "own_controller.html",
-                          title="own controller: r2_climb, drive_commands external")
+                          title="own controller: r2_climb_legs, drive_commands external")
     faults = station.read(context, "joint_fault")
     holding = t <= hold
     return Outcome(float(q[-1, i] - q[0, i]), float(abs(q_cmd[-1, i] - q[-1, i])),

@@ -42,6 +42,7 @@ from pydrake.math import RigidTransform
 from r2_drake.experiments.camera_frames import CameraFrames
 from r2_drake.experiments.climb_params import LEGS, ClimbParams
 from r2_drake.experiments.climb_report import analyse
+from r2_drake.experiments.climb_start import start_posture
 from r2_drake.experiments.experiment import Result, Script, run_experiment
 from r2_drake.experiments.harness import ExperimentHarness
 from r2_drake.model.builder import X_WORLD_ROBOT_BASE
@@ -109,61 +110,10 @@ class ClimbScript(Script):
 
     # --- set-up -------------------------------------------------------------------------
     def _start(self, config: StationConfig) -> None:
-        p = self.params
-        X_WB = self.map[config.robot.initial_grasp]
-        ik = self.robot.inverse_kinematics(self.base)
-        names = self.robot.joint_names()
-        # The legs from a bent-knee seed; every other joint (the stowed upper body) as the
-        # config has it, and left there: only the legs are free.
-        stowed = config.robot.initial_posture
-        seed = np.array([stowed.get(n, 0.5 if n.startswith(LEGS) and
-                                    n.endswith(("joint3", "joint5")) else 0.0) for n in names])
-        X_Wr = RigidTransform(p.pelvis_start) @ X_WORLD_ROBOT_BASE
-        free = self.joints(LEGS[0]) + self.joints(LEGS[1])
-        # Seeded from the posture over the first handrail, so that the first reach stays in
-        # the same branch of the leg's inverse kinematics (the Jacobian IK is local).
-        first = RigidTransform([0.0, 0.0, p.approach_height]) @ self.map["handrail_1"]
-        hover = RigidTransform(p.hover_start) @ X_WB
-        for X_WT in (first, hover):
-            result = ik.solve(seed, [IkNode("r2/robot_base", X_WB.inverse() @ X_Wr),
-                                     IkNode(self.tip(LEGS[1]), X_WB.inverse() @ X_WT)],
-                              free_joints=free)
-            seed = result.q
-        if not result.converged:
-            raise ValueError(f"pelvis_start {p.pelvis_start} / hover_start {p.hover_start}: "
-                             f"no posture reaches them (residual {result.position_residual:.3g}"
-                             " m); choose closer values")
-        self._check_reachable(result.q)
-        posture = dict(stowed) | {n: float(q) for n, q in zip(names, result.q, strict=True)
-                                  if n.startswith(LEGS) and "gripper" not in n}
+        posture = start_posture(self, config)
         self.h.station.initialize(self.h.context, posture)
         base_leg, free_leg = LEGS
         self._set_roles(base=base_leg, reaching=free_leg)
-
-    def _check_reachable(self, q: np.ndarray) -> None:
-        """Refuses, before anything moves, a run of handrails the legs cannot reach: for each
-        step, RoboDyn's IK from the base rail (the map's place) must put the reaching tip on
-        its approach pose over the next rail with the pelvis where the climb will put it."""
-        p = self.params
-        approach = RigidTransform([0.0, 0.0, p.approach_height])
-        free = self.joints(LEGS[0]) + self.joints(LEGS[1])
-        for k in range(1, p.steps + 1):
-            reaching, base = LEGS[k % 2], LEGS[(k + 1) % 2]
-            rail, held = f"handrail_{k}", f"handrail_{k - 1}"
-            X_WH = self.map[held]
-            pelvis = RigidTransform([X_WH.translation()[0] + p.pelvis_ahead,
-                                     *p.pelvis_start[1:]]) @ X_WORLD_ROBOT_BASE
-            nodes = [IkNode(self.tip(reaching), X_WH.inverse() @ approach @ self.map[rail]),
-                     IkNode("r2/robot_base", X_WH.inverse() @ pelvis)]
-            result = self.robot.inverse_kinematics(self.tip(base)).solve(q, nodes,
-                                                                         free_joints=free)
-            if not result.converged:
-                place = np.round(self.map[rail].translation(), 3).tolist()
-                raise ValueError(
-                    f"world.handrails[{k}] ({rail}, its grasp point at {place} m): {reaching} "
-                    f"cannot reach it from {held} (IK residual {result.position_residual:.3g}"
-                    " m); place it closer, or climb fewer steps")
-            q = result.q
 
     def _set_roles(self, *, base: str, reaching: str) -> None:
         p, robot = self.params, self.robot

@@ -8,7 +8,7 @@ import inspect
 import textwrap
 import unittest
 
-from r2_drake.experiments import camera_frames, climb, draw, interact
+from r2_drake.experiments import camera_frames, climb, climb_start, draw, interact
 
 # Calls that read the simulated world as it is.
 TRUTH_CALLS = {"CalcPoseInWorld", "EvalBodyPoseInWorld", "get_contact_results_output_port",
@@ -18,11 +18,12 @@ TRUTH_CALLS = {"CalcPoseInWorld", "EvalBodyPoseInWorld", "get_contact_results_ou
 WORLD_ACTIONS = {"tap"}
 
 
-def truth_uses(source: str) -> list[str]:
-    """What the classes in `source` do that reads the truth, one line each."""
+def truth_uses(source: str, kinds=(ast.ClassDef,)) -> list[str]:
+    """What the classes (or other `kinds` of definition) in `source` do that reads the
+    truth, one line each."""
     found = []
     for node in ast.walk(ast.parse(textwrap.dedent(source))):
-        if not isinstance(node, ast.ClassDef):
+        if not isinstance(node, kinds):
             continue
         for inner in ast.walk(node):
             if isinstance(inner, ast.Attribute):
@@ -77,6 +78,9 @@ class ScriptsSenseOnlyTest(unittest.TestCase):
                                     inspect.getmembers(module, inspect.isclass)
                                     if cls.__module__ == module.__name__)
                 self.assertEqual(truth_uses(classes), [])
+        # The climb's start is the script's too: functions of its own module.
+        self.assertEqual(truth_uses(inspect.getsource(climb_start),
+                                    (ast.ClassDef, ast.FunctionDef)), [])
 
 
 if __name__ == "__main__":

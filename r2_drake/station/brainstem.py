@@ -99,6 +99,48 @@ def add_robodyn(builder, config: StationConfig, models: RigidModels,
     if gravity_scale.limbs() != commands.limbs():
         raise ValueError(f"limb order {gravity_scale.limbs()} != {commands.limbs()}")
     residual = add("contact_residual", ContactResidual(n_se, config.robodyn_period))
+    blocks = RoboDyn(None, models, commands, monitor, manager, inverse_dynamics,
+                     desired_dynamics, torque_limits, gravity_scale, residual)
+    elastic_faults = _wire(inner, blocks, driven_joint_names)
+    _export(inner, blocks, elastic_faults)
+    diagram = builder.AddNamedSystem("robodyn", inner.Build())
+    return dataclasses.replace(blocks, diagram=diagram)
+
+
+def connect_robodyn(builder, robodyn: RoboDyn, sensing_outputs, packet_inputs) -> None:
+    """RoboDyn's sensing inputs from `sensing_outputs` (name -> OutputPort) and its packet
+    outputs into `packet_inputs` (name -> InputPort), both named as in the station's table."""
+    for name in ROBODYN_SENSING:
+        builder.Connect(sensing_outputs[name], robodyn.diagram.GetInputPort(name))
+    for name in PACKET:
+        if name in packet_inputs:
+            builder.Connect(robodyn.diagram.GetOutputPort(name), packet_inputs[name])
+
+
+def _connect_residual(builder, residual: ContactResidual, inverse_dynamics, manager,
+                      elastic: list[str]) -> None:
+    """The torque residual's model inputs (its order is the monitor's, `elastic`)."""
+    select = builder.AddNamedSystem("contact_residual/acceleration_command", MatrixGain(
+        selection_matrix(elastic, list(manager.joint_names()))))
+    connect = builder.Connect
+    connect(manager.get_acceleration_command_output_port(), select.get_input_port())
+    connect(select.get_output_port(), residual.get_acceleration_command_input_port())
+    connect(inverse_dynamics.get_feedforward_torque_output_port(),
+            residual.get_feedforward_torque_input_port())
+    connect(inverse_dynamics.get_gravity_torque_output_port(),
+            residual.get_gravity_torque_input_port())
+    connect(inverse_dynamics.get_mass_matrix_output_port(),
+            residual.get_mass_matrix_input_port())
+
+
+def _wire(inner, blocks: RoboDyn, driven_joint_names):
+    """RoboDyn's blocks to one another (paper Fig. 4); returns the selection of the
+    series-elastic drives' fault codes (the `joint_fault` input's system)."""
+    commands, monitor, manager = blocks.commands, blocks.monitor, blocks.manager
+    inverse_dynamics, desired_dynamics = blocks.inverse_dynamics, blocks.desired_dynamics
+    torque_limits, gravity_scale = blocks.torque_limits, blocks.gravity_scale
+    residual, elastic = blocks.contact_residual, list(blocks.models.series_elastic_joint_names())
+    add = inner.AddNamedSystem
     connect = inner.Connect
     connect(monitor.get_trajectory_request_output_port(),
             manager.get_trajectory_request_input_port())
@@ -133,8 +175,16 @@ def add_robodyn(builder, config: StationConfig, models: RigidModels,
         selection_matrix(elastic, list(driven_joint_names))))
     connect(elastic_faults.get_output_port(), monitor.get_joint_fault_input_port())
 
+    return elastic_faults
+
+
+def _export(inner, blocks: RoboDyn, elastic_faults) -> None:
+    """RoboDyn's ports, named as in the station's table (ROBODYN_INPUTS, ROBODYN_OUTPUTS)."""
+    monitor, manager, residual = blocks.monitor, blocks.manager, blocks.contact_residual
+    desired_dynamics, inverse_dynamics = blocks.desired_dynamics, blocks.inverse_dynamics
+    torque_limits = blocks.torque_limits
     inner.ExportInput(monitor.get_command_input_port(), "monitor_command")
-    inner.ExportInput(commands.get_command_input_port(), "dynamics_command")
+    inner.ExportInput(blocks.commands.get_command_input_port(), "dynamics_command")
     inner.ExportInput(monitor.get_position_measured_input_port(), "position_measured")
     inner.ExportInput(residual.get_velocity_measured_input_port(), "velocity_measured")
     inner.ExportInput(residual.get_torque_measured_input_port(), "torque_measured")
@@ -152,32 +202,3 @@ def add_robodyn(builder, config: StationConfig, models: RigidModels,
             ("contact_residual", residual.get_residual_output_port()),
             ("monitor_status", monitor.get_monitor_status_output_port())):
         inner.ExportOutput(port, name)
-    diagram = builder.AddNamedSystem("robodyn", inner.Build())
-    return RoboDyn(diagram, models, commands, monitor, manager, inverse_dynamics,
-                   desired_dynamics, torque_limits, gravity_scale, residual)
-
-
-def connect_robodyn(builder, robodyn: RoboDyn, sensing_outputs, packet_inputs) -> None:
-    """RoboDyn's sensing inputs from `sensing_outputs` (name -> OutputPort) and its packet
-    outputs into `packet_inputs` (name -> InputPort), both named as in the station's table."""
-    for name in ROBODYN_SENSING:
-        builder.Connect(sensing_outputs[name], robodyn.diagram.GetInputPort(name))
-    for name in PACKET:
-        if name in packet_inputs:
-            builder.Connect(robodyn.diagram.GetOutputPort(name), packet_inputs[name])
-
-
-def _connect_residual(builder, residual: ContactResidual, inverse_dynamics, manager,
-                      elastic: list[str]) -> None:
-    """The torque residual's model inputs (its order is the monitor's, `elastic`)."""
-    select = builder.AddNamedSystem("contact_residual/acceleration_command", MatrixGain(
-        selection_matrix(elastic, list(manager.joint_names()))))
-    connect = builder.Connect
-    connect(manager.get_acceleration_command_output_port(), select.get_input_port())
-    connect(select.get_output_port(), residual.get_acceleration_command_input_port())
-    connect(inverse_dynamics.get_feedforward_torque_output_port(),
-            residual.get_feedforward_torque_input_port())
-    connect(inverse_dynamics.get_gravity_torque_output_port(),
-            residual.get_gravity_torque_input_port())
-    connect(inverse_dynamics.get_mass_matrix_output_port(),
-            residual.get_mass_matrix_input_port())

@@ -13,6 +13,7 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_load
 
+from r2_drake.errors import ConfigError
 from r2_drake.yaml_config import check_fits, field_types, load_typed
 
 
@@ -33,13 +34,13 @@ def field_schema(schema, path: str):
         hints = field_types(current)
         if hints is not None:
             if part not in hints:
-                raise ValueError(f"{where}: unknown key {part!r}; {current.__name__} has "
-                                 f"{list(hints)}")
+                raise ConfigError(f"{where}: unknown key {part!r}; {current.__name__} has "
+                                  f"{list(hints)}")
             current = hints[part]
         elif typing.get_origin(current) is dict and part:
             current = typing.get_args(current)[1]
         else:
-            raise ValueError(f"{where}: {'.'.join(walked) or '<root>'} has no fields to set")
+            raise ConfigError(f"{where}: {'.'.join(walked) or '<root>'} has no fields to set")
         walked.append(part)
     return current
 
@@ -68,17 +69,17 @@ def load_with_overrides(schema, filename: str | Path, overrides=()):
     for item in overrides:
         path, sep, text = item.partition("=")
         if not sep or not path:
-            raise ValueError(f"--set {item!r}: expected PATH=VALUE, e.g. robodyn_period=0.01")
+            raise ConfigError(f"--set {item!r}: expected PATH=VALUE, e.g. robodyn_period=0.01")
         try:
             value = yaml.safe_load(text)
             check_value(schema, path, value)
         except (ValueError, yaml.YAMLError) as error:
-            raise ValueError(f"--set {item!r}: {error}") from error
+            raise ConfigError(f"--set {item!r}: {error}") from error
         set_path(document, path, value)
     source = f"{filename} with --set {' '.join(overrides)}"
     try:
         config = load_typed(schema, data=yaml.safe_dump(document, sort_keys=False))
         config.check()
     except ValueError as error:
-        raise ValueError(f"{source}: {str(error).removeprefix('<yaml string>: ')}") from error
+        raise ConfigError(f"{source}: {str(error).removeprefix('<yaml string>: ')}") from error
     return config

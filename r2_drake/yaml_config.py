@@ -19,6 +19,8 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_load, yaml_load_typed
 
+from r2_drake.errors import ConfigError
+
 
 def _type_name(schema) -> str:
     if isinstance(schema, type) and not typing.get_args(schema):
@@ -109,7 +111,7 @@ def check_fits(schema, value, path: str = "") -> None:
     error or an unknown key), the same check `load_typed` makes before loading."""
     found = _mismatch(schema, value, path)
     if found:
-        raise ValueError(found)
+        raise ConfigError(found)
 
 
 def load_typed(schema, *, filename: str | Path | None = None, data: str | None = None):
@@ -119,7 +121,7 @@ def load_typed(schema, *, filename: str | Path | None = None, data: str | None =
         raise ValueError("load_typed: give exactly one of filename= or data=")
     source = str(filename) if filename is not None else "<yaml string>"
     if filename is not None and not Path(filename).is_file():
-        raise ValueError(f"{source}: no such file")
+        raise ConfigError(f"{source}: no such file")
     try:
         if filename is not None:
             document = yaml_load(filename=str(filename))
@@ -130,7 +132,7 @@ def load_typed(schema, *, filename: str | Path | None = None, data: str | None =
             return yaml_load_typed(schema=schema, filename=str(filename))
         return yaml_load_typed(schema=schema, data=data)
     except (RuntimeError, ValueError, TypeError, yaml.YAMLError) as error:
-        raise ValueError(f"{source}: {error}") from error
+        raise ConfigError(f"{source}: {error}") from error
 
 
 def load_checked(schema, filename: str | Path):
@@ -140,5 +142,5 @@ def load_checked(schema, filename: str | Path):
     try:
         config.check()
     except ValueError as error:
-        raise ValueError(f"{filename}: {error}") from error
+        raise ConfigError(f"{filename}: {error}") from error
     return config

@@ -7,6 +7,7 @@ the reasons for the values are in models/README.md, "Plant electrics and sensors
 import dataclasses
 
 from r2_drake.config_paths import load_with_overrides
+from r2_drake.errors import within
 from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.plant.config import PlantConfig
 from r2_drake.yaml_config import load_typed
@@ -102,8 +103,8 @@ class JointBenchConfig:
             raise ValueError(f"JointBenchConfig.sweep_stop = {self.sweep_stop} must exceed "
                              f"sweep_start = {self.sweep_start}")
         self.excitation.check()
-        self.plant.electrics.check()
-        self.plant.sensors.check()
+        within("plant.electrics", self.plant.electrics.check)
+        within("plant.sensors", self.plant.sensors.check)
 
 
 def load_bench_config(filename=DEFAULT_BENCH_FILE, overrides=()) -> JointBenchConfig:

@@ -9,6 +9,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
 
+from r2_drake.errors import ConfigError, within
 from r2_drake.paths import MODELS_DIR
 
 PACKAGE_XML = MODELS_DIR / "package.xml"
@@ -30,6 +31,29 @@ class WorldConfig:
         default_factory=lambda: [3.0, 2.0]
     )  # m, the mounting panel under the handrails (z = 0 surface); empty: none
 
+    def check(self) -> None:
+        """ConfigError naming the field (`handrails[2]`), so a bad pose is refused at load
+        rather than when the plant is built."""
+        for i, pose in enumerate(self.handrails):
+            _check_pose(pose, f"handrails[{i}]", 4, "[x, y, z, yaw]")
+        if self.seat_track:
+            _check_pose(self.seat_track, "seat_track", 4, "[x, y, z, yaw]")
+        if self.whiteboard:
+            _check_pose(self.whiteboard, "whiteboard", 6, "[x, y, z, r, p, y]")
+        if self.panel_size and (len(self.panel_size) != 2 or not min(self.panel_size) > 0):
+            raise ConfigError(f"panel_size = {self.panel_size}; expected [length, width] > 0 "
+                              "(m)")
+
+    def grasp_targets(self) -> list[str]:
+        """The grasp target names `add_world` gives the configured objects."""
+        names = [f"handrail_{i}" for i in range(len(self.handrails))]
+        return names + (["seat_track"] if self.seat_track else [])
+
+
+def _check_pose(values, field: str, size: int, layout: str) -> None:
+    if len(values) != size or not np.all(np.isfinite(values)):
+        raise ConfigError(f"{field} = {values}; expected {layout}, finite")
+
 
 @dataclasses.dataclass(frozen=True)
 class World:
@@ -39,28 +63,25 @@ class World:
     whiteboard: str | None  # model instance name of the whiteboard (frame `face`), if any
 
 
-def _pose4(values, field) -> RigidTransform:
-    if len(values) != 4 or not np.all(np.isfinite(values)):
-        raise ValueError(f"world.{field} = {values}; expected [x, y, z, yaw], finite")
+def _pose4(values) -> RigidTransform:
     return RigidTransform(RollPitchYaw(0.0, 0.0, values[3]), values[:3])
 
 
 def add_world(plant, config: WorldConfig | None = None) -> World:
     """Add the configured world objects to an unfinalized plant."""
     config = config or WorldConfig()
+    within("world", config.check)
     targets = {}
     for i, pose in enumerate(config.handrails):
         name = f"handrail_{i}"
-        _add_fixed_model(plant, "handrail", name, _pose4(pose, f"handrails[{i}]"))
+        _add_fixed_model(plant, "handrail", name, _pose4(pose))
         targets[name] = f"{name}::handrail"
     if config.seat_track:
-        _add_fixed_model(plant, "seat_track", "seat_track", _pose4(config.seat_track, "seat_track"))
+        _add_fixed_model(plant, "seat_track", "seat_track", _pose4(config.seat_track))
         targets["seat_track"] = "seat_track::seat_track"
     whiteboard = None
     if config.whiteboard:
         values = config.whiteboard
-        if len(values) != 6 or not np.all(np.isfinite(values)):
-            raise ValueError(f"world.whiteboard = {values}; expected [x, y, z, r, p, y], finite")
         X = RigidTransform(RollPitchYaw(values[3:]), values[:3])
         _add_fixed_model(plant, "whiteboard", "whiteboard", X)
         whiteboard = "whiteboard::whiteboard"
@@ -104,8 +125,6 @@ def _add_fixed_model(plant, kind: str, name: str, X_WM: RigidTransform) -> None:
 
 
 def _add_panel(plant, size) -> None:
-    if len(size) != 2 or min(size) <= 0:
-        raise ValueError(f"world.panel_size = {size}; expected [length, width] > 0 (m)")
     thickness = 0.02
     X = RigidTransform([size[0] / 2 - 0.5, 0.0, -thickness / 2])
     shape = Box(size[0], size[1], thickness)

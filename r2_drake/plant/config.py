@@ -52,16 +52,15 @@ class ElectricsConfig:
     coulomb_velocity_scale: float = 0.5  # rad/s, motor side: width of the tanh Coulomb model
 
     def check(self) -> None:
-        """ValueError naming the field unless every value is in range (the YAML loader
-        assigns fields one by one, so the systems call this rather than __post_init__)."""
+        """ValueError naming the field (relative to plant.electrics) unless every value is in
+        range (the YAML loader assigns fields one by one, so the systems call this rather
+        than __post_init__)."""
         for name in ("period", "coulomb_velocity_scale"):
             if not (getattr(self, name) > 0 and math.isfinite(getattr(self, name))):
-                raise ValueError(f"ElectricsConfig.{name} = {getattr(self, name)}; must be "
-                                 "finite and > 0")
+                raise ValueError(f"{name} = {getattr(self, name)}; must be finite and > 0")
         for name in ("coulomb_friction_scale", "viscous_friction_scale"):
             if not (getattr(self, name) >= 0 and math.isfinite(getattr(self, name))):
-                raise ValueError(f"ElectricsConfig.{name} = {getattr(self, name)}; must be "
-                                 "finite and >= 0")
+                raise ValueError(f"{name} = {getattr(self, name)}; must be finite and >= 0")
 
 
 @dataclasses.dataclass
@@ -83,11 +82,13 @@ class SensorConfig:
     def check(self) -> None:
         """ValueError naming the field unless every value is in range."""
         if not (self.period > 0 and math.isfinite(self.period)):
-            raise ValueError(f"SensorConfig.period = {self.period}; must be finite and > 0")
+            raise ValueError(f"period = {self.period}; must be finite and > 0")
+        if self.seed < 0:  # numpy's generators take no negative seed
+            raise ValueError(f"seed = {self.seed}; must be >= 0")
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
             if field.type is float and not (value >= 0 and math.isfinite(value)):
-                raise ValueError(f"SensorConfig.{field.name} = {value}; must be finite and >= 0")
+                raise ValueError(f"{field.name} = {value}; must be finite and >= 0")
 
 
 @dataclasses.dataclass
@@ -123,6 +124,8 @@ class CameraConfig:
         if not self.field_of_view <= math.pi:
             raise ValueError(f"plant.camera.field_of_view = {self.field_of_view} rad; allowed "
                              "(0, pi]")
+        if self.seed < 0:
+            raise ValueError(f"plant.camera.seed = {self.seed}; must be >= 0")
         if len(self.bias) != 3 or not all(math.isfinite(b) for b in self.bias):
             raise ValueError(f"plant.camera.bias = {self.bias}; expected [x, y, z] (m), finite")
 

@@ -2,25 +2,27 @@
 
 import numpy as np
 
+from r2_drake.errors import ConfigError
+
 
 def require_finite(field: str, value) -> np.ndarray:
     array = np.asarray(value, dtype=float)
     if not np.all(np.isfinite(array)):
-        raise ValueError(f"{field} = {value!r}; must be finite")
+        raise ConfigError(f"{field} = {value!r}; must be finite")
     return array
 
 
 def require_positive(field: str, value) -> np.ndarray:
     array = require_finite(field, value)
     if np.any(array <= 0):
-        raise ValueError(f"{field} = {value!r}; must be > 0")
+        raise ConfigError(f"{field} = {value!r}; must be > 0")
     return array
 
 
 def require_in_range(field: str, value, lower: float, upper: float) -> np.ndarray:
     array = require_finite(field, value)
     if np.any(array < lower) or np.any(array > upper):
-        raise ValueError(f"{field} = {value!r}; allowed range [{lower}, {upper}]")
+        raise ConfigError(f"{field} = {value!r}; allowed range [{lower}, {upper}]")
     return array
 
 
@@ -30,7 +32,7 @@ def per_joint(field: str, value, num_joints: int) -> np.ndarray:
     if array.size == 1:
         return np.full(num_joints, array[0])
     if array.size != num_joints:
-        raise ValueError(
+        raise ConfigError(
             f"{field} has {array.size} entries; give 1 (shared) or {num_joints} (one per joint)"
         )
     return array

@@ -14,6 +14,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import SimulatorConfig
 
 from r2_drake.config_paths import load_with_overrides
+from r2_drake.errors import ConfigError, within
 from r2_drake.model.gravity import GRAVITY_MODES
 from r2_drake.model.obstacle import ObstacleConfig
 from r2_drake.model.payload import PayloadConfig
@@ -29,6 +30,7 @@ from r2_drake.robodyn.dynamics.inverse_dynamics import InverseDynamicsParams
 from r2_drake.robodyn.dynamics.torque_limits import TorqueLimitsParams
 from r2_drake.robodyn.kinematics.manager import TrajectoryManagerParams
 from r2_drake.robodyn.kinematics.monitor import TrajectoryMonitorParams
+from r2_drake.robodyn.rigid_models import R2_BASES
 from r2_drake.yaml_config import load_checked
 
 DRIVE_COMMANDS = ("robodyn", "external")
@@ -95,38 +97,45 @@ class StationConfig:
     fault_injection: bool = False
 
     def check(self) -> None:
-        """ValueError naming the field for values the schema cannot rule out by type."""
+        """ConfigError naming the field path a user writes in YAML (`world.handrails[2]`) for
+        values the schema cannot rule out by type; the checks that need the built model
+        (frame and joint names) run when the station is built."""
         check_multibody(self.plant.multibody)
         if not (self.robodyn_period > 0 and math.isfinite(self.robodyn_period)):
-            raise ValueError(f"robodyn_period = {self.robodyn_period}; must be finite and > 0 "
-                             "(s)")
-        self.plant.electrics.check()
-        self.plant.sensors.check()
+            raise ConfigError(f"robodyn_period = {self.robodyn_period}; must be finite and > 0 "
+                              "(s)")
+        within("plant.electrics", self.plant.electrics.check)
+        within("plant.sensors", self.plant.sensors.check)
         self.plant.camera.check()
+        self.plant.grasp.check()
         for field, period in (("robodyn_period", self.robodyn_period),
                               ("plant.electrics.period", self.plant.electrics.period),
                               ("plant.sensors.period", self.plant.sensors.period)):
             ratio = period / self.plant.multibody.time_step
             if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-                raise ValueError(f"{field} = {period} s must be a whole multiple of "
-                                 f"plant.multibody.time_step = {self.plant.multibody.time_step}"
-                                 " s")
+                raise ConfigError(f"{field} = {period} s must be a whole multiple of "
+                                  f"plant.multibody.time_step = {self.plant.multibody.time_step}"
+                                  " s")
         if self.trajectory_monitor.monitored_joints:
-            raise ValueError(f"trajectory_monitor.monitored_joints = "
-                             f"{self.trajectory_monitor.monitored_joints}: the station sets "
-                             "them (its series-elastic joints); remove the field")
+            raise ConfigError(f"trajectory_monitor.monitored_joints = "
+                              f"{self.trajectory_monitor.monitored_joints}: the station sets "
+                              "them (its series-elastic joints); remove the field")
         if self.drive_commands not in DRIVE_COMMANDS:
-            raise ValueError(f"drive_commands = {self.drive_commands!r}; allowed: "
-                             f"{list(DRIVE_COMMANDS)}")
+            raise ConfigError(f"drive_commands = {self.drive_commands!r}; allowed: "
+                              f"{list(DRIVE_COMMANDS)}")
         if self.robot.variant not in VARIANTS:
-            raise ValueError(f"robot.variant = {self.robot.variant!r}; allowed: {list(VARIANTS)}")
+            raise ConfigError(f"robot.variant = {self.robot.variant!r}; allowed: {list(VARIANTS)}")
         if self.robot.gravity not in GRAVITY_MODES:
-            raise ValueError(f"robot.gravity = {self.robot.gravity!r}; "
-                             f"allowed: {list(GRAVITY_MODES)}")
+            raise ConfigError(f"robot.gravity = {self.robot.gravity!r}; "
+                              f"allowed: {list(GRAVITY_MODES)}")
         pose = self.robot.stanchion_pose
         if len(pose) != 6 or not all(math.isfinite(v) for v in pose):
-            raise ValueError(f"robot.stanchion_pose = {pose}; expected [x, y, z (m), roll, "
-                             "pitch, yaw (rad)], finite")
+            raise ConfigError(f"robot.stanchion_pose = {pose}; expected [x, y, z (m), roll, "
+                              "pitch, yaw (rad)], finite")
+        robot = self.robot
+        if robot.floating and robot.initial_grasp not in ("", *self.world.grasp_targets()):
+            raise ConfigError(f"robot.initial_grasp = {robot.initial_grasp!r}; allowed: \"\" or "
+                              f"one of the world's grasp targets {self.world.grasp_targets()}")
         if self.robot.payload is not None:
             self.robot.payload.check(self.robot.variant)
         if self.obstacle is not None:
@@ -136,8 +145,14 @@ class StationConfig:
         for name in _ROBODYN_PARTS:
             period = getattr(self, name).period
             if period not in (self.robodyn_period, _DEFAULT_PERIOD):
-                raise ValueError(f"{name}.period = {period} s differs from robodyn_period = "
-                                 f"{self.robodyn_period} s; set robodyn_period instead")
+                raise _period_refusal(f"{name}.period = {period} s differs from "
+                                      f"robodyn_period = {self.robodyn_period} s")
+        within("world", self.world.check)
+        within("dynamics_targets", self.dynamics_targets.check)
+        bases = tuple(dict.fromkeys((robot.base_frame, *R2_BASES)))  # the station's models'
+        within("inverse_dynamics", lambda: self.inverse_dynamics.check(bases))
+        for name in _ROBODYN_PARTS:
+            within(name, getattr(self, name).check)
 
     def robodyn(self, name: str):
         """RoboDyn component `name`'s params with the station's period."""
@@ -149,6 +164,13 @@ _ROBODYN_PARTS = ("desired_dynamics", "torque_limits", "gravity_scale", "inverse
 _DEFAULT_PERIOD = 0.02
 
 
+def _period_refusal(where: str) -> ConfigError:
+    """The one rule for a RoboDyn block's period, wherever it is written (a YAML section,
+    `--set`, a config built in code): they all run at robodyn_period."""
+    return ConfigError(f"{where}: every RoboDyn block runs at robodyn_period; remove it and "
+                       "set robodyn_period")
+
+
 def load_station_config(filename: str | Path, overrides=()) -> StationConfig:
     """Load a station YAML (a bare name is looked up in diagrams/), with `--set PATH=VALUE`
     overrides on top; unknown keys are refused with the file named, bad values with the
@@ -157,20 +179,18 @@ def load_station_config(filename: str | Path, overrides=()) -> StationConfig:
     if not path.exists() and (DIAGRAMS_DIR / path).exists():
         path = DIAGRAMS_DIR / path
     if not path.exists():
-        raise ValueError(f"station config {str(filename)!r} not found (nor in {DIAGRAMS_DIR})")
+        raise ConfigError(f"station config {str(filename)!r} not found (nor in {DIAGRAMS_DIR})")
     try:
         document = yaml_load(filename=str(path))
     except RuntimeError as error:
-        raise ValueError(f"{path}: {error}") from error
+        raise ConfigError(f"{path}: {error}") from error
     for name in _ROBODYN_PARTS:
         section = document.get(name) if isinstance(document, dict) else None
         if isinstance(section, dict) and "period" in section:
-            raise ValueError(f"{path}: {name}.period = {section['period']}: every RoboDyn "
-                             "block runs at robodyn_period; remove it and set robodyn_period")
+            raise _period_refusal(f"{path}: {name}.period = {section['period']}")
     for item in overrides:
         if item.partition("=")[0] in {f"{name}.period" for name in _ROBODYN_PARTS}:
-            raise ValueError(f"--set {item!r}: every RoboDyn block runs at robodyn_period; "
-                             "set robodyn_period")
+            raise _period_refusal(f"--set {item!r}")
     if overrides:
         return load_with_overrides(StationConfig, path, overrides)
     return load_checked(StationConfig, path)

@@ -93,7 +93,7 @@ STATION_LINES = [  # (line of draw.yaml, its replacement, text the error names)
     ("plant:\n", "plant:\n  sensors:\n    period: 0.00025\n",
      "plant.sensors.period = 0.00025 s must be a whole multiple"),
     ("plant:\n", "plant:\n  sensors:\n    link_position_noise: -1.0\n",
-     "SensorConfig.link_position_noise = -1.0; must be finite and >= 0"),
+     "plant.sensors.link_position_noise = -1.0; must be finite and >= 0"),
     ("robodyn_period: 0.02", "robodyn_period: 0.01\ngravity_scale:\n  period: 0.02",
      "gravity_scale.period = 0.02: every RoboDyn block runs at robodyn_period"),
     ("robodyn_period: 0.02", "robodyn_period: 0.02\ntrajectory_monitor:\n"
@@ -228,17 +228,18 @@ class BadInputTest(unittest.TestCase):
     def test_python_configs(self):
         cases = [
             (lambda: SensorConfig(deflection_noise=math.inf).check(),
-             "SensorConfig.deflection_noise = inf"),
-            (lambda: SensorConfig(period=math.nan).check(), "SensorConfig.period = nan"),
-            (lambda: ElectricsConfig(period=math.inf).check(), "ElectricsConfig.period = inf"),
+             "^deflection_noise = inf"),
+            (lambda: SensorConfig(period=math.nan).check(), "^period = nan"),
+            (lambda: SensorConfig(seed=-1).check(), "^seed = -1; must be >= 0"),
+            (lambda: ElectricsConfig(period=math.inf).check(), "^period = inf"),
             (lambda: ElectricsConfig(viscous_friction_scale=math.nan).check(),
-             "ElectricsConfig.viscous_friction_scale = nan"),
+             "^viscous_friction_scale = nan"),
             (lambda: StationConfig(robot=RobotConfig(
                 stanchion_pose=[math.nan, 0, 1.5, 0, 0, 0])).check(),
              r"robot.stanchion_pose = \[nan"),
             (lambda: StationConfig(robodyn_period=math.inf).check(), "robodyn_period = inf"),
             (lambda: StationConfig(plant=PlantConfig(sensors=SensorConfig(
-                period=math.nan))).check(), "SensorConfig.period = nan"),
+                period=math.nan))).check(), "^plant.sensors.period = nan"),
             (lambda: ImpedanceLoop([ImpedanceLoopConfig()] * 2, [5.0, 0.0]),
              r"ImpedanceLoop: deceleration = \[5. 0.\]; allowed: 2 values"),
             (lambda: ImpedanceLoop([ImpedanceLoopConfig()] * 2, [5.0]),

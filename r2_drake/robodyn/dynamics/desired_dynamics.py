@@ -40,6 +40,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
+from r2_drake.errors import ConfigError
 from r2_drake.robodyn.dynamics.blend import declare_blended_state
 from r2_drake.robodyn.validation import per_joint, require_positive
 
@@ -59,17 +60,26 @@ class DesiredDynamicsParams:
     max_damping: list[float] = dataclasses.field(default_factory=lambda: [1.0e5])  # N m s/rad
     max_stiffness: list[float] = dataclasses.field(default_factory=lambda: [1.0e6])  # N m/rad
 
+    def check(self) -> None:
+        """ConfigError naming the field; the lists' lengths are checked against the joint
+        count when the system is built (here only against each other)."""
+        require_positive("period", self.period)
+        require_positive("natural_frequency_rate", self.natural_frequency_rate)
+        require_positive("damping_ratio_rate", self.damping_ratio_rate)
+        lists = (self.min_damping, self.max_damping, self.max_stiffness)
+        _check_limits(*lists, max(1, *(len(v) for v in lists)))
+
 
 def _check_limits(d_min, d_max, k_max, num_joints: int):
     d_min = per_joint("min_damping", d_min, num_joints)
     d_max = per_joint("max_damping", d_max, num_joints)
     k_max = per_joint("max_stiffness", k_max, num_joints)
     if np.any(d_min < 0):
-        raise ValueError(f"min_damping = {d_min.tolist()}; must be >= 0")
+        raise ConfigError(f"min_damping = {d_min.tolist()}; must be >= 0")
     require_positive("max_damping", d_max)
     require_positive("max_stiffness", k_max)
     if np.any(d_min > d_max):
-        raise ValueError(
+        raise ConfigError(
             f"min_damping = {d_min.tolist()} exceeds max_damping = {d_max.tolist()}; "
             "need min_damping <= max_damping per joint"
         )
@@ -125,9 +135,7 @@ class DesiredDynamics(LeafSystem):
         params = params or DesiredDynamicsParams()
         if num_joints < 1:
             raise ValueError(f"num_joints = {num_joints}; must be >= 1")
-        require_positive("period", params.period)
-        require_positive("natural_frequency_rate", params.natural_frequency_rate)
-        require_positive("damping_ratio_rate", params.damping_ratio_rate)
+        params.check()
         self._limits = _check_limits(
             params.min_damping, params.max_damping, params.max_stiffness, num_joints
         )

@@ -49,6 +49,13 @@ class DynamicsTargets:
     torque_limit: float = 20.0  # N m
     gravity_scale: float = 0.0  # 0..1
 
+    def check(self) -> None:
+        """ConfigError naming the field."""
+        require_positive("natural_frequency", self.natural_frequency)
+        require_positive("damping_ratio", self.damping_ratio)
+        require_in_range("torque_limit", self.torque_limit, 0.0, np.inf)
+        require_in_range("gravity_scale", self.gravity_scale, 0.0, 1.0)
+
 
 @dataclasses.dataclass(frozen=True)
 class SetDesiredDynamics:
@@ -117,10 +124,7 @@ class DynamicsCommands(LeafSystem):
         n, n_limbs = len(self._joints), len(self._limbs)
         self._check_base(initial_base)
         require_positive("period", period)
-        require_positive("natural_frequency", initial.natural_frequency)
-        require_positive("damping_ratio", initial.damping_ratio)
-        require_in_range("torque_limit", initial.torque_limit, 0.0, np.inf)
-        require_in_range("gravity_scale", initial.gravity_scale, 0.0, 1.0)
+        initial.check()
         start = {"natural_frequency": np.full(n, initial.natural_frequency),
                  "damping_ratio": np.full(n, initial.damping_ratio),
                  "torque_limit": np.full(n, initial.torque_limit),

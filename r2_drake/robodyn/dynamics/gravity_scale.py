@@ -40,6 +40,11 @@ class GravityScaleParams:
     period: float = 0.02  # s, RoboDyn's update period (50 Hz)
     rate: float = 0.5  # 1/s, fastest change of a limb's factor (0 -> 1 in 2 s)
 
+    def check(self) -> None:
+        """ConfigError naming the field."""
+        require_positive("period", self.period)
+        require_positive("rate", self.rate)
+
 
 class GravityScale(LeafSystem):
     """Blended gravity factor per limb; `joint_limbs[i]` is the limb of output joint i."""
@@ -49,8 +54,7 @@ class GravityScale(LeafSystem):
         params = params or GravityScaleParams()
         if len(joint_limbs) < 1:
             raise ValueError("joint_limbs is empty; give the limb of each series-elastic joint")
-        require_positive("period", params.period)
-        require_positive("rate", params.rate)
+        params.check()
         self._limbs = tuple(dict.fromkeys(joint_limbs))
         self._joint_limb = np.array([self._limbs.index(limb) for limb in joint_limbs])
         self._max_step = params.rate * params.period

@@ -83,6 +83,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
+from r2_drake.errors import ConfigError
 from r2_drake.robodyn.rigid_models import RigidModels
 from r2_drake.robodyn.validation import require_finite, require_positive
 
@@ -108,6 +109,23 @@ class InverseDynamicsParams:
     # "": no contact wrench. A frame of the rigid model: where `contact_wrench` is applied.
     contact_frame: str = ""
 
+    def check(self, bases=None) -> None:
+        """ConfigError naming the field; with the models' `bases`, the base names too
+        (`contact_frame` needs the model: checked when the system is built)."""
+        require_positive("period", self.period)
+        require_positive("base_blend_rate", self.base_blend_rate)
+        gravity = require_finite("gravity_in_initial_base", self.gravity_in_initial_base)
+        if gravity.shape != (3,):
+            raise ConfigError(f"gravity_in_initial_base = {self.gravity_in_initial_base}; "
+                              "need 3 entries (m/s^2)")
+        if bases is None:
+            return
+        if self.initial_base not in bases:
+            raise ConfigError(f"initial_base = {self.initial_base!r}; allowed: {list(bases)}")
+        if self.gravity_root and self.gravity_root not in bases:
+            raise ConfigError(f"gravity_root = {self.gravity_root!r}; allowed: \"\" or one of "
+                              f"{list(bases)}")
+
 
 class InverseDynamics(LeafSystem):
     """RoboDyn's Inverse Dynamics component over `models` (one rooted plant per base)."""
@@ -115,30 +133,19 @@ class InverseDynamics(LeafSystem):
     def __init__(self, models: RigidModels, params: InverseDynamicsParams | None = None):
         super().__init__()
         params = params or InverseDynamicsParams()
-        require_positive("period", params.period)
-        require_positive("base_blend_rate", params.base_blend_rate)
-        if params.initial_base not in models.bases():
-            raise ValueError(
-                f"initial_base = {params.initial_base!r}; allowed: {list(models.bases())}"
-            )
-        gravity = require_finite("gravity_in_initial_base", params.gravity_in_initial_base)
-        if gravity.shape != (3,):
-            raise ValueError(f"gravity_in_initial_base = {params.gravity_in_initial_base}; "
-                             "need 3 entries (m/s^2)")
+        params.check(models.bases())
+        gravity = np.asarray(params.gravity_in_initial_base, dtype=float)
         self._models = models
         self._gravity_root = None
         if params.gravity_root:
-            if params.gravity_root not in models.bases():
-                raise ValueError(f"gravity_root = {params.gravity_root!r}; allowed: \"\" or "
-                                 f"one of {list(models.bases())}")
             self._gravity_root = models.bases().index(params.gravity_root)
         self._contact_frame = params.contact_frame
         if params.contact_frame:
             for base in range(len(models.bases())):
                 plant = models.rooted(base).plant
                 if not plant.HasFrameNamed(params.contact_frame):
-                    raise ValueError(f"contact_frame = {params.contact_frame!r}: not a frame "
-                                     "of RoboDyn's rigid model")
+                    raise ConfigError(f"contact_frame = {params.contact_frame!r}: not a frame "
+                                      "of RoboDyn's rigid model")
         self._weight_step = params.base_blend_rate * params.period
         self._period = params.period
         n = len(models.joint_names())

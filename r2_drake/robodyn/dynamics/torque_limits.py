@@ -31,6 +31,11 @@ class TorqueLimitsParams:
     period: float = 0.02  # s, RoboDyn's update period (50 Hz)
     rate: float = 100.0  # N m/s, fastest change of any joint's limit
 
+    def check(self) -> None:
+        """ConfigError naming the field."""
+        require_positive("period", self.period)
+        require_positive("rate", self.rate)
+
 
 class TorqueLimits(LeafSystem):
     """Blended feedback torque limits for all `num_joints` series-elastic joints."""
@@ -40,8 +45,7 @@ class TorqueLimits(LeafSystem):
         params = params or TorqueLimitsParams()
         if num_joints < 1:
             raise ValueError(f"num_joints = {num_joints}; must be >= 1")
-        require_positive("period", params.period)
-        require_positive("rate", params.rate)
+        params.check()
         self._max_step = params.rate * params.period
         self._desired_port = self.DeclareVectorInputPort("desired_torque_limit", num_joints)
         self._state = declare_blended_state(

@@ -44,6 +44,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FrameIndex, JacobianWrtVariable
 
+from r2_drake.errors import ConfigError
 from r2_drake.robodyn.validation import require_positive
 
 AXES = ("rx", "ry", "rz", "x", "y", "z")
@@ -59,6 +60,18 @@ class IkParams:
     max_step: float = 0.5  # rad, largest joint change per iteration
     restarts: int = 40  # attempts from other seeds when the seed's does not converge (count)
     restart_iterations: int = 50  # iteration cap of each restart (count)
+
+    def check(self) -> None:
+        """ConfigError naming the field."""
+        for field in ("position_tolerance", "rotation_tolerance", "damping", "max_step"):
+            require_positive(field, getattr(self, field))
+        if not isinstance(self.max_iterations, int) or self.max_iterations < 1:
+            raise ConfigError(f"max_iterations = {self.max_iterations!r}; allowed: int >= 1")
+        if not isinstance(self.restarts, int) or self.restarts < 0:
+            raise ConfigError(f"restarts = {self.restarts!r}; allowed: int >= 0")
+        if not isinstance(self.restart_iterations, int) or self.restart_iterations < 1:
+            raise ConfigError(f"restart_iterations = {self.restart_iterations!r}; "
+                              "allowed: int >= 1")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -129,15 +142,7 @@ class InverseKinematics:
     def __init__(self, plant: MultibodyPlant, joint_names: Sequence[str],
                  params: IkParams | None = None):
         self._params = params = params or IkParams()
-        for field in ("position_tolerance", "rotation_tolerance", "damping", "max_step"):
-            require_positive(field, getattr(params, field))
-        if not isinstance(params.max_iterations, int) or params.max_iterations < 1:
-            raise ValueError(f"max_iterations = {params.max_iterations!r}; allowed: int >= 1")
-        if not isinstance(params.restarts, int) or params.restarts < 0:
-            raise ValueError(f"restarts = {params.restarts!r}; allowed: int >= 0")
-        if not isinstance(params.restart_iterations, int) or params.restart_iterations < 1:
-            raise ValueError(f"restart_iterations = {params.restart_iterations!r}; "
-                             "allowed: int >= 1")
+        params.check()
         self._plant = plant
         self._context = plant.CreateDefaultContext()
         self._names = tuple(joint_names)

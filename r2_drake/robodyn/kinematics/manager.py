@@ -43,11 +43,12 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
+from r2_drake.errors import ConfigError, within
 from r2_drake.robodyn.kinematics.generators import GENERATORS
 from r2_drake.robodyn.kinematics.goals import CommandSpec, ManagerProgress, ManagerRequest
 from r2_drake.robodyn.kinematics.inverse_kinematics import IkParams, InverseKinematics
 from r2_drake.robodyn.kinematics.motion import Limits, Motion, MotionPlanner
-from r2_drake.robodyn.validation import per_joint, require_positive
+from r2_drake.robodyn.validation import per_joint, require_finite, require_positive
 
 
 @dataclasses.dataclass
@@ -67,6 +68,18 @@ class TrajectoryManagerParams:
     # rad; []: the model's default angles (0, or the nearest limit where 0 is outside)
     initial_positions: list[float] = dataclasses.field(default_factory=list)
 
+    def check(self) -> None:
+        """ConfigError naming the field; the per-joint lists' lengths are checked against the
+        model's joints when the manager is built."""
+        require_positive("period", self.period)
+        if self.generator not in GENERATORS:
+            raise ConfigError(f"generator = {self.generator!r}; allowed: {sorted(GENERATORS)}")
+        for field in ("v_max", "a_max", "release_v_max", "release_a_max", "v_max_linear",
+                      "a_max_linear", "v_max_quaternion", "a_max_quaternion"):
+            require_positive(field, getattr(self, field))
+        require_finite("initial_positions", self.initial_positions)
+        within("ik", self.ik.check)
+
 
 class TrajectoryManager(LeafSystem):
     """RoboDyn's Trajectory Manager over `models` (a `RigidModels`: one rigid plant per base,
@@ -75,16 +88,12 @@ class TrajectoryManager(LeafSystem):
     def __init__(self, models, params: TrajectoryManagerParams | None = None):
         super().__init__()
         self._params = params = params or TrajectoryManagerParams()
-        require_positive("period", params.period)
-        if params.generator not in GENERATORS:
-            raise ValueError(f"generator = {params.generator!r}; allowed: {sorted(GENERATORS)}")
+        params.check()
         names = tuple(models.joint_names())
         n = len(names)
         rates = {}
         for field in ("v_max", "a_max", "release_v_max", "release_a_max"):
             rates[field] = require_positive(field, per_joint(field, getattr(params, field), n))
-        for field in ("v_max_linear", "a_max_linear", "v_max_quaternion", "a_max_quaternion"):
-            require_positive(field, getattr(params, field))
         self._iks = [InverseKinematics(models.rooted(i).plant, names, params.ik)
                      for i in range(len(models.bases()))]
         lower, upper = self._iks[0].position_limits()

@@ -66,6 +66,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
+from r2_drake.errors import ConfigError
 from r2_drake.robodyn.kinematics.deviation_check import DeviationCheck
 from r2_drake.robodyn.kinematics.fault_stop import FaultStop
 from r2_drake.robodyn.kinematics.goal_queue import GoalQueue
@@ -106,6 +107,20 @@ class TrajectoryMonitorParams:
     # limbs the variant lacks are skipped.
     residual_limbs: list[str] = dataclasses.field(default_factory=list)
 
+    def check(self) -> None:
+        """ConfigError naming the field; the joint names are checked against the model when
+        the monitor is built (`monitored_joints`, per-joint list lengths)."""
+        require_positive("period", self.period)
+        require_positive("scale", self.scale)
+        require_positive("release_ratio", self.release_ratio)
+        require_in_range("release_ratio", self.release_ratio, 0.0, 1.0)
+        require_in_range("release_track_time", self.release_track_time, 0.0, math.inf)
+        require_in_range("release_tolerance", self.release_tolerance, 0.0, math.inf)
+        require_in_range("residual_ratio", self.residual_ratio, 0.0, math.inf)
+        require_positive("stiffness", self.stiffness)
+        require_positive("torque_limit", self.torque_limit)
+        if not isinstance(self.max_events, int) or self.max_events < 1:
+            raise ConfigError(f"max_events = {self.max_events!r}; allowed: int >= 1")
 
 
 class TrajectoryMonitor(LeafSystem):
@@ -114,15 +129,7 @@ class TrajectoryMonitor(LeafSystem):
     def __init__(self, spec: CommandSpec, params: TrajectoryMonitorParams | None = None):
         super().__init__()
         self._params = params = params or TrajectoryMonitorParams()
-        require_positive("period", params.period)
-        require_positive("scale", params.scale)
-        require_positive("release_ratio", params.release_ratio)
-        require_in_range("release_ratio", params.release_ratio, 0.0, 1.0)
-        require_in_range("release_track_time", params.release_track_time, 0.0, math.inf)
-        require_in_range("release_tolerance", params.release_tolerance, 0.0, math.inf)
-        require_in_range("residual_ratio", params.residual_ratio, 0.0, math.inf)
-        if not isinstance(params.max_events, int) or params.max_events < 1:
-            raise ValueError(f"max_events = {params.max_events!r}; allowed: int >= 1")
+        params.check()
         monitored = tuple(params.monitored_joints) or spec.joint_names
         unknown = [name for name in monitored if name not in spec.joint_names]
         if unknown:

@@ -1,8 +1,14 @@
-"""`r2-sim`: the project's command line. Each subcommand lives in `r2_drake.commands`."""
+"""`r2-sim`: the project's command line. Each subcommand lives in `r2_drake.commands`.
+
+A refused input (a `ConfigError`: a bad value, file or option) is one line on stderr and exit
+status 2; any other error is a bug and keeps its traceback."""
 
 import argparse
 import importlib
 import sys
+
+from r2_drake.commands.common import writable_folder
+from r2_drake.errors import ConfigError
 
 # Subcommand name -> module in r2_drake.commands exposing `configure(parser)` and `run(args)`.
 COMMANDS = {
@@ -49,7 +55,9 @@ def main(argv: list[str] | None = None) -> int:
             formatter_class=_HelpFormatter))
     args = parser.parse_args(argv)
     try:
+        if getattr(args, "out", None) is not None:
+            writable_folder(args.out)
         return modules[args.command].run(args) or 0
-    except ValueError as error:
+    except ConfigError as error:  # a refused input; any other exception is a bug: traceback
         print(f"r2-sim {args.command}: error: {error}", file=sys.stderr)
         return 2

@@ -5,8 +5,10 @@ command writes into `--out`, default `out/<command>`), the experiments' `--param
 import argparse
 import dataclasses
 import math
+import tempfile
 from pathlib import Path
 
+from r2_drake.errors import ConfigError
 from r2_drake.io.summary import read_summary
 from r2_drake.model.variants import VARIANTS
 from r2_drake.station.config import load_station_config
@@ -18,6 +20,18 @@ def folder(text: str) -> Path:
     if path.exists() and not path.is_dir():
         raise argparse.ArgumentTypeError(f"{text!r} is a file; give a folder")
     return path
+
+
+def writable_folder(path: Path) -> None:
+    """Create the output folder `path` and try a file in it, so that a command refuses an
+    unwritable `--out` before it runs rather than failing when it writes its first file."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as error:
+        raise ConfigError(f"--out {str(path)!r} is not a writable folder: "
+                          f"{error.strerror or error}") from error
 
 
 def _finite(text: str) -> float:

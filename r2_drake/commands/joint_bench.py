@@ -11,6 +11,7 @@ DIR/excitation.mcap: every 5 kHz signal the drive senses, for `r2-sim identify`.
 from pathlib import Path
 
 from r2_drake.commands.common import add_out_argument, add_set_argument
+from r2_drake.errors import ConfigError
 from r2_drake.io.summary import format_table, summary_record, write_summary
 from r2_drake.joint_bench.config import DEFAULT_BENCH_FILE, load_bench_config
 from r2_drake.joint_bench.excitation import run_excitation, write_excitation_log
@@ -39,7 +40,7 @@ def run(args) -> int:
     config = load_bench_config(args.config, args.set)
     if args.excite:
         if args.tests is not None:
-            raise ValueError("--excite runs the excitation alone; drop --tests")
+            raise ConfigError("--excite runs the excitation alone; drop --tests")
         run = run_excitation(args.joint, config=config)
         path = write_excitation_log(run, args.out)
         print(f"excitation of {args.joint}: " + ", ".join(

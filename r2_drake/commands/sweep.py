@@ -10,6 +10,7 @@ missed its experiment's own target is a finished run).
 from pathlib import Path
 
 from r2_drake.commands.common import add_out_argument, count
+from r2_drake.errors import ConfigError
 from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.sweep.runner import run_sweep
 
@@ -31,7 +32,7 @@ def run(args) -> int:
     if not spec.exists() and (DIAGRAMS_DIR / "sweeps" / spec).exists():
         spec = DIAGRAMS_DIR / "sweeps" / spec
     if not spec.exists():
-        raise ValueError(f"sweep spec {str(args.spec)!r} not found (nor in diagrams/sweeps/)")
+        raise ConfigError(f"sweep spec {str(args.spec)!r} not found (nor in diagrams/sweeps/)")
     outcome = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers)
     print(f"{len(outcome.rows)} runs ({outcome.ran} ran, {outcome.kept} kept), "
           f"{outcome.failed} failed; wrote {args.out / 'results.parquet'}, "

@@ -4,6 +4,7 @@ import dataclasses
 
 import numpy as np
 
+from r2_drake.errors import ConfigError
 from r2_drake.yaml_config import load_checked
 
 LEGS = ("r2/left_leg", "r2/right_leg")  # the climbing limbs, in the order they alternate
@@ -90,10 +91,10 @@ class ClimbParams:
         """ValueError naming the field for values out of range."""
         p = self
         if not p.steps >= 1:
-            raise ValueError(f"steps = {p.steps}; allowed >= 1")
+            raise ConfigError(f"steps = {p.steps}; allowed >= 1")
         for name in ("sensor_frames", "calibration_frames"):
             if not (isinstance(getattr(p, name), int) and getattr(p, name) >= 1):
-                raise ValueError(f"{name} = {getattr(p, name)}; must be an integer >= 1")
+                raise ConfigError(f"{name} = {getattr(p, name)}; must be an integer >= 1")
         for name in ("approach_height", "lift_height", "servo_period",
                      "calibration_wait", "servo_tolerance", "capture_radius",
                      "settle_tolerance", "settle_period", "settle_timeout",
@@ -102,24 +103,24 @@ class ClimbParams:
                      "jaw_duration", "squeeze_duration"):
             value = getattr(p, name)
             if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} = {value}; must be > 0")
+                raise ConfigError(f"{name} = {value}; must be > 0")
         for name in ("stiff", "soft", "upper_body"):
             value = getattr(p, name)
             if len(value) != 2 or min(value) <= 0:
-                raise ValueError(f"{name} = {value}; expected [natural frequency > 0 (rad/s), "
-                                 "damping ratio > 0]")
+                raise ConfigError(f"{name} = {value}; expected [natural frequency > 0 (rad/s), "
+                                  "damping ratio > 0]")
         for name in ("pelvis_start", "hover_start", "operator_error"):
             if len(getattr(p, name)) != 3:
-                raise ValueError(f"{name} = {getattr(p, name)}; expected [x, y, z] (m)")
+                raise ConfigError(f"{name} = {getattr(p, name)}; expected [x, y, z] (m)")
         if not 0.0 <= p.base_gravity_scale <= 1.0:
-            raise ValueError(f"base_gravity_scale = {p.base_gravity_scale}; allowed [0, 1]")
+            raise ConfigError(f"base_gravity_scale = {p.base_gravity_scale}; allowed [0, 1]")
 
     def check_steps(self, handrails: int) -> None:
         """ValueError if the run has fewer handrails than `steps` + 1 (the start's too)."""
         if not 1 <= self.steps <= handrails - 1:
-            raise ValueError(f"steps = {self.steps}; allowed 1..{handrails - 1} (handrail_1.."
-                             f"handrail_{handrails - 1}: the station's world.handrails has "
-                             f"{handrails})")
+            raise ConfigError(f"steps = {self.steps}; allowed 1..{handrails - 1} (handrail_1.."
+                              f"handrail_{handrails - 1}: the station's world.handrails has "
+                              f"{handrails})")
 
 
 def load_climb_params(filename) -> ClimbParams:

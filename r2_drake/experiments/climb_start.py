@@ -5,6 +5,7 @@ within the legs' reach, both by RoboDyn's IK on the operator's map before anythi
 import numpy as np
 from pydrake.math import RigidTransform
 
+from r2_drake.errors import ConfigError
 from r2_drake.experiments.climb_params import LEGS
 from r2_drake.model.builder import X_WORLD_ROBOT_BASE
 from r2_drake.robodyn.kinematics.inverse_kinematics import IkNode
@@ -37,9 +38,9 @@ def start_posture(climb, config: StationConfig) -> dict[str, float]:
                           free_joints=free)
         seed = result.q
     if not result.converged:
-        raise ValueError(f"pelvis_start {p.pelvis_start} / hover_start {p.hover_start}: "
-                         f"no posture reaches them (residual {result.position_residual:.3g}"
-                         " m); choose closer values")
+        raise ConfigError(f"pelvis_start {p.pelvis_start} / hover_start {p.hover_start}: "
+                          f"no posture reaches them (residual {result.position_residual:.3g}"
+                          " m); choose closer values")
     check_reachable(climb, result.q)
     posture = dict(stowed) | {n: float(q) for n, q in zip(names, result.q, strict=True)
                               if n.startswith(LEGS) and "gripper" not in n}
@@ -65,7 +66,7 @@ def check_reachable(climb, q: np.ndarray) -> None:
                                                                      free_joints=free)
         if not result.converged:
             place = np.round(climb.map[rail].translation(), 3).tolist()
-            raise ValueError(
+            raise ConfigError(
                 f"world.handrails[{k}] ({rail}, its grasp point at {place} m): {reaching} "
                 f"cannot reach it from {held} (IK residual {result.position_residual:.3g}"
                 " m); place it closer, or climb fewer steps")

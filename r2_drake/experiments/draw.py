@@ -32,6 +32,7 @@ assumptions: diagrams/draw.yaml, models/README.md ("Draw experiment").
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
+from r2_drake.errors import ConfigError
 from r2_drake.experiments.draw_analysis import analyse, rectangle_corners
 from r2_drake.experiments.draw_params import DrawParams
 from r2_drake.experiments.experiment import Result, Script, run_experiment
@@ -240,17 +241,17 @@ def time_budget(config: StationConfig, params: DrawParams) -> float:
 
 def check_setup(config: StationConfig) -> None:
     if config.robot.floating:
-        raise ValueError("robot.floating = true; the draw experiment plans from the "
-                         "stanchion's pose (robot.stanchion_pose): set it false")
+        raise ConfigError("robot.floating = true; the draw experiment plans from the "
+                          "stanchion's pose (robot.stanchion_pose): set it false")
     if not config.robot.pen_gripper:
-        raise ValueError("robot.pen_gripper is empty; the draw experiment needs a pen")
+        raise ConfigError("robot.pen_gripper is empty; the draw experiment needs a pen")
     if not config.world.whiteboard:
-        raise ValueError("world.whiteboard is empty; the draw experiment needs a board")
+        raise ConfigError("world.whiteboard is empty; the draw experiment needs a board")
     if config.inverse_dynamics.contact_frame != config.robot.pen_gripper:
-        raise ValueError(f"inverse_dynamics.contact_frame = "
-                         f"{config.inverse_dynamics.contact_frame!r}; the draw experiment "
-                         f"presses the pen through it: set it to robot.pen_gripper = "
-                         f"{config.robot.pen_gripper!r}")
+        raise ConfigError(f"inverse_dynamics.contact_frame = "
+                          f"{config.inverse_dynamics.contact_frame!r}; the draw experiment "
+                          f"presses the pen through it: set it to robot.pen_gripper = "
+                          f"{config.robot.pen_gripper!r}")
 
 
 def run(*, config: StationConfig, out, params: DrawParams | None = None,

@@ -4,6 +4,7 @@ import dataclasses
 
 import numpy as np
 
+from r2_drake.errors import ConfigError
 from r2_drake.yaml_config import load_checked
 
 
@@ -45,21 +46,21 @@ class DrawParams:
 
     def check(self) -> None:
         if not self.laps >= 1:
-            raise ValueError(f"laps = {self.laps}; must be an integer >= 1")
+            raise ConfigError(f"laps = {self.laps}; must be an integer >= 1")
         if len(self.center) != 2 or not np.all(np.isfinite(self.center)):
-            raise ValueError(f"center = {self.center}; expected [x, y] (m), finite")
+            raise ConfigError(f"center = {self.center}; expected [x, y] (m), finite")
         if len(self.size) != 2 or not all(s > 0 for s in self.size):
-            raise ValueError(f"size = {self.size}; expected [a, b] (m), both > 0")
+            raise ConfigError(f"size = {self.size}; expected [a, b] (m), both > 0")
         for field in ("press_force", "press_ramp_time", "side_duration", "contact_threshold",
                       "settle_time", "friction_coefficient"):
             if not getattr(self, field) >= 0:
-                raise ValueError(f"{field} = {getattr(self, field)}; must be >= 0")
+                raise ConfigError(f"{field} = {getattr(self, field)}; must be >= 0")
         for field in ("approach_distance", "settle_timeout", "tare_time",
                       "rms_path_error_target",
                       "max_path_error_target",
                       "contact_fraction_target", "stop_force_target"):
             if not getattr(self, field) > 0:
-                raise ValueError(f"{field} = {getattr(self, field)}; must be > 0")
+                raise ConfigError(f"{field} = {getattr(self, field)}; must be > 0")
 
 
 def load_draw_params(filename) -> DrawParams:

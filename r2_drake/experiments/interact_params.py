@@ -3,6 +3,7 @@
 import dataclasses
 import math
 
+from r2_drake.errors import ConfigError
 from r2_drake.experiments.tap_rule import TapRuleParams
 from r2_drake.yaml_config import load_checked
 
@@ -40,18 +41,18 @@ class InteractParams:
 
     def check(self) -> None:
         if self.arm not in LOAD_CELL:
-            raise ValueError(f"arm = {self.arm!r}; allowed: {sorted(LOAD_CELL)}")
+            raise ConfigError(f"arm = {self.arm!r}; allowed: {sorted(LOAD_CELL)}")
         if not self.steps or not all(self.steps):
-            raise ValueError(f"steps = {self.steps}; need at least one non-empty goal")
+            raise ConfigError(f"steps = {self.steps}; need at least one non-empty goal")
         for field in ("plan_start", "tap_delay", "settle"):
             if not (math.isfinite(getattr(self, field)) and getattr(self, field) >= 0):
-                raise ValueError(f"{field} = {getattr(self, field)}; must be finite and >= 0")
+                raise ConfigError(f"{field} = {getattr(self, field)}; must be finite and >= 0")
         for field in ("contact_threshold", "release_delay", "end_time", "contact_record_period",
                       "detection_latency_target", "release_force_fraction_target",
                       "peak_contact_force_target", "quasi_static_force_target",
                       "max_feedback_torque_ratio_target"):
             if not (math.isfinite(getattr(self, field)) and getattr(self, field) > 0):
-                raise ValueError(f"{field} = {getattr(self, field)}; must be finite and > 0")
+                raise ConfigError(f"{field} = {getattr(self, field)}; must be finite and > 0")
         self.tap_rule.check()
 
 

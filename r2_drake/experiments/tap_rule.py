@@ -27,6 +27,8 @@ import math
 
 import numpy as np
 
+from r2_drake.errors import ConfigError
+
 
 @dataclasses.dataclass
 class TapRuleParams:
@@ -39,14 +41,14 @@ class TapRuleParams:
         for field in ("window", "baseline", "threshold", "return_tolerance"):
             value = getattr(self, field)
             if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"tap_rule.{field} = {value}; must be finite and > 0")
+                raise ConfigError(f"tap_rule.{field} = {value}; must be finite and > 0")
 
 
 class TapRule:
     def __init__(self, params: TapRuleParams, period: float):
         params.check()
         if not (math.isfinite(period) and period > 0):
-            raise ValueError(f"period = {period}; must be finite and > 0 (s)")
+            raise ConfigError(f"period = {period}; must be finite and > 0 (s)")
         self.params, self._dt = params, float(period)
         self._n_window = max(1, round(params.window / period))
         self._n_baseline = max(1, round(params.baseline / period))

@@ -10,6 +10,7 @@ import dataclasses
 import json
 from pathlib import Path
 
+from r2_drake.errors import ConfigError
 from r2_drake.identification.fit import (
     MOTOR,
     WINDING,
@@ -42,7 +43,7 @@ class IdentifyConfig:
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
             if not value > 0:
-                raise ValueError(f"IdentifyConfig.{field.name} = {value}; must be > 0")
+                raise ConfigError(f"IdentifyConfig.{field.name} = {value}; must be > 0")
 
 
 def load_identify_config(filename=DEFAULT_IDENTIFY_FILE) -> IdentifyConfig:
@@ -68,8 +69,8 @@ def identify(log, joint: str, config: IdentifyConfig | None = None) -> Identific
     description, segments = read_drive_log(log, joint)
     nyquist = 0.5 / description["period"]
     if not config.filter_cutoff < nyquist:
-        raise ValueError(f"IdentifyConfig.filter_cutoff = {config.filter_cutoff} Hz; must be "
-                         f"below the log's Nyquist frequency {nyquist} Hz")
+        raise ConfigError(f"IdentifyConfig.filter_cutoff = {config.filter_cutoff} Hz; must be "
+                          f"below the log's Nyquist frequency {nyquist} Hz")
     known = KnownFigures(
         period=description["period"], gear_ratio=description["gear_ratio"],
         torque_constant=description["torque_constant"],

@@ -7,7 +7,7 @@ the reasons for the values are in models/README.md, "Plant electrics and sensors
 import dataclasses
 
 from r2_drake.config_paths import load_with_overrides
-from r2_drake.errors import within
+from r2_drake.errors import ConfigError, within
 from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.plant.config import PlantConfig
 from r2_drake.yaml_config import load_typed
@@ -50,13 +50,13 @@ class ExcitationConfig:
             value = getattr(self, field.name)
             values = value if isinstance(value, list) else [value]
             if not values or not all(v > 0 for v in values):
-                raise ValueError(f"excitation.{field.name} = {value}; must be > 0 "
-                                 "(a list: not empty, every entry > 0)")
+                raise ConfigError(f"excitation.{field.name} = {value}; must be > 0 "
+                                  "(a list: not empty, every entry > 0)")
         for name in ("current", "free", "locked"):
             if not getattr(self, f"{name}_duration") > self.fade:
-                raise ValueError(f"excitation.{name}_duration = "
-                                 f"{getattr(self, f'{name}_duration')} s; must exceed "
-                                 f"excitation.fade = {self.fade} s")
+                raise ConfigError(f"excitation.{name}_duration = "
+                                  f"{getattr(self, f'{name}_duration')} s; must exceed "
+                                  f"excitation.fade = {self.fade} s")
 
 
 @dataclasses.dataclass
@@ -98,10 +98,10 @@ class JointBenchConfig:
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
             if field.type is float and not value > 0:
-                raise ValueError(f"JointBenchConfig.{field.name} = {value}; must be > 0")
+                raise ConfigError(f"JointBenchConfig.{field.name} = {value}; must be > 0")
         if not self.sweep_stop > self.sweep_start:
-            raise ValueError(f"JointBenchConfig.sweep_stop = {self.sweep_stop} must exceed "
-                             f"sweep_start = {self.sweep_start}")
+            raise ConfigError(f"JointBenchConfig.sweep_stop = {self.sweep_stop} must exceed "
+                              f"sweep_start = {self.sweep_start}")
         self.excitation.check()
         within("plant.electrics", self.plant.electrics.check)
         within("plant.sensors", self.plant.sensors.check)

@@ -9,6 +9,7 @@ import dataclasses
 import math
 import re
 
+from r2_drake.errors import ConfigError
 from r2_drake.paths import MODELS_DIR
 from r2_drake.yaml_config import load_typed
 
@@ -57,7 +58,7 @@ class ActuationConfig:
             if any(re.fullmatch(p, joint_name) for p in patterns)
         ]
         if len(found) != 1:
-            raise ValueError(
+            raise ConfigError(
                 f"joint {joint_name!r} matches {len(found)} actuator groups {found}; "
                 f"exactly one of {sorted(self.members)} must match"
             )
@@ -78,7 +79,7 @@ def load_actuation(filename=DEFAULT_ACTUATION_FILE) -> ActuationConfig:
     config = load_typed(ActuationConfig, filename=filename)
     missing = sorted(set(config.members) - set(config.groups))
     if missing:
-        raise ValueError(f"{filename}: members name undefined groups {missing}")
+        raise ConfigError(f"{filename}: members name undefined groups {missing}")
     for name, group in config.groups.items():
         check_group(group, f"{filename}: groups.{name}")
     for name, group in config.joints.items():
@@ -99,11 +100,11 @@ def check_group(group: ActuatorGroup, where: str) -> None:
         if field.type is bool:
             continue
         if not math.isfinite(value):
-            raise ValueError(f"{where}.{field.name} = {value}; must be finite")
+            raise ConfigError(f"{where}.{field.name} = {value}; must be finite")
         if field.name in POSITIVE_FIELDS and not value > 0:
-            raise ValueError(f"{where}.{field.name} = {value}; must be > 0")
+            raise ConfigError(f"{where}.{field.name} = {value}; must be > 0")
         if not value >= 0:
-            raise ValueError(f"{where}.{field.name} = {value}; must be >= 0")
+            raise ConfigError(f"{where}.{field.name} = {value}; must be >= 0")
     if group.series_elastic and not group.spring_stiffness > 0:
-        raise ValueError(f"{where}.spring_stiffness = {group.spring_stiffness}; a "
-                         "series-elastic group needs > 0")
+        raise ConfigError(f"{where}.spring_stiffness = {group.spring_stiffness}; a "
+                          "series-elastic group needs > 0")

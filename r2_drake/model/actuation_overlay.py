@@ -17,6 +17,7 @@ from pathlib import Path
 
 import yaml
 
+from r2_drake.errors import ConfigError
 from r2_drake.model.actuation import ActuationConfig, ActuatorGroup, check_group
 from r2_drake.model.description import load_r2c6
 from r2_drake.yaml_config import load_typed
@@ -46,13 +47,13 @@ def load_overlay(filename, actuation: ActuationConfig) -> ActuationOverlay:
     for joint, figures in overlay.joints.items():
         where = f"{filename}: joints.{joint}"
         if joint not in known:
-            raise ValueError(f"{where}: unknown joint {joint!r}; allowed: the R2 source "
-                             f"joints, e.g. {list(known[:3])}")
+            raise ConfigError(f"{where}: unknown joint {joint!r}; allowed: the R2 source "
+                              f"joints, e.g. {list(known[:3])}")
         for figure, value in figures.items():
             if figure not in FIGURES:
-                raise ValueError(f"{where}.{figure}: unknown figure; allowed: {list(FIGURES)}")
+                raise ConfigError(f"{where}.{figure}: unknown figure; allowed: {list(FIGURES)}")
             if figure in _INTEGER_FIGURES and not float(value).is_integer():
-                raise ValueError(f"{where}.{figure} = {value}; must be a whole number")
+                raise ConfigError(f"{where}.{figure} = {value}; must be a whole number")
         check_group(_overlaid_group(actuation, joint, figures), where)
     return overlay
 
@@ -83,7 +84,7 @@ def overlaid(actuation: ActuationConfig, *, robot: str = "", plant: str = "",
         try:
             return apply_overlay(base, load_overlay(Path(filename), base))
         except ValueError as error:
-            raise ValueError(f"{field} = {filename!r}: {error}") from error
+            raise ConfigError(f"{field} = {filename!r}: {error}") from error
 
     model = on(actuation, robot, robot_field) if robot else actuation
     truth = on(model, plant, plant_field) if plant else model

@@ -15,6 +15,8 @@ import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import LinearBushingRollPitchYaw, MultibodyConstraintId
 
+from r2_drake.errors import ConfigError
+
 GRIPPERS = ("r2/left_leg/gripper/tip", "r2/right_leg/gripper/tip")
 
 
@@ -40,9 +42,9 @@ class GraspWelds:
 
     def _check(self, gripper: str, target: str | None) -> None:
         if gripper not in GRIPPERS:
-            raise ValueError(f"gripper {gripper!r} is unknown; allowed: {list(GRIPPERS)}")
+            raise ConfigError(f"gripper {gripper!r} is unknown; allowed: {list(GRIPPERS)}")
         if target is not None and (gripper, target) not in self.welds:
-            raise ValueError(f"grasp target {target!r} is unknown; allowed: {self.targets}")
+            raise ConfigError(f"grasp target {target!r} is unknown; allowed: {self.targets}")
 
     def set_grasp(self, plant, context, gripper: str, target: str | None) -> None:
         """Make `gripper` hold `target` rigidly (None: release) in `context`; any capture
@@ -57,7 +59,7 @@ class GraspWelds:
         """The closing jaws' pull of `gripper` toward `target` at `closure` in [0, 1]."""
         self._check(gripper, target)
         if not 0.0 <= closure <= 1.0:
-            raise ValueError(f"closure = {closure}; allowed range [0, 1]")
+            raise ConfigError(f"closure = {closure}; allowed range [0, 1]")
         self._pull(context, self.bushings[(gripper, target)], closure)
 
     def _pull(self, context, bushing, closure: float) -> None:

@@ -21,6 +21,7 @@ from pydrake.multibody.plant import CoulombFriction
 from pydrake.multibody.tree import FixedOffsetFrame, PrismaticJoint, SpatialInertia, UnitInertia
 from pydrake.trajectories import PiecewisePolynomial
 
+from r2_drake.errors import ConfigError
 from r2_drake.model.contact_material import contact_material
 
 SKIN = np.array([0.87, 0.68, 0.55, 1.0])
@@ -71,19 +72,19 @@ class ObstacleConfig:
                       "friction"):
             value = getattr(self, field)
             if not (np.isfinite(value) and value >= 0):
-                raise ValueError(f"obstacle.{field} = {value}; must be finite and >= 0")
+                raise ConfigError(f"obstacle.{field} = {value}; must be finite and >= 0")
         _finite_list("obstacle.pose", self.pose, 6)
         _finite_list("obstacle.axis", self.axis, 3)
         if np.linalg.norm(self.axis) < 1e-9:
-            raise ValueError(f"obstacle.axis = {self.axis}; must be nonzero")
+            raise ConfigError(f"obstacle.axis = {self.axis}; must be nonzero")
         rows = self.schedule
         if not rows or any(len(r) != 2 or not np.all(np.isfinite(r)) for r in rows):
-            raise ValueError(f"obstacle.schedule = {rows}; expected [[t, position], ...], "
-                             "finite, at least one knot")
+            raise ConfigError(f"obstacle.schedule = {rows}; expected [[t, position], ...], "
+                              "finite, at least one knot")
         times = [r[0] for r in rows]
         if times[0] < 0 or np.any(np.diff(times) <= 0):
-            raise ValueError(f"obstacle.schedule times {times}; must be >= 0 and strictly "
-                             "increasing (s)")
+            raise ConfigError(f"obstacle.schedule times {times}; must be >= 0 and strictly "
+                              "increasing (s)")
         _finite_list("obstacle.tap.point", self.tap.point, 3)
         _finite_list("obstacle.tap.force", self.tap.force, 3)
         _positive("obstacle.tap.duration", self.tap.duration)
@@ -99,12 +100,12 @@ class ObstacleConfig:
 
 def _positive(field, value) -> None:
     if not (np.isfinite(value) and value > 0):
-        raise ValueError(f"{field} = {value}; must be finite and > 0")
+        raise ConfigError(f"{field} = {value}; must be finite and > 0")
 
 
 def _finite_list(field, values, n) -> None:
     if len(values) != n or not np.all(np.isfinite(values)):
-        raise ValueError(f"{field} = {values}; expected {n} finite numbers")
+        raise ConfigError(f"{field} = {values}; expected {n} finite numbers")
 
 
 def schedule_trajectory(schedule) -> PiecewisePolynomial:

@@ -14,6 +14,7 @@ import math
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import SpatialInertia, WeldJoint
 
+from r2_drake.errors import ConfigError
 from r2_drake.model import variants
 from r2_drake.model.description import load_r2c6
 
@@ -33,17 +34,17 @@ class PayloadConfig:
         """ValueError naming the field; `frame` must be a link of the robot `variant`."""
         links = variants.links_of(load_r2c6(), variant)
         if self.frame not in links:
-            raise ValueError(f"{field}.frame = {self.frame!r} is not a link of the {variant} "
-                             f"robot; allowed: {sorted(links)}")
+            raise ConfigError(f"{field}.frame = {self.frame!r} is not a link of the {variant} "
+                              f"robot; allowed: {sorted(links)}")
         if not (math.isfinite(self.mass) and self.mass >= 0):
-            raise ValueError(f"{field}.mass = {self.mass}; must be finite and >= 0 (kg)")
+            raise ConfigError(f"{field}.mass = {self.mass}; must be finite and >= 0 (kg)")
         if len(self.offset) != 3 or not all(math.isfinite(v) for v in self.offset):
-            raise ValueError(f"{field}.offset = {self.offset}; expected [x, y, z] (m), finite")
+            raise ConfigError(f"{field}.offset = {self.offset}; expected [x, y, z] (m), finite")
         point = list(self.size) == [0.0, 0.0, 0.0]
         if len(self.size) != 3 or not (point or all(math.isfinite(v) and v > 0
                                                      for v in self.size)):
-            raise ValueError(f"{field}.size = {self.size}; expected [x, y, z] (m), each > 0, "
-                             "or [0, 0, 0] (a point mass)")
+            raise ConfigError(f"{field}.size = {self.size}; expected [x, y, z] (m), each > 0, "
+                              "or [0, 0, 0] (a point mass)")
 
 
 def add_payload(plant, r2_instance, config: PayloadConfig) -> None:

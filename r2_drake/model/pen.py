@@ -20,6 +20,7 @@ from pydrake.multibody.tree import (
     WeldJoint,
 )
 
+from r2_drake.errors import ConfigError
 from r2_drake.model.contact_material import contact_material
 
 PEN_MODEL = "pen"
@@ -46,15 +47,15 @@ class PenConfig:
                       "point_stiffness"):
             value = getattr(self, field)
             if not value > 0:
-                raise ValueError(f"pen.{field} = {value}; must be > 0")
+                raise ConfigError(f"pen.{field} = {value}; must be > 0")
         if not self.protrusion < self.length:
-            raise ValueError(f"pen.protrusion = {self.protrusion} m; must be < length = "
-                             f"{self.length} m (part of the pen is held)")
+            raise ConfigError(f"pen.protrusion = {self.protrusion} m; must be < length = "
+                              f"{self.length} m (part of the pen is held)")
         if not 2 * self.tip_radius <= self.protrusion:
-            raise ValueError(f"pen.tip_radius = {self.tip_radius} m; must be <= protrusion / 2")
+            raise ConfigError(f"pen.tip_radius = {self.tip_radius} m; must be <= protrusion / 2")
         for field in ("dissipation", "relaxation_time", "friction"):
             if not getattr(self, field) >= 0:
-                raise ValueError(f"pen.{field} = {getattr(self, field)}; must be >= 0")
+                raise ConfigError(f"pen.{field} = {getattr(self, field)}; must be >= 0")
 
 
 def add_pen(plant, holder_frame, config: PenConfig = PenConfig()) -> ModelInstanceIndex:

@@ -4,6 +4,8 @@ import math
 
 from pydrake.multibody.tree import JointIndex, RevoluteJoint
 
+from r2_drake.errors import ConfigError
+
 _MOTOR, _SPRING = "/motor", "/spring"
 
 
@@ -28,7 +30,7 @@ def arm_joint_names(side: str) -> list[str]:
 
 def _side(side: str) -> str:
     if side not in ("left", "right"):
-        raise ValueError(f"side = {side!r}; must be 'left' or 'right'")
+        raise ConfigError(f"side = {side!r}; must be 'left' or 'right'")
     return side
 
 
@@ -61,17 +63,17 @@ def set_link_angles(plant, context, angles: dict[str, float], instance=None, *,
     allowed_set = set(allowed)
     for name, angle in angles.items():
         if name not in allowed_set:
-            raise ValueError(
+            raise ConfigError(
                 f"joint {name!r} is not a joint of this model; allowed: {allowed}"
             )
         if not math.isfinite(angle):
-            raise ValueError(f"angle of joint {name!r} is {angle}; it must be finite")
+            raise ConfigError(f"angle of joint {name!r} is {angle}; it must be finite")
         limited = _joint(plant, name + _MOTOR, instance) if _has_joint(
             plant, name + _MOTOR, instance) else _joint(plant, name, instance)
         lower, upper = limited.position_lower_limits()[0], limited.position_upper_limits()[0]
         if within_limits and not lower <= angle <= upper:
-            raise ValueError(f"angle of joint {name!r} is {angle} rad; allowed: its limits "
-                             f"[{lower:.4g}, {upper:.4g}] rad")
+            raise ConfigError(f"angle of joint {name!r} is {angle} rad; allowed: its limits "
+                              f"[{lower:.4g}, {upper:.4g}] rad")
     for name, angle in angles.items():
         if _has_joint(plant, name + _MOTOR, instance):
             _joint(plant, name + _MOTOR, instance).set_angle(context, angle)

@@ -2,6 +2,7 @@
 
 import re
 
+from r2_drake.errors import ConfigError
 from r2_drake.model.description import RobotDescription
 
 VARIANTS = ("full", "no_hands", "legs")
@@ -33,7 +34,7 @@ ROOT_LINK = "r2/robot_world"
 
 def check_variant(variant: str) -> None:
     if variant not in VARIANTS:
-        raise ValueError(f"variant {variant!r} is unknown; allowed: {list(VARIANTS)}")
+        raise ConfigError(f"variant {variant!r} is unknown; allowed: {list(VARIANTS)}")
 
 
 def links_of(description: RobotDescription, variant: str) -> list[str]:

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from r2_drake.errors import ConfigError
 from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.yaml_config import load_checked
 
@@ -155,9 +156,9 @@ class MultiLoopGains:
                         continue
                     where = f"{group.name}.{loop.name}.{field.name} = {value}"
                     if field.name in POSITIVE_FIELDS and not (value > 0 and math.isfinite(value)):
-                        raise ValueError(f"{where}; must be finite and > 0")
+                        raise ConfigError(f"{where}; must be finite and > 0")
                     if not (value >= 0 and math.isfinite(value)):
-                        raise ValueError(f"{where}; must be finite and >= 0")
+                        raise ConfigError(f"{where}; must be finite and >= 0")
 
     def check_command_period(self, period: float, source: str) -> None:
         """ValueError unless every outer loop's max_extrapolation exceeds RoboDyn's `period`
@@ -168,16 +169,16 @@ class MultiLoopGains:
             loop = "impedance" if isinstance(gains, SeriesElasticGains) else "position"
             limit = getattr(gains, loop).max_extrapolation
             if not limit > period:
-                raise ValueError(f"{source}: {group.name}.{loop}.max_extrapolation = {limit} s; "
-                                 f"must exceed robodyn_period = {period} s (the breadcrumbs' "
-                                 "period; older ones mean a lost command link)")
+                raise ConfigError(f"{source}: {group.name}.{loop}.max_extrapolation = {limit} s; "
+                                  f"must exceed robodyn_period = {period} s (the breadcrumbs' "
+                                  "period; older ones mean a lost command link)")
 
     def for_groups(self, group_names: Sequence[str]) -> list:
         """One group's gains per joint, e.g. `for_groups(["leg"] * 7 + ["waist"])`."""
         names = [f.name for f in dataclasses.fields(self)]
         for name in group_names:
             if name not in names:
-                raise ValueError(f"joint group {name!r} unknown; allowed: {names}")
+                raise ConfigError(f"joint group {name!r} unknown; allowed: {names}")
         return [getattr(self, name) for name in group_names]
 
 
@@ -234,16 +235,16 @@ class ActuatorModel:
             value = np.array(getattr(self, field.name), dtype=float).reshape(-1)
             value.flags.writeable = False
             if value.shape != (size,):
-                raise ValueError(f"ActuatorModel.{field.name} has {value.size} entries; "
-                                 f"gear_ratio has {size}: all fields need one per joint")
+                raise ConfigError(f"ActuatorModel.{field.name} has {value.size} entries; "
+                                  f"gear_ratio has {size}: all fields need one per joint")
             if field.name in _POSITIVE_FIELDS and not np.all(value > 0):
-                raise ValueError(f"ActuatorModel.{field.name} = {value}; must be > 0")
+                raise ConfigError(f"ActuatorModel.{field.name} = {value}; must be > 0")
             if not field.name.startswith("position") and not np.all(value >= 0):
-                raise ValueError(f"ActuatorModel.{field.name} = {value}; must be >= 0")
+                raise ConfigError(f"ActuatorModel.{field.name} = {value}; must be >= 0")
             object.__setattr__(self, field.name, value)
         if not np.all(self.position_lower < self.position_upper):
-            raise ValueError(f"ActuatorModel.position_lower = {self.position_lower} must be "
-                             f"< position_upper = {self.position_upper} for every joint")
+            raise ConfigError(f"ActuatorModel.position_lower = {self.position_lower} must be "
+                              f"< position_upper = {self.position_upper} for every joint")
 
     @property
     def size(self) -> int:
@@ -266,18 +267,18 @@ def stack(configs: Sequence, field: str) -> np.ndarray:
 def common_period(configs: Sequence, owner: str) -> float:
     """The one period shared by all joints of a vectorised loop; ValueError otherwise."""
     if len(configs) == 0:
-        raise ValueError(f"{owner}: configs is empty; give one config per joint")
+        raise ConfigError(f"{owner}: configs is empty; give one config per joint")
     periods = {c.period for c in configs}
     if len(periods) != 1 or not next(iter(periods)) > 0:
-        raise ValueError(f"{owner}: period = {sorted(periods)}; all joints of one loop need "
-                         "the same period > 0 (build one loop per rate)")
+        raise ConfigError(f"{owner}: period = {sorted(periods)}; all joints of one loop need "
+                          "the same period > 0 (build one loop per rate)")
     return periods.pop()
 
 
 def check_size(actuators: ActuatorModel, configs: Sequence, owner: str) -> int:
     if actuators.size != len(configs):
-        raise ValueError(f"{owner}: {len(configs)} configs but ActuatorModel has "
-                         f"{actuators.size} joints; give one config per joint")
+        raise ConfigError(f"{owner}: {len(configs)} configs but ActuatorModel has "
+                          f"{actuators.size} joints; give one config per joint")
     return actuators.size
 
 
@@ -285,7 +286,7 @@ def nonnegative(configs: Sequence, field: str, owner: str) -> np.ndarray:
     """`stack` that raises ValueError unless every joint's value is >= 0."""
     value = stack(configs, field)
     if not np.all(value >= 0):
-        raise ValueError(f"{owner}: {field} = {value}; must be >= 0 for every joint")
+        raise ConfigError(f"{owner}: {field} = {value}; must be >= 0 for every joint")
     return value
 
 
@@ -296,8 +297,8 @@ def stop_deceleration(values: Sequence[float] | None, n: int, owner: str) -> np.
     value = np.full(n, VelocityLoopConfig.hardstop_deceleration) if values is None \
         else np.array(values, dtype=float)
     if value.shape != (n,) or not np.all((value > 0) & np.isfinite(value)):
-        raise ValueError(f"{owner}: deceleration = {value}; allowed: {n} values (one per "
-                         "joint), each finite and > 0 [rad/s^2]")
+        raise ConfigError(f"{owner}: deceleration = {value}; allowed: {n} values (one per "
+                          "joint), each finite and > 0 [rad/s^2]")
     return value
 
 
@@ -305,5 +306,5 @@ def positive(configs: Sequence, field: str, owner: str) -> np.ndarray:
     """`stack` that raises ValueError unless every joint's value is finite and > 0."""
     value = stack(configs, field)
     if not np.all((value > 0) & np.isfinite(value)):
-        raise ValueError(f"{owner}: {field} = {value}; must be finite and > 0 for every joint")
+        raise ConfigError(f"{owner}: {field} = {value}; must be finite and > 0 for every joint")
     return value

@@ -13,6 +13,8 @@ import math
 
 from pydrake.multibody.plant import MultibodyPlantConfig
 
+from r2_drake.errors import ConfigError
+
 # What MultibodyPlant accepts (its config's strings); checked here, where the field is known.
 CONTACT_MODELS = ("point", "hydroelastic", "hydroelastic_with_fallback")
 DISCRETE_CONTACT_APPROXIMATIONS = ("tamsi", "sap", "similar", "lagged")
@@ -27,21 +29,21 @@ def check_multibody(config: MultibodyPlantConfig, where: str = "plant.multibody"
     """ValueError naming the field for what would otherwise fail inside Drake (the station's
     controllers are discrete, so the plant is too)."""
     if not (config.time_step > 0 and math.isfinite(config.time_step)):
-        raise ValueError(f"{where}.time_step = {config.time_step}; must be finite and > 0 (s, "
-                         "the plant is discrete)")
+        raise ConfigError(f"{where}.time_step = {config.time_step}; must be finite and > 0 (s, "
+                          "the plant is discrete)")
     if not config.use_sampled_output_ports:
-        raise ValueError(f"{where}.use_sampled_output_ports = False; allowed: True (the plant "
-                         "then steps in an unrestricted update, in the same phase as the "
-                         "Multi-Loop loops and the windings: r2_drake/multiloop/__init__.py)")
+        raise ConfigError(f"{where}.use_sampled_output_ports = False; allowed: True (the plant "
+                          "then steps in an unrestricted update, in the same phase as the "
+                          "Multi-Loop loops and the windings: r2_drake/multiloop/__init__.py)")
     for field, allowed in (("contact_model", CONTACT_MODELS),
                            ("discrete_contact_approximation", DISCRETE_CONTACT_APPROXIMATIONS)):
         if getattr(config, field) not in allowed:
-            raise ValueError(f"{where}.{field} = {getattr(config, field)!r}; allowed: "
-                             f"{list(allowed)}")
+            raise ConfigError(f"{where}.{field} = {getattr(config, field)!r}; allowed: "
+                              f"{list(allowed)}")
     for field in ("penetration_allowance", "stiction_tolerance", "sap_near_rigid_threshold"):
         value = getattr(config, field)
         if not (value >= 0 and math.isfinite(value)):
-            raise ValueError(f"{where}.{field} = {value}; must be finite and >= 0")
+            raise ConfigError(f"{where}.{field} = {value}; must be finite and >= 0")
 
 
 @dataclasses.dataclass
@@ -57,10 +59,10 @@ class ElectricsConfig:
         than __post_init__)."""
         for name in ("period", "coulomb_velocity_scale"):
             if not (getattr(self, name) > 0 and math.isfinite(getattr(self, name))):
-                raise ValueError(f"{name} = {getattr(self, name)}; must be finite and > 0")
+                raise ConfigError(f"{name} = {getattr(self, name)}; must be finite and > 0")
         for name in ("coulomb_friction_scale", "viscous_friction_scale"):
             if not (getattr(self, name) >= 0 and math.isfinite(getattr(self, name))):
-                raise ValueError(f"{name} = {getattr(self, name)}; must be finite and >= 0")
+                raise ConfigError(f"{name} = {getattr(self, name)}; must be finite and >= 0")
 
 
 @dataclasses.dataclass
@@ -82,13 +84,13 @@ class SensorConfig:
     def check(self) -> None:
         """ValueError naming the field unless every value is in range."""
         if not (self.period > 0 and math.isfinite(self.period)):
-            raise ValueError(f"period = {self.period}; must be finite and > 0")
+            raise ConfigError(f"period = {self.period}; must be finite and > 0")
         if self.seed < 0:  # numpy's generators take no negative seed
-            raise ValueError(f"seed = {self.seed}; must be >= 0")
+            raise ConfigError(f"seed = {self.seed}; must be >= 0")
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
             if field.type is float and not (value >= 0 and math.isfinite(value)):
-                raise ValueError(f"{field.name} = {value}; must be finite and >= 0")
+                raise ConfigError(f"{field.name} = {value}; must be finite and >= 0")
 
 
 @dataclasses.dataclass
@@ -112,22 +114,22 @@ class CameraConfig:
         for name in ("frame_rate", "range", "field_of_view"):
             value = getattr(self, name)
             if not (value > 0 and math.isfinite(value)):
-                raise ValueError(f"plant.camera.{name} = {value}; must be finite and > 0")
+                raise ConfigError(f"plant.camera.{name} = {value}; must be finite and > 0")
         for name in ("latency", "noise", "rotation_noise", "setback"):
             value = getattr(self, name)
             if not (value >= 0 and math.isfinite(value)):
-                raise ValueError(f"plant.camera.{name} = {value}; must be finite and >= 0")
+                raise ConfigError(f"plant.camera.{name} = {value}; must be finite and >= 0")
         frames = self.latency * self.frame_rate
         if abs(frames - round(frames)) > 1e-9:
-            raise ValueError(f"plant.camera.latency = {self.latency} s; must be a whole number "
-                             f"of frames (1 / frame_rate = {1.0 / self.frame_rate} s)")
+            raise ConfigError(f"plant.camera.latency = {self.latency} s; must be a whole number "
+                              f"of frames (1 / frame_rate = {1.0 / self.frame_rate} s)")
         if not self.field_of_view <= math.pi:
-            raise ValueError(f"plant.camera.field_of_view = {self.field_of_view} rad; allowed "
-                             "(0, pi]")
+            raise ConfigError(f"plant.camera.field_of_view = {self.field_of_view} rad; allowed "
+                              "(0, pi]")
         if self.seed < 0:
-            raise ValueError(f"plant.camera.seed = {self.seed}; must be >= 0")
+            raise ConfigError(f"plant.camera.seed = {self.seed}; must be >= 0")
         if len(self.bias) != 3 or not all(math.isfinite(b) for b in self.bias):
-            raise ValueError(f"plant.camera.bias = {self.bias}; expected [x, y, z] (m), finite")
+            raise ConfigError(f"plant.camera.bias = {self.bias}; expected [x, y, z] (m), finite")
 
 
 @dataclasses.dataclass
@@ -149,9 +151,9 @@ class GraspLatchConfig:
         for name in ("capture_radius", "seat_tolerance"):
             value = getattr(self, name)
             if not (value > 0 and math.isfinite(value)):
-                raise ValueError(f"plant.grasp.{name} = {value}; must be finite and > 0")
+                raise ConfigError(f"plant.grasp.{name} = {value}; must be finite and > 0")
         if not (self.jaw_contact < self.latch_angle < self.release_angle < self.jaw_open):
-            raise ValueError(
+            raise ConfigError(
                 f"plant.grasp: jaw_contact {self.jaw_contact} < latch_angle "
                 f"{self.latch_angle} < release_angle {self.release_angle} < jaw_open "
                 f"{self.jaw_open} (rad) must hold")

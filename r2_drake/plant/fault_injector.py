@@ -13,6 +13,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import AbstractParameterIndex, LeafSystem
 
+from r2_drake.errors import ConfigError
 from r2_drake.layout import Layout
 from r2_drake.plant.load_cell import LOAD_CELLS
 
@@ -64,20 +65,20 @@ class FaultConfig:
 
     def check(self, where: str = "fault") -> None:
         if self.signal not in SIGNALS:
-            raise ValueError(f"{where}.signal = {self.signal!r}; allowed: {list(SIGNALS)}")
+            raise ConfigError(f"{where}.signal = {self.signal!r}; allowed: {list(SIGNALS)}")
         kinds = kinds_for(self.signal)
         if self.kind not in kinds:
-            raise ValueError(f"{where}.kind = {self.kind!r}; allowed for {self.signal}: "
-                             f"{list(kinds)}")
+            raise ConfigError(f"{where}.kind = {self.kind!r}; allowed for {self.signal}: "
+                              f"{list(kinds)}")
         if self.signal == "load_cell" and self.joint not in LOAD_CELLS:
-            raise ValueError(f"{where}.joint = {self.joint!r}: a load_cell fault names a load "
-                             f"cell; allowed: {sorted(LOAD_CELLS)}")
+            raise ConfigError(f"{where}.joint = {self.joint!r}: a load_cell fault names a load "
+                              f"cell; allowed: {sorted(LOAD_CELLS)}")
         for field in ("start", "duration"):
             value = getattr(self, field)
             if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{where}.{field} = {value}; must be finite and >= 0 (s)")
+                raise ConfigError(f"{where}.{field} = {value}; must be finite and >= 0 (s)")
         if not math.isfinite(self.value):
-            raise ValueError(f"{where}.value = {self.value}; must be finite")
+            raise ConfigError(f"{where}.value = {self.value}; must be finite")
 
     def active(self, t: float) -> bool:
         return t >= self.start and (self.duration == 0.0 or t < self.start + self.duration)
@@ -94,8 +95,8 @@ def drive_channels(key: str, fields: Layout, names, kinds=None):
         if key not in vectors or fault.joint not in names or (kinds and fault.kind not in kinds):
             return []
         if field is not None and field not in dict(fields.fields):
-            raise ValueError(f"fault {fault.signal} on {fault.joint}: a rigid joint has no "
-                             "spring")
+            raise ConfigError(f"fault {fault.signal} on {fault.joint}: a rigid joint has no "
+                              "spring")
         joint = list(names).index(fault.joint)
         return [fields.slice(name).start + joint
                 for name in ([field] if field else [f for f, _ in fields.fields])]

@@ -14,6 +14,7 @@ from pydrake.systems.framework import OutputPort
 from pydrake.systems.primitives import MatrixGain, Multiplexer
 
 from r2_drake import layout
+from r2_drake.errors import ConfigError
 from r2_drake.layout import Layout, selection_matrix
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.multiloop.config import ActuatorModel, MultiLoopGains
@@ -89,8 +90,8 @@ def add_joint_control(builder, side: PlantSide, config: StationConfig,
                         chain.loops.current.get_applied_voltage_input_port())
     for i, fault in enumerate(config.faults):
         if fault.signal != "load_cell" and fault.joint not in order:
-            raise ValueError(f"faults[{i}].joint = {fault.joint!r} is not a driven joint of "
-                             f"the {config.robot.variant} robot; allowed: {order}")
+            raise ConfigError(f"faults[{i}].joint = {fault.joint!r} is not a driven joint of "
+                              f"the {config.robot.variant} robot; allowed: {order}")
     electrics = side.electrics
     voltage = _gather(builder, "voltage", [c.loops.voltage for c in chains], chains, actuated)
     bridge_open = _gather(builder, "bridge_open", [c.loops.bridge_open for c in chains],

@@ -5,6 +5,7 @@ import dataclasses
 
 from pydrake.multibody.plant import AddMultibodyPlant
 
+from r2_drake.errors import ConfigError
 from r2_drake.model import add_r2
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.model.geometry import exclude_self_collisions
@@ -95,8 +96,8 @@ def add_plant(builder, config: StationConfig, actuation: ActuationConfig) -> Pla
         if not plant.HasFrameNamed(robot.pen_gripper, r2):
             tips = [f"r2/{side}_leg/gripper/tip" for side in ("left", "right")
                     if plant.HasFrameNamed(f"r2/{side}_leg/gripper/tip", r2)]
-            raise ValueError(f"robot.pen_gripper = {robot.pen_gripper!r} is not a frame of "
-                             f"the {robot.variant} robot; the gripper tips are {tips}")
+            raise ConfigError(f"robot.pen_gripper = {robot.pen_gripper!r} is not a frame of "
+                              f"the {robot.variant} robot; the gripper tips are {tips}")
         add_pen(plant, plant.GetFrameByName(robot.pen_gripper, r2))
     if robot.payload is not None:
         add_payload(plant, r2, robot.payload)

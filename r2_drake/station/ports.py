@@ -17,6 +17,7 @@ import dataclasses
 
 from pydrake.systems.primitives import MatrixGain, Multiplexer
 
+from r2_drake.errors import ConfigError
 from r2_drake.model.pen import PEN_BODY, PEN_MODEL
 from r2_drake.plant.contact_force_sensor import ContactForceSensor
 from r2_drake.plant.drive_index import actuator_names
@@ -221,8 +222,8 @@ def _with_cell_faults(builder, wrench, cells, config):
     channels of each cell that a load_cell fault names, else as it is."""
     for i, fault in enumerate(config.faults):
         if fault.signal == "load_cell" and fault.joint not in cells:
-            raise ValueError(f"faults[{i}].joint = {fault.joint!r}: the {config.robot.variant} "
-                             f"robot has no such load cell; allowed: {cells}")
+            raise ConfigError(f"faults[{i}].joint = {fault.joint!r}: the {config.robot.variant} "
+                              f"robot has no such load cell; allowed: {cells}")
     axes = len(WRENCH_AXES)
 
     def rule(fault):

@@ -7,6 +7,7 @@ import math
 import typing
 from pathlib import Path
 
+from r2_drake.errors import ConfigError
 from r2_drake.io.summary import Metric, print_table, write_summary
 
 STATS = ("max", "min", "mean", "nonfinite", "failed")
@@ -29,18 +30,18 @@ class ReportFigure:
     def check(self, index: int, swept: set) -> None:
         where = f"report[{index}]"
         if not self.name:
-            raise ValueError(f"{where}.name: empty")
+            raise ConfigError(f"{where}.name: empty")
         if self.stat not in STATS:
-            raise ValueError(f"{where}.stat = {self.stat!r}; allowed: {list(STATS)}")
+            raise ConfigError(f"{where}.stat = {self.stat!r}; allowed: {list(STATS)}")
         if not self.metric and self.stat != "failed":
-            raise ValueError(f"{where}.metric: empty (needed by stat {self.stat!r})")
+            raise ConfigError(f"{where}.metric: empty (needed by stat {self.stat!r})")
         for field in ("where", "divide_by"):
             unknown = set(getattr(self, field)) - swept
             if unknown:
-                raise ValueError(f"{where}.{field}: {sorted(unknown)} not swept; swept: "
-                                 f"{sorted(swept)}")
+                raise ConfigError(f"{where}.{field}: {sorted(unknown)} not swept; swept: "
+                                  f"{sorted(swept)}")
         if self.at_most is not None and self.at_least is not None:
-            raise ValueError(f"{where}: give at_most or at_least, not both")
+            raise ConfigError(f"{where}: give at_most or at_least, not both")
 
 
 def _numbers(value) -> list[float]:

@@ -19,6 +19,7 @@ import time
 import uuid
 from pathlib import Path
 
+from r2_drake.errors import ConfigError
 from r2_drake.sweep.plan import plan_runs
 from r2_drake.sweep.plots import plot_sweep
 from r2_drake.sweep.report import write_report
@@ -48,18 +49,18 @@ def dask_client(scheduler: str | None, workers: int | None):
 
     if scheduler is not None:
         if workers is not None:
-            raise ValueError("--workers sizes the local cluster; the cluster at --scheduler "
-                             "has its own workers")
+            raise ConfigError("--workers sizes the local cluster; the cluster at --scheduler "
+                              "has its own workers")
         try:
             client = Client(scheduler, timeout=30)
         except OSError as error:  # refused, unreachable, timed out
-            raise ValueError(f"--scheduler {scheduler}: cannot connect: {error}") from error
+            raise ConfigError(f"--scheduler {scheduler}: cannot connect: {error}") from error
         with client:
             yield client
         return
     workers = workers or os.cpu_count() or 1
     if workers < 1:
-        raise ValueError(f"--workers = {workers}; must be >= 1")
+        raise ConfigError(f"--workers = {workers}; must be >= 1")
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                       dashboard_address=None, silence_logs=logging.CRITICAL) as cluster, \
             Client(cluster) as client:

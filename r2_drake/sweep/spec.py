@@ -16,6 +16,7 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_load
 
 from r2_drake.config_paths import check_value
+from r2_drake.errors import ConfigError
 from r2_drake.joint_bench.config import JointBenchConfig
 from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.station.config import StationConfig
@@ -51,19 +52,19 @@ class RandomSamples:
         """ValueError naming the field: ranges as [low, high], paths valid in `schema` and
         not swept by the grid too."""
         if self.samples < 0:
-            raise ValueError(f"random.samples = {self.samples}; must be >= 0")
+            raise ConfigError(f"random.samples = {self.samples}; must be >= 0")
         if self.samples == 0 and (self.uniform or self.integers):
-            raise ValueError("random.samples = 0, but random.uniform or random.integers is given")
+            raise ConfigError("random.samples = 0, but random.uniform or random.integers is given")
         both = set(self.uniform) & set(self.integers)
         if both:
-            raise ValueError(f"random: {sorted(both)} in both uniform and integers")
+            raise ConfigError(f"random: {sorted(both)} in both uniform and integers")
         for kind, ranges in (("uniform", self.uniform), ("integers", self.integers)):
             for path, bounds in ranges.items():
                 if len(bounds) != 2 or not bounds[0] <= bounds[1]:
-                    raise ValueError(f"random.{kind}.{path} = {bounds}; expected [low, high] "
-                                     "with low <= high")
+                    raise ConfigError(f"random.{kind}.{path} = {bounds}; expected [low, high] "
+                                      "with low <= high")
                 if path in grid_paths:
-                    raise ValueError(f"random.{kind}.{path}: also in grid")
+                    raise ConfigError(f"random.{kind}.{path}: also in grid")
                 for bound in bounds:
                     check_value(schema, path, bound)
 
@@ -83,17 +84,17 @@ class SweepSpec:
     def check(self) -> None:
         """ValueError naming the field for what the types cannot rule out."""
         if self.experiment not in EXPERIMENTS:
-            raise ValueError(f"experiment = {self.experiment!r}; allowed: {list(EXPERIMENTS)}")
+            raise ConfigError(f"experiment = {self.experiment!r}; allowed: {list(EXPERIMENTS)}")
         schema = EXPERIMENTS[self.experiment].schema
         if not self.timeout >= 0:
-            raise ValueError(f"timeout = {self.timeout}; must be >= 0 (s)")
+            raise ConfigError(f"timeout = {self.timeout}; must be >= 0 (s)")
         for path, values in self.grid.items():
             if not values:
-                raise ValueError(f"grid.{path}: no values")
+                raise ConfigError(f"grid.{path}: no values")
             for index, value in enumerate(values):
                 check_value(schema, path, value)
                 if value in values[:index]:
-                    raise ValueError(f"grid.{path}: value {value!r} repeated")
+                    raise ConfigError(f"grid.{path}: value {value!r} repeated")
         self.random.check(schema, set(self.grid))
         swept = {*self.grid, *self.random.uniform, *self.random.integers}
         if self.random.samples:
@@ -107,8 +108,8 @@ class SweepSpec:
         words = []
         for key, value in self.args.items():
             if key in _SWEEP_ARGS:
-                raise ValueError(f"args.{key}: set by the sweep for each run"
-                                 + ("; use html: true" if key == "no_html" else ""))
+                raise ConfigError(f"args.{key}: set by the sweep for each run"
+                                  + ("; use html: true" if key == "no_html" else ""))
             flag = "--" + key.replace("_", "-")
             if value is True:
                 words.append(flag)
@@ -120,7 +121,7 @@ class SweepSpec:
         try:
             parser.parse_args([*words, "--out", "out", "--config", "config.yaml"])
         except ValueError as error:
-            raise ValueError(f"args: {error}") from error
+            raise ConfigError(f"args: {error}") from error
         if not self.html and EXPERIMENTS[self.experiment].has_html:
             words.append("--no-html")
         return words
@@ -128,7 +129,7 @@ class SweepSpec:
 
 class _RaisingParser(argparse.ArgumentParser):
     def error(self, message):
-        raise ValueError(message)
+        raise ConfigError(message)
 
 
 def load_sweep_spec(filename: str | Path) -> SweepSpec:
@@ -142,7 +143,7 @@ def load_sweep_spec(filename: str | Path) -> SweepSpec:
         spec = SweepSpec(**document)
         spec.check()
     except (RuntimeError, ValueError, TypeError) as error:
-        raise ValueError(f"{filename}: {error}") from error
+        raise ConfigError(f"{filename}: {error}") from error
     return spec
 
 
@@ -152,5 +153,5 @@ def base_config_path(spec: SweepSpec, spec_file: str | Path) -> Path:
     for path in (Path(spec_file).parent / name, DIAGRAMS_DIR / name):
         if path.is_file():
             return path
-    raise ValueError(f"{spec_file}: config = {name!r} not found beside the spec nor in "
-                     f"{DIAGRAMS_DIR}")
+    raise ConfigError(f"{spec_file}: config = {name!r} not found beside the spec nor in "
+                      f"{DIAGRAMS_DIR}")

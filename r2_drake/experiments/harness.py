@@ -33,6 +33,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from r2_drake.errors import ConfigError
 from r2_drake.io.mcap_log import McapRunLog
 from r2_drake.io.mcap_logger_system import McapLogger, McapLoggerParams
 from r2_drake.io.meshcat_recording import frame_camera, headless_meshcat, write_html
@@ -88,7 +89,7 @@ class ExperimentHarness:
         self._restore_signals = self._catch_stop_signals()
         self.name, self.out = name, Path(out)
         if self.out.exists() and not self.out.is_dir():
-            raise ValueError(f"--out {str(self.out)!r} is a file; give a folder for the run")
+            raise ConfigError(f"--out {str(self.out)!r} is a file; give a folder for the run")
         self.out.mkdir(parents=True, exist_ok=True)
         for old in [self.out / f"{name}.html", self.out / f"{name}.mcap",
                     self.out / "summary.json", *self.out.glob("*.png")]:

@@ -15,6 +15,7 @@ servo, tap) is the station's `obstacle` config (diagrams/interact.yaml). Metrics
 import math
 from pathlib import Path
 
+from r2_drake.errors import ConfigError
 from r2_drake.experiments.experiment import Analysis, Result, Script, run_experiment
 from r2_drake.experiments.harness import ExperimentHarness
 from r2_drake.experiments.interact_analysis import metrics, replan_time, write_plots
@@ -78,7 +79,7 @@ def run(*, config: StationConfig, out: Path, params: InteractParams | None = Non
     params = params or InteractParams()
     params.check()
     if config.obstacle is None:
-        raise ValueError("interact: the station config has no `obstacle` (the person)")
+        raise ConfigError("interact: the station config has no `obstacle` (the person)")
     return run_experiment(
         "interact", config, out, script=lambda h: InteractScript(h, params),
         analyse=_analyse, end_time=params.end_time, record_html=record_html,

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from r2_drake.errors import ConfigError
 from r2_drake.io.mcap_log import McapRunLog, read_messages
 
 # name -> unit and meaning (what the drive senses; never the plant's state)
@@ -67,27 +68,27 @@ def read_drive_log(path, joint: str) -> tuple[dict, dict]:
     joint or segment."""
     path = Path(path)
     if not path.is_file():
-        raise ValueError(f"{path}: no such file")
+        raise ConfigError(f"{path}: no such file")
     if path.suffix == ".csv":
         description, table = _read_csv(path)
     else:
         description, table = _read_mcap(path, joint)
     if description.get("joint") != joint:
-        raise ValueError(f"{path}: the log is of joint {description.get('joint')!r}, not "
-                         f"{joint!r} (--joint)")
+        raise ConfigError(f"{path}: the log is of joint {description.get('joint')!r}, not "
+                          f"{joint!r} (--joint)")
     missing = [k for k in DESCRIPTION if k not in description]
     if missing:
-        raise ValueError(f"{path}: description lacks {missing}")
+        raise ConfigError(f"{path}: description lacks {missing}")
     segments = {}
     for entry in description.get("segments", []):
         rows = table["segment"] == entry["index"]
         if rows.sum() < 2:
-            raise ValueError(f"{path}: segment {entry['name']!r} has {int(rows.sum())} ticks")
+            raise ConfigError(f"{path}: segment {entry['name']!r} has {int(rows.sum())} ticks")
         columns = {c: table[c][rows] for c in COLUMNS}
         columns["time"] = table["time"][rows] - table["time"][rows][0]
         segments[entry["name"]] = columns
     if not segments:
-        raise ValueError(f"{path}: description lists no segments")
+        raise ConfigError(f"{path}: description lists no segments")
     return description, segments
 
 
@@ -96,15 +97,15 @@ def _read_mcap(path: Path, joint: str):
     described = contents.topic(DESCRIPTION_TOPIC)
     ticks = contents.topic(DRIVE_TOPIC)
     if not described or not ticks:
-        raise ValueError(f"{path}: needs topics {DESCRIPTION_TOPIC} and {DRIVE_TOPIC}")
+        raise ConfigError(f"{path}: needs topics {DESCRIPTION_TOPIC} and {DRIVE_TOPIC}")
     description = {k: v for k, v in described[0].data.items() if k != "timestamp"}
     names = ticks[0].data["name"]
     if joint not in names:
-        raise ValueError(f"{path}: {DRIVE_TOPIC} holds {names}, not {joint!r} (--joint)")
+        raise ConfigError(f"{path}: {DRIVE_TOPIC} holds {names}, not {joint!r} (--joint)")
     column = names.index(joint)
     lacking = [c for c in ("segment", *COLUMNS) if c not in ticks[0].data]
     if lacking:
-        raise ValueError(f"{path}: {DRIVE_TOPIC} lacks columns {lacking}")
+        raise ConfigError(f"{path}: {DRIVE_TOPIC} lacks columns {lacking}")
     table = {c: np.array([m.data[c][column] for m in ticks], dtype=float)
              for c in ("segment", *COLUMNS)}
     table["time"] = np.array([m.log_time for m in ticks], dtype=float) * 1e-9
@@ -114,13 +115,13 @@ def _read_mcap(path: Path, joint: str):
 def _read_csv(path: Path):
     side = path.with_suffix(".json")
     if not side.is_file():
-        raise ValueError(f"{path}: a CSV drive log needs its description in {side}")
+        raise ConfigError(f"{path}: a CSV drive log needs its description in {side}")
     description = json.loads(side.read_text())
     with open(path, newline="") as stream:
         reader = csv.DictReader(stream)
         lacking = [c for c in ("time", "segment", *COLUMNS) if c not in (reader.fieldnames or [])]
         if lacking:
-            raise ValueError(f"{path}: lacks columns {lacking}")
+            raise ConfigError(f"{path}: lacks columns {lacking}")
         rows = list(reader)
     table = {c: np.array([float(r[c]) for r in rows]) for c in ("time", "segment", *COLUMNS)}
     return description, table

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from r2_drake import layout
+from r2_drake.errors import ConfigError
 from r2_drake.io.drive_log import write_drive_log
 from r2_drake.joint_bench.config import ExcitationConfig, JointBenchConfig
 from r2_drake.joint_bench.measurements import Bench, configured_bench
@@ -85,7 +86,7 @@ def segment_signals(bench: Bench, name: str, c: ExcitationConfig) -> tuple[np.nd
 
 def run_segment(bench: Bench, name: str) -> Segment:
     if name not in SEGMENTS:
-        raise ValueError(f"segment {name!r} unknown; allowed: {list(SEGMENTS)}")
+        raise ConfigError(f"segment {name!r} unknown; allowed: {list(SEGMENTS)}")
     t, signals = segment_signals(bench, name, bench.config.excitation)
     mode, locked = ("current", False) if name == "current" else ("velocity", name == "locked")
     diagram = bench.diagram(mode, signals, log=SENSED_LOGS, locked=locked)
@@ -101,8 +102,8 @@ def excitation_bench(joint: str, *, config: JointBenchConfig | None = None,
     the controllers' (`Bench.model_group`); ValueError for a joint without a series spring."""
     bench = configured_bench(joint, config, actuation, gains)
     if not bench.stand.series_elastic:
-        raise ValueError(f"joint {joint!r} has no series spring: the excitation identifies a "
-                         "series-elastic drive (leg, waist, arm joint0-4)")
+        raise ConfigError(f"joint {joint!r} has no series spring: the excitation identifies a "
+                          "series-elastic drive (leg, waist, arm joint0-4)")
     return bench
 
 

@@ -12,6 +12,7 @@ import json
 import time
 from pathlib import Path
 
+from r2_drake.errors import ConfigError
 from r2_drake.io.summary import Metric
 from r2_drake.joint_bench import measurements
 from r2_drake.joint_bench.config import JointBenchConfig
@@ -79,13 +80,13 @@ def run_joint_bench(joint: str, *, config: JointBenchConfig | None = None,
     tests = list(tests) if tests is not None else applicable_tests(stand.series_elastic)
     for name in tests:
         if name not in TESTS:
-            raise ValueError(f"test {name!r} unknown; allowed: {list(TESTS)}")
+            raise ConfigError(f"test {name!r} unknown; allowed: {list(TESTS)}")
         if name in SERIES_ELASTIC_ONLY and not stand.series_elastic:
-            raise ValueError(f"joint {joint!r} has no series spring: test {name!r} needs a "
-                             f"series-elastic joint (it can run {applicable_tests(False)})")
+            raise ConfigError(f"joint {joint!r} has no series spring: test {name!r} needs a "
+                              f"series-elastic joint (it can run {applicable_tests(False)})")
         if name in RIGID_ONLY and stand.series_elastic:
-            raise ValueError(f"joint {joint!r} is series-elastic: test {name!r} is for rigid "
-                             f"joints (it can run {applicable_tests(True)})")
+            raise ConfigError(f"joint {joint!r} is series-elastic: test {name!r} is for rigid "
+                              f"joints (it can run {applicable_tests(True)})")
     metrics = dict.fromkeys(METRICS)
     traces = {}
     start = time.perf_counter()

@@ -26,6 +26,7 @@ from pydrake.multibody.tree import (
     UnitInertia,
 )
 
+from r2_drake.errors import ConfigError
 from r2_drake.model import add_r2
 from r2_drake.model.actuation import ActuationConfig, ActuatorGroup
 from r2_drake.model.posture import set_link_angles, source_joint_names
@@ -108,8 +109,8 @@ def stand_joint(joint_name: str, *, actuation: ActuationConfig,
         full = MultibodyPlant(0.0)
         add_r2(full, variant="full", actuation=actuation)
         full.Finalize()
-        raise ValueError(f"joint {joint_name!r} is not an actuated R2 joint; allowed: "
-                         f"{actuator_names(full)}")
+        raise ConfigError(f"joint {joint_name!r} is not an actuated R2 joint; allowed: "
+                          f"{actuator_names(full)}")
     series_elastic = plant.HasJointNamed(joint_name + _SPRING)
     motor = plant.GetJointByName(joint_name + _MOTOR if series_elastic else joint_name)
     outboard = plant.GetJointByName(joint_name + _SPRING) if series_elastic else motor

@@ -39,6 +39,7 @@ from pydrake.systems.primitives import (
 from pydrake.trajectories import PiecewisePolynomial
 
 from r2_drake import layout
+from r2_drake.errors import ConfigError
 from r2_drake.joint_bench.stand import StandJoint, add_stand
 from r2_drake.joint_bench.stand_gravity import StandGravity
 from r2_drake.model.actuation import ActuationConfig, ActuatorGroup
@@ -101,19 +102,19 @@ class StandDiagram:
                  log=("state",), model_group: ActuatorGroup | None = None,
                  locked: bool = False):
         if mode not in MODE_INPUTS:
-            raise ValueError(f"mode {mode!r} unknown; allowed: {list(MODE_INPUTS)}")
+            raise ConfigError(f"mode {mode!r} unknown; allowed: {list(MODE_INPUTS)}")
         if mode == "impedance" and not stand.series_elastic:
-            raise ValueError(f"joint {stand.name!r} has no series spring; the torque and "
-                             "impedance tests need a series-elastic joint")
+            raise ConfigError(f"joint {stand.name!r} has no series spring; the torque and "
+                              "impedance tests need a series-elastic joint")
         if mode == "position" and stand.series_elastic:
-            raise ValueError(f"joint {stand.name!r} is series-elastic; the position loop "
-                             "serves the rigid joints (paper II-C)")
+            raise ConfigError(f"joint {stand.name!r} is series-elastic; the position loop "
+                              "serves the rigid joints (paper II-C)")
         missing = set(MODE_INPUTS[mode]) - set(signals)
         unknown = set(signals) - set(MODE_INPUTS[mode]) - {"external_torque"}
         if missing or unknown:
-            raise ValueError(f"mode {mode!r} needs signals {list(MODE_INPUTS[mode])} "
-                             f"(+ external_torque); missing {sorted(missing)}, "
-                             f"unknown {sorted(unknown)}")
+            raise ConfigError(f"mode {mode!r} needs signals {list(MODE_INPUTS[mode])} "
+                              f"(+ external_torque); missing {sorted(missing)}, "
+                              f"unknown {sorted(unknown)}")
         self.stand, self.period = stand, plant_config.electrics.period
         builder = DiagramBuilder()
         plant = builder.AddSystem(MultibodyPlant(self.period))

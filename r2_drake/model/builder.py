@@ -22,6 +22,7 @@ from pydrake.multibody.tree import (
     WeldJoint,
 )
 
+from r2_drake.errors import ConfigError
 from r2_drake.model import variants
 from r2_drake.model.actuation import ActuationConfig, load_actuation
 from r2_drake.model.description import JointDescription, RobotDescription, load_r2c6
@@ -54,7 +55,7 @@ def add_r2(
     actuation = actuation or load_actuation()
     links = variants.links_of(description, variant)
     if base_frame is not None and base_frame not in links:
-        raise ValueError(
+        raise ConfigError(
             f"base_frame {base_frame!r} is not a link of variant {variant!r}; "
             f"allowed: None or one of {sorted(links)}"
         )

@@ -26,6 +26,7 @@ import numpy as np
 from pydrake.geometry import Box, Capsule, Sphere
 from pydrake.math import RigidTransform, RollPitchYaw
 
+from r2_drake.errors import ConfigError
 from r2_drake.model import variants
 from r2_drake.model.actuation import ActuationConfig, load_actuation
 from r2_drake.model.builder import X_WORLD_ROBOT_BASE, is_moving, joint_pose
@@ -317,7 +318,7 @@ def write(variant: str, fmt: str, out: Path, *, floating: bool = False) -> Path:
     """Write OUT/r2_VARIANT.urdf or .sdf and return its path."""
     variants.check_variant(variant)
     if fmt not in FORMATS:
-        raise ValueError(f"format {fmt!r} is unknown; allowed: {list(FORMATS)}")
+        raise ConfigError(f"format {fmt!r} is unknown; allowed: {list(FORMATS)}")
     tree = (urdf if fmt == "urdf" else sdf)(variant, floating=floating)
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"r2_{variant}.{fmt}"

@@ -103,7 +103,7 @@ def whiteboard_face(config: WorldConfig) -> RigidTransform:
     ValueError if the world has no whiteboard."""
     plant, context, world = _laid_out(config)
     if world.whiteboard is None:
-        raise ValueError("world.whiteboard is empty; there is no board face")
+        raise ConfigError("world.whiteboard is empty; there is no board face")
     return plant.GetFrameByName("face", plant.GetModelInstanceByName(world.whiteboard)) \
         .CalcPoseInWorld(context)
 

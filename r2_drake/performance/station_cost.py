@@ -32,6 +32,7 @@ from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, AffineSystem, MatrixGain, ZeroOrderHold
 
+from r2_drake.errors import ConfigError
 from r2_drake.model.actuation import ActuationConfig, load_actuation
 from r2_drake.model.posture import series_elastic_joint_names, set_link_angles
 from r2_drake.multiloop.config import load_multiloop_gains
@@ -156,7 +157,7 @@ def _add_drake_controllers(builder, plant, config: StationConfig, actuation: Act
 def _build(variant: str, case: str):
     """(diagram, plant, root context) of `case`, at its start posture, not yet simulated."""
     if case not in CASES:
-        raise ValueError(f"case = {case!r}; allowed: {list(CASES)}")
+        raise ConfigError(f"case = {case!r}; allowed: {list(CASES)}")
     config = bench_config(variant)
     actuation = load_actuation()
     builder = DiagramBuilder()
@@ -213,7 +214,7 @@ def _is_python(system) -> bool:
 def measure(variant: str, case: str, sim_seconds: float) -> Measurement:
     """Build `case` for `variant` and time `sim_seconds` of simulation."""
     if not sim_seconds > 0:
-        raise ValueError(f"sim_seconds = {sim_seconds}; must be > 0 (s)")
+        raise ConfigError(f"sim_seconds = {sim_seconds}; must be > 0 (s)")
     start = time.perf_counter()
     diagram, plant, simulator, actuation = _build(variant, case)
     context = simulator.get_context()
@@ -235,7 +236,7 @@ def measure_all(variants=BENCH_VARIANTS, sim_seconds: float = 0.3,
     """Every case of every variant, `repeats` rounds in turn (so a load change on the machine
     hits all diagrams alike); each (variant, case) keeps its fastest round."""
     if repeats < 1:
-        raise ValueError(f"repeats = {repeats}; must be >= 1")
+        raise ConfigError(f"repeats = {repeats}; must be >= 1")
     best: dict[tuple[str, str], Measurement] = {}
     for _ in range(repeats):
         for variant in variants:
@@ -253,9 +254,9 @@ def bench_row(measurements: list[Measurement], num_velocities: int,
     by_case = {m.case: m.wall_per_sim_second for m in measurements}
     missing = [c for c in CASES if c not in by_case]
     if missing or len({m.variant for m in measurements}) != 1:
-        raise ValueError(f"measurements of cases {sorted(by_case)} for variants "
-                         f"{sorted({m.variant for m in measurements})}: need {list(CASES)} "
-                         "of one variant")
+        raise ConfigError(f"measurements of cases {sorted(by_case)} for variants "
+                          f"{sorted({m.variant for m in measurements})}: need {list(CASES)} "
+                          "of one variant")
     step = bench_config(measurements[0].variant).plant.multibody.time_step
     ticks_per_second = 1.0 / step
     return BenchRow(measurements[0].variant, num_velocities, num_actuators, by_case["plant"],

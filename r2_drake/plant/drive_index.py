@@ -11,6 +11,7 @@ import dataclasses
 import numpy as np
 from pydrake.multibody.tree import JointActuatorIndex
 
+from r2_drake.errors import ConfigError
 from r2_drake.model.actuation import ActuationConfig
 
 _MOTOR, _SPRING = "/motor", "/spring"
@@ -61,13 +62,13 @@ def drive_index(plant, names, actuation: ActuationConfig, *, owner: str,
     names = tuple(names)
     allowed = actuator_names(plant)
     if not names:
-        raise ValueError(f"{owner}: joint_names is empty; give some of {allowed}")
+        raise ConfigError(f"{owner}: joint_names is empty; give some of {allowed}")
     nq = plant.num_positions()
     motor_q, motor_v, spring_q, spring_v = [], [], [], []
     for name in names:
         if name not in allowed:
-            raise ValueError(f"{owner}: joint {name!r} has no actuator in this plant; "
-                             f"allowed: {allowed}")
+            raise ConfigError(f"{owner}: joint {name!r} has no actuator in this plant; "
+                              f"allowed: {allowed}")
         motor = plant.get_joint_actuator(plant.GetJointActuatorByName(name).index()).joint()
         motor_q.append(motor.position_start())
         motor_v.append(nq + motor.velocity_start())
@@ -76,8 +77,8 @@ def drive_index(plant, names, actuation: ActuationConfig, *, owner: str,
             spring_q.append(spring.position_start())
             spring_v.append(nq + spring.velocity_start())
         elif require_spring:
-            raise ValueError(f"{owner}: joint {name!r} has no series spring ({name}{_SPRING}); "
-                             "only series-elastic joints are allowed here")
+            raise ConfigError(f"{owner}: joint {name!r} has no series spring ({name}{_SPRING}); "
+                              "only series-elastic joints are allowed here")
         else:
             spring_q.append(-1)
             spring_v.append(-1)

@@ -26,6 +26,7 @@ from pydrake.systems.framework import OutputPort
 from pydrake.systems.primitives import MatrixGain
 
 from r2_drake import layout
+from r2_drake.errors import within
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.plant.config import SensorConfig
 from r2_drake.plant.drive_index import drive_index
@@ -65,7 +66,7 @@ def linear_sensor_matrix(plant, joint_names, actuation: ActuationConfig, *,
 def add_linear_sensors(builder, plant, prefix: str, joint_names, *,
                        actuation: ActuationConfig, config: SensorConfig,
                        series_elastic: bool) -> LinearSensors:
-    config.check()
+    within("SensorConfig", config.check)  # a system built alone: the class names the field
     n = len(joint_names)
     fields = layout.sensed(n, series_elastic)
     truth = builder.AddNamedSystem(f"{prefix}/linear_sensors", MatrixGain(linear_sensor_matrix(

@@ -4,6 +4,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from r2_drake import layout
+from r2_drake.errors import within
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.plant.config import ElectricsConfig
 from r2_drake.plant.drive_index import actuator_names, drive_index
@@ -73,7 +74,7 @@ class MotorElectrics(LeafSystem):
 
     def __init__(self, plant, *, actuation: ActuationConfig, config: ElectricsConfig):
         super().__init__()
-        config.check()
+        within("ElectricsConfig", config.check)  # a system built alone: the class names the field
         if plant.time_step() > 0 and plant.time_step() != config.period:
             raise ValueError(f"MotorElectrics: ElectricsConfig.period = {config.period} s but "
                              f"the plant steps at {plant.time_step()} s; they must be equal "

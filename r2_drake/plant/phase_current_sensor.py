@@ -4,6 +4,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from r2_drake import layout
+from r2_drake.errors import within
 from r2_drake.model.actuation import ActuationConfig
 from r2_drake.plant import kernels
 from r2_drake.plant.config import SensorConfig
@@ -46,7 +47,7 @@ class PhaseCurrentSensor(LeafSystem):
     def __init__(self, plant, joint_names, *, actuation: ActuationConfig,
                  config: SensorConfig):
         super().__init__()
-        config.check()
+        within("SensorConfig", config.check)  # a system built alone: the class names the field
         drives = drive_index(plant, joint_names, actuation, owner="PhaseCurrentSensor")
         n = drives.size
         order = actuator_names(plant)

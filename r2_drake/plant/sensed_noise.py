@@ -4,6 +4,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from r2_drake import layout
+from r2_drake.errors import within
 from r2_drake.plant.config import SensorConfig
 from r2_drake.plant.sensor_noise import NoiseStream, quantise
 
@@ -37,7 +38,7 @@ class SensedNoise(LeafSystem):
 
     def __init__(self, n: int, config: SensorConfig, *, series_elastic: bool):
         super().__init__()
-        config.check()
+        within("SensorConfig", config.check)  # a system built alone: the class names the field
         self._layout = layout.sensed(n, series_elastic)
         self._n, self._series_elastic = n, series_elastic
         self._config = config

@@ -152,7 +152,8 @@ class StationConfig:
         bases = tuple(dict.fromkeys((robot.base_frame, *R2_BASES)))  # the station's models'
         within("inverse_dynamics", lambda: self.inverse_dynamics.check(bases))
         for name in _ROBODYN_PARTS:
-            within(name, getattr(self, name).check)
+            if name != "inverse_dynamics":
+                within(name, getattr(self, name).check)
 
     def robodyn(self, name: str):
         """RoboDyn component `name`'s params with the station's period."""

@@ -37,12 +37,12 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RollPitchYaw
 
 from r2_drake.experiments.camera_frames import CameraFrames
 from r2_drake.experiments.climb_params import LEGS, ClimbParams
 from r2_drake.experiments.climb_report import analyse
-from r2_drake.experiments.climb_start import start_posture
+from r2_drake.experiments.climb_start import pelvis_target, start_posture
 from r2_drake.experiments.experiment import Result, Script, run_experiment
 from r2_drake.experiments.harness import ExperimentHarness
 from r2_drake.model.builder import X_WORLD_ROBOT_BASE
@@ -76,7 +76,7 @@ class ClimbScript(Script):
         self.map = grasp_map(config.world)  # where the operator says each handrail is
         self.camera = CameraFrames(self.robot)
         self.base = config.robot.base_frame
-        self.base_rail = config.robot.initial_grasp
+        self.base_rail = self.start_rail = config.robot.initial_grasp
         self.gripped = {self.base: self.base_rail}  # the rail each gripper took hold of
         self.X_WB = self.map[self.base_rail]  # the base's estimate (module docstring)
         self.steps: list[StepRecord] = []
@@ -255,11 +255,13 @@ class ClimbScript(Script):
         approach = RigidTransform([0.0, 0.0, p.approach_height])
         targets = {tip: approach @ RigidTransform(p.operator_error) @ self.map[rail]}
         free = self.joints(reaching)
-        pelvis = self.base_pose().translation()[0] + p.pelvis_ahead
+        X_Wr_target, d = pelvis_target(self, self.base_pose(), self.base_rail, rail)
         X_Wr = self.base_pose() @ self.measured_pose("r2/robot_world")
-        if abs(X_Wr.translation()[0] - pelvis) > 0.01:
-            target = [pelvis, *p.pelvis_start[1:]]
-            targets["r2/robot_base"] = RigidTransform(target) @ X_WORLD_ROBOT_BASE
+        turn = (RollPitchYaw(X_Wr.rotation()).yaw_angle()
+                - RollPitchYaw(X_Wr_target.rotation()).yaw_angle())
+        if abs((X_Wr.translation() - X_Wr_target.translation()) @ d) > 0.01 or \
+                abs(turn) > 0.01:
+            targets["r2/robot_base"] = X_Wr_target @ X_WORLD_ROBOT_BASE
             free = free + self.joints(base)
         goal = self.joint_move(targets, free, p.reach_duration)
         if goal is None:

@@ -3,7 +3,7 @@ within the legs' reach, both by RoboDyn's IK on the operator's map before anythi
 `climb` is the `ClimbScript` (its params, map, robot and leg helpers)."""
 
 import numpy as np
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 
 from r2_drake.errors import ConfigError
 from r2_drake.experiments.climb_params import LEGS
@@ -58,10 +58,9 @@ def check_reachable(climb, q: np.ndarray) -> None:
         reaching, base = LEGS[k % 2], LEGS[(k + 1) % 2]
         rail, held = f"handrail_{k}", f"handrail_{k - 1}"
         X_WH = climb.map[held]
-        pelvis = RigidTransform([X_WH.translation()[0] + p.pelvis_ahead,
-                                 *p.pelvis_start[1:]]) @ X_WORLD_ROBOT_BASE
+        X_Wr, _ = pelvis_target(climb, X_WH, held, rail)
         nodes = [IkNode(climb.tip(reaching), X_WH.inverse() @ approach @ climb.map[rail]),
-                 IkNode("r2/robot_base", X_WH.inverse() @ pelvis)]
+                 IkNode("r2/robot_base", X_WH.inverse() @ X_Wr @ X_WORLD_ROBOT_BASE)]
         result = climb.robot.inverse_kinematics(climb.tip(base)).solve(q, nodes,
                                                                      free_joints=free)
         if not result.converged:
@@ -71,3 +70,21 @@ def check_reachable(climb, q: np.ndarray) -> None:
                 f"cannot reach it from {held} (IK residual {result.position_residual:.3g}"
                 " m); place it closer, or climb fewer steps")
         q = result.q
+
+
+def pelvis_target(climb, X_WB: RigidTransform, held: str, rail: str):
+    """(X_W of `r2/robot_world` where the climb puts the pelvis for the step from `held` to
+    `rail`, the run's horizontal unit direction d): `pelvis_ahead` along d from the base
+    (`X_WB`, on `held`), beside the run's line by `pelvis_start`'s y, at its height above
+    the start rail plus the held rail's rise, facing along d. On a straight run along world x
+    this is [base x + pelvis_ahead, pelvis_start y, pelvis_start z], unrotated."""
+    p = climb.params
+    X_WH, X_WN = climb.map[held], climb.map[rail]
+    d = X_WN.translation() - X_WH.translation()
+    d[2] = 0.0
+    d = d / np.linalg.norm(d)
+    rise = X_WH.translation()[2] - climb.map[climb.start_rail].translation()[2]
+    position = [X_WB.translation()[0] + p.pelvis_ahead * d[0],
+                p.pelvis_start[1] + X_WH.translation()[1] + p.pelvis_ahead * d[1],
+                p.pelvis_start[2] + rise]
+    return RigidTransform(RotationMatrix.MakeZRotation(np.arctan2(d[1], d[0])), position), d

@@ -75,10 +75,9 @@ class ClimbParams:
     # |feedback| / limit in the first second: the run starts at rest (station/rest.py: the
     # springs already carry the posture's load)
     target_start_feedback_ratio: float = 0.2
-    # N m between consecutive 5 kHz commands: 3 % of the leg drive's 330 N m. (A first guess
-    # of 5 N m was missed: the blended gains, limits, gravity and base switches stay within
-    # 4.2 N m, but a one-tick link-velocity impulse on the base leg when a grasp begins gives
-    # 6-8 N m, measured; its cause is not yet isolated.)
+    # N m between consecutive 5 kHz commands: 3 % of the leg drive's 330 N m (a one-tick jolt
+    # a person would feel; measured with the latch's closure-following pull: 0.6 N m on the
+    # legs alone, 1.1 N m on the whole robot, over three steps)
     target_max_torque_step_nm: float = 10.0
     # m, the tip's travel on every step after the first (which starts between rails): the
     # paper's "reach over 1 m" (IV-A)

@@ -16,12 +16,9 @@ from r2_drake.io.summary import Metric
 
 def true_tip(h, tip: str, t: float) -> np.ndarray:
     """The world position of `tip` [m] in the recorded plant state nearest time `t`."""
-    series = h.series("truth_plant_state")
-    i = int(np.argmin(np.abs(series.t - t)))
-    plant, _ = h.world.ground_truth()
-    context = plant.CreateDefaultContext()
-    plant.SetPositionsAndVelocities(context, series.values[i])
-    return plant.GetFrameByName(tip, h.station.side.r2).CalcPoseInWorld(context).translation()
+    ((_, context),) = common.recorded_truth(h, [t])
+    frame = h.station.plant.GetFrameByName(tip, h.station.side.r2)
+    return frame.CalcPoseInWorld(context).translation()
 
 
 def step_figures(h, climb) -> list[tuple[float, float]]:

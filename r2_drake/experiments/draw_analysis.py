@@ -30,6 +30,7 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from r2_drake.experiments.experiment import Analysis
+from r2_drake.experiments.report import recorded_truth
 from r2_drake.io.plots import (
     plot_contact_force,
     plot_gains,
@@ -171,16 +172,13 @@ def write_plots(out, harness, samples: PenSamples, leg_joints, corners, path_err
 def true_samples(harness, script) -> PenSamples:
     """The pen tip and the board's force on it, in the face frame, by the plant's truth at
     each period the script observed (the recorded sample nearest its time)."""
-    plant, _ = harness.world.ground_truth()
-    context = plant.CreateDefaultContext()
+    plant = harness.station.plant
     tip_frame = plant.GetFrameByName(PEN_TIP_FRAME)
     X_FW = script.X_WF.inverse()
-    state, force = harness.series("truth_plant_state"), harness.series("truth_pen_contact_force")
+    force = harness.series("truth_pen_contact_force")
     t = np.array(script.times)
-    rows = np.abs(state.t[None, :] - t[:, None]).argmin(axis=1)
     q, tips, forces = [], [], []
-    for row in rows:
-        plant.SetPositionsAndVelocities(context, state.values[row])
+    for row, context in recorded_truth(harness, t):
         q.append(plant.GetPositions(context))
         tips.append(X_FW @ tip_frame.CalcPoseInWorld(context).translation())
         forces.append(X_FW.rotation() @ force.values[row, :3])

@@ -5,7 +5,7 @@ A script builds an `ExperimentHarness`, then `run(end_time, supervisor)` advance
 simulator one RoboDyn period at a time, calling `supervisor(t)` between steps (the
 supervisory layer of the paper's Fig. 3). The harness's `supervisor` commands the robot
 through the station's command inputs and reads what it senses; its `world` acts on the
-simulated world (grasps, the person's tap, faults) and holds its ground truth, for metrics.
+simulated world (the person's tap, faults) and holds its ground truth, for metrics.
 The MCAP log is written as the run goes; `finish()` closes it and writes the HTML playback.
 
 `--out` is the run's folder: the harness first clears the previous run's outputs there

@@ -58,6 +58,19 @@ def standard_plots(h: ExperimentHarness, out: Path, joints=None) -> dict[str, Pa
     }
 
 
+def recorded_truth(h: ExperimentHarness, times):
+    """For each of `times`, (the row of the recorded `truth_plant_state` nearest it, a plant
+    context holding that state): the truth at the script's instants, for the analyses. The
+    one context is reset at every step: use it before the next."""
+    series = h.series("truth_plant_state")
+    plant, _ = h.world.ground_truth()
+    context = plant.CreateDefaultContext()
+    for t in times:
+        row = int(np.argmin(np.abs(series.t - t)))
+        plant.SetPositionsAndVelocities(context, series.values[row])
+        yield row, context
+
+
 def _columns(names, joints) -> list[int]:
     if joints is None:
         return list(range(len(names)))

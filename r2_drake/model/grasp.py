@@ -3,10 +3,11 @@
 Each (gripper, target) pair has, declared before Finalize:
 - a capture bushing (`LinearBushingRollPitchYaw` between the tip and the target's `grasp`
   frame) whose stiffness and damping live in the context and are zero until a grasp closes:
-  ramping them up is the jaws drawing the tip onto the rail over the closing time, a force a
-  soft leg yields to, instead of an instantaneous snap;
+  scaled by the jaws' closure they are the jaws drawing the tip onto the rail, a force a soft
+  leg yields to, instead of an instantaneous snap;
 - a weld constraint (SAP), enabled once the tip is on the grasp frame: the closed grip.
-A context enables at most one target per gripper.
+A context enables at most one target per gripper. When to pull and weld is the plant's
+`GraspLatch` (`r2_drake/plant/grasp_latch.py`), applied here by `apply`.
 """
 
 import dataclasses
@@ -54,13 +55,6 @@ class GraspWelds:
             if g == gripper:
                 plant.SetConstraintActiveStatus(context, weld, t == target)
                 self._pull(context, self.bushings[(g, t)], 0.0)
-
-    def set_capture(self, plant, context, gripper: str, target: str, closure: float) -> None:
-        """The closing jaws' pull of `gripper` toward `target` at `closure` in [0, 1]."""
-        self._check(gripper, target)
-        if not 0.0 <= closure <= 1.0:
-            raise ConfigError(f"closure = {closure}; allowed range [0, 1]")
-        self._pull(context, self.bushings[(gripper, target)], closure)
 
     def _pull(self, context, bushing, closure: float) -> None:
         gains = self.capture

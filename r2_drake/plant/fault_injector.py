@@ -2,7 +2,7 @@
 sensors and the controllers (so the loops see only what a real drive would).
 
 The faults are a parameter of the injector's context (`set_faults`), so a running
-simulation can have faults injected and cleared (`Supervisor.inject_fault`); which channels
+simulation can have faults injected and cleared (`World.inject_fault`); which channels
 of the vector a fault takes is the injector's `rule` (`drive_channels` for the drives'
 vectors)."""
 

@@ -42,10 +42,6 @@ class CommandSender(LeafSystem):
         return self._send(context, "dynamics_command",
                           lambda ident: DynamicsCommand(ident, content))
 
-    def pending(self, context, channel: str) -> tuple:
-        """What `channel` carries now (sent since the last RoboDyn tick)."""
-        return context.get_abstract_state(self._pending[channel]).get_value()
-
     def _send(self, context, channel: str, make) -> int:
         ident = context.get_abstract_state(self._last_id).get_value() + 1
         context.get_mutable_abstract_state(self._last_id).set_value(ident)

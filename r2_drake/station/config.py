@@ -92,7 +92,7 @@ class StationConfig:
     # Sensor faults injected between the plant's sensors and the drives (plant/fault_injector)
     faults: list[FaultConfig] = dataclasses.field(default_factory=list)
     # true: a FaultInjector on every drive signal and the load cells, so that faults can be
-    # injected while the simulation runs (Supervisor.inject_fault); each is one more Python
+    # injected while the simulation runs (World.inject_fault); each is one more Python
     # call per vector and tick, so off unless wanted
     fault_injection: bool = False
 

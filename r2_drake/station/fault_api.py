@@ -1,7 +1,7 @@
 """Faults injected into, and cleared from, a running station (the Python side of `faults:`).
 
 The station's FaultInjectors hold their faults as a parameter of their context, so a script
-can change them between simulator steps (`Supervisor.inject_fault`, `clear_faults`). A
+can change them between simulator steps (`World.inject_fault`, `clear_faults`). A
 station has an injector on a vector only where its config names a fault on it, or on every
 drive signal and the load cells with `fault_injection: true`.
 """

@@ -1,10 +1,10 @@
 """World: what acts on, or measures, the simulated world rather than the robot.
 
 The supervisor commands R2 and reads what R2 senses; everything else a simulation does is
-here, under its own name, so that a script's use of it is plain to see: the grasp welds and
-the closing jaws' pull on a handrail, the person's tap (`obstacle`), sensor and drive faults
-injected while the simulation runs, and the simulator's ground truth (true poses, the plant
-and its context) for metrics and tests. It belongs to the station package: it writes the
+here, under its own name, so that a script's use of it is plain to see: the person's tap
+(`obstacle`), sensor and drive faults injected while the simulation runs, and the
+simulator's ground truth (true poses, what each gripper holds, the plant and its context)
+for metrics and tests. It belongs to the station package: it writes the
 contexts of the station's plant, tap and fault injectors between simulator steps.
 """
 
@@ -43,15 +43,7 @@ class World:
         return self._plant.GetFrameByName("grasp", instance).CalcPoseInWorld(
             self._plant_context)
 
-    # --- grasping -----------------------------------------------------------------------
-    def grasp(self, gripper: str, target: str | None) -> None:
-        """Weld `gripper` to `target` (None: release it)."""
-        self._welds.set_grasp(self._plant, self._plant_context, gripper, target)
-
-    def set_capture(self, gripper: str, target: str, closure: float) -> None:
-        """The closing jaws' pull on `target`, from 0 (open) to 1 (closed)."""
-        self._welds.set_capture(self._plant, self._plant_context, gripper, target, closure)
-
+    # --- grasping (the grip's physics is the plant's GraspLatch; this only reads it) ---
     def held(self) -> dict[str, str | None]:
         """What each gripper holds."""
         return self._welds.held(self._plant, self._plant_context)

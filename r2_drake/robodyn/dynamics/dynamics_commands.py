@@ -169,9 +169,6 @@ class DynamicsCommands(LeafSystem):
     def contact_wrench(self, context) -> np.ndarray:
         return self._targets.Eval(context)["contact_wrench"].copy()
 
-    def base(self, context) -> str:
-        return self._bases[int(self._targets.Eval(context)["base"][0])]
-
     def _value(self, context, name: str) -> np.ndarray:
         return context.get_discrete_state(self._state[name]).get_value()
 

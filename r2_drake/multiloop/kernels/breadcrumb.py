@@ -62,49 +62,95 @@ def breadcrumb_reference(state, crumb, t, max_extrapolation, deceleration, out, 
     0).
     """
     n = crumb.size // len(D)
-    q_at, v_at, a_at = C.position_command * n, C.velocity_command * n, C.acceleration * n
-    clock = len(C) * n  # t_crumb and primed, then each joint's t_j
-    stamps = clock + len(K)
+    clock, stamps = _offsets(n)[3:]
     nxt = at + len(R) * n
-    changed = nxt + stamps + n
     primed = state[clock + K.primed]
-    same = True
+    if not primed:  # the first crumb
+        _take_first_crumb(crumb, t, out, nxt, n)
+        changed = 1.0
+    elif _crumb_unchanged(state, crumb, n):
+        _keep_crumb(state, out, nxt, n)
+        changed = 0.0 if primed == 1.0 else 1.0
+    else:
+        _take_new_crumb(state, crumb, t, out, nxt, n)
+        changed = 1.0
+    out[nxt + stamps + n] = changed
+    _write_reference(out, t, max_extrapolation, deceleration, n, at, nxt)
+
+
+@JIT
+def _offsets(n):
+    """Where the parts of the breadcrumb state of n joints start: q_cmd, v_cmd, a, the clock
+    (t_crumb, primed), each joint's t_j; one place, so the helpers cannot disagree."""
+    clock = len(C) * n  # t_crumb and primed, then each joint's t_j
+    return C.position_command * n, C.velocity_command * n, C.acceleration * n, clock, \
+        clock + len(K)
+
+
+@JIT
+def _crumb_unchanged(state, crumb, n):
+    """No joint's finite (q_cmd, v_cmd) differs from the stored crumb: RoboDyn's phase is
+    unknown to the driver, so any change is a new crumb."""
+    q_at, v_at = _offsets(n)[:2]
     for i in range(n):  # a corrupted (non-finite) crumb is no crumb: the last one stays
         q_cmd, v_cmd = crumb[D.position_command * n + i], crumb[D.velocity_command * n + i]
         if _finite_crumb(crumb, n, i) and (q_cmd != state[q_at + i] or v_cmd != state[v_at + i]):
-            same = False
-            break
-    if not primed:  # the first crumb
-        for i in range(n):
-            out[nxt + q_at + i] = crumb[D.position_command * n + i]
-            out[nxt + v_at + i] = crumb[D.velocity_command * n + i]
-            out[nxt + a_at + i] = 0.0
-            out[nxt + stamps + i] = t
-        out[nxt + clock + K.time] = t
-        out[nxt + clock + K.primed] = 1.0
-        out[changed] = 1.0
-    elif same:
-        for i in range(stamps + n):
-            out[nxt + i] = state[i]
-        out[nxt + clock + K.primed] = 1.0
-        out[changed] = 0.0 if primed == 1.0 else 1.0
-    else:  # a new crumb
-        t_c = state[clock + K.time]
-        for i in range(n):  # a crumb at rest (v_cmd exactly 0) is a hold: no acceleration
-            if not _finite_crumb(crumb, n, i):
-                for field in (q_at, v_at, a_at):
-                    out[nxt + field + i] = state[field + i]
-                out[nxt + stamps + i] = state[stamps + i]
-                continue
-            q_cmd, v_cmd = crumb[D.position_command * n + i], crumb[D.velocity_command * n + i]
-            out[nxt + q_at + i], out[nxt + v_at + i] = q_cmd, v_cmd
-            out[nxt + a_at + i] = (v_cmd - state[v_at + i]) / (t - t_c) \
-                if t > t_c and v_cmd != 0.0 else 0.0
-            mine = q_cmd != state[q_at + i] or v_cmd != state[v_at + i]
-            out[nxt + stamps + i] = t if mine else state[stamps + i]
-        out[nxt + clock + K.time] = t
-        out[nxt + clock + K.primed] = 1.0
-        out[changed] = 1.0
+            return False
+    return True
+
+
+@JIT
+def _take_first_crumb(crumb, t, out, nxt, n):
+    """The next state from the first crumb alone: no previous one to take an acceleration
+    from, every joint's crumb new at t."""
+    q_at, v_at, a_at, clock, stamps = _offsets(n)
+    for i in range(n):
+        out[nxt + q_at + i] = crumb[D.position_command * n + i]
+        out[nxt + v_at + i] = crumb[D.velocity_command * n + i]
+        out[nxt + a_at + i] = 0.0
+        out[nxt + stamps + i] = t
+    out[nxt + clock + K.time] = t
+    out[nxt + clock + K.primed] = 1.0
+
+
+@JIT
+def _keep_crumb(state, out, nxt, n):
+    """The next state is the stored one: an unchanged crumb keeps its time, so the
+    extrapolation runs on from it."""
+    clock, stamps = _offsets(n)[3:]
+    for i in range(stamps + n):
+        out[nxt + i] = state[i]
+    out[nxt + clock + K.primed] = 1.0
+
+
+@JIT
+def _take_new_crumb(state, crumb, t, out, nxt, n):
+    """The next state from a new crumb: each joint's acceleration from its last two crumbs
+    (0 for a hold), its t_j moved only where its own crumb changed; a non-finite joint keeps
+    its last crumb."""
+    q_at, v_at, a_at, clock, stamps = _offsets(n)
+    t_c = state[clock + K.time]
+    for i in range(n):  # a crumb at rest (v_cmd exactly 0) is a hold: no acceleration
+        if not _finite_crumb(crumb, n, i):
+            for field in (q_at, v_at, a_at):
+                out[nxt + field + i] = state[field + i]
+            out[nxt + stamps + i] = state[stamps + i]
+            continue
+        q_cmd, v_cmd = crumb[D.position_command * n + i], crumb[D.velocity_command * n + i]
+        out[nxt + q_at + i], out[nxt + v_at + i] = q_cmd, v_cmd
+        out[nxt + a_at + i] = (v_cmd - state[v_at + i]) / (t - t_c) \
+            if t > t_c and v_cmd != 0.0 else 0.0
+        mine = q_cmd != state[q_at + i] or v_cmd != state[v_at + i]
+        out[nxt + stamps + i] = t if mine else state[stamps + i]
+    out[nxt + clock + K.time] = t
+    out[nxt + clock + K.primed] = 1.0
+
+
+@JIT
+def _write_reference(out, t, max_extrapolation, deceleration, n, at, nxt):
+    """q_ref, v_ref, a_ref and stale at t into out[at:], from the next state at out[nxt:]:
+    the extrapolation, or past max_extrapolation on a moving crumb the watchdog's brake."""
+    q_at, v_at, a_at, _, stamps = _offsets(n)
     for i in range(n):
         q_c, v_c, a_c = out[nxt + q_at + i], out[nxt + v_at + i], out[nxt + a_at + i]
         age = t - out[nxt + stamps + i]

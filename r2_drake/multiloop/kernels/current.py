@@ -76,24 +76,10 @@ def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed
         finite = math.isfinite(desired) and math.isfinite(omega)
         error, feedback, measured, magnitude, d_current = 0.0, 0.0, 0.0, 0.0, 0.0
         if any_sensed:
-            theta_e = encoder[ENCODER.electrical_angle * n + i]
-            measured = q_current_from_phases(phase_a[i], phase_b[i], theta_e)
-            error = i_cmd - measured
-            if p[P.sensed, i] == 0.0:
-                error, measured = 0.0, i_hat
-                magnitude = abs(i_hat)
-            elif fault == 3.0:  # the phases are not believed: the model's estimate, but a
-                # current either sees over the trip level trips (a stuck bridge, say)
-                phases = math.hypot(measured, d_current_from_phases(phase_a[i], phase_b[i],
-                                                                    theta_e))
-                error, measured = 0.0, state[safety + S.estimate * n + i]
-                magnitude = abs(measured)
-                if math.isfinite(phases) and phases > magnitude:
-                    magnitude = phases
-            else:
-                d_current = d_current_from_phases(phase_a[i], phase_b[i], theta_e)
-                magnitude = math.sqrt(measured * measured + d_current * d_current)
-                finite = finite and math.isfinite(measured) and math.isfinite(d_current)
+            error, measured, magnitude, d_current, ok = _measured_current(
+                p[P.sensed, i], i_cmd, i_hat, fault, phase_a[i], phase_b[i],
+                encoder[ENCODER.electrical_angle * n + i], state[safety + S.estimate * n + i])
+            finite = finite and ok
             i_hat = measured
             feedback = 0.0 if fault == 3.0 else p[P.kp, i] * error + p[P.ki, i] * state[i]
         v = (p[P.feedforward_gain, i] * (i_cmd - p[P.decay, i] * i_hat)
@@ -115,15 +101,9 @@ def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed
             if ok and series_elastic and p[P.spring_stiffness, i] != 0.0:
                 torque_residual, torque_ticks = _torque_check(p, sensed, state, safety, n, i,
                                                               measured)
-        if fault == 0.0 or fault == 3.0:
-            if not finite:
-                fault = 2.0
-            elif over >= p[P.trip_ticks, i]:
-                fault = 1.0
-            elif code != 0.0 and ticks >= p[P.sensor_ticks, i]:
-                fault = code
-            elif torque_ticks >= p[P.torque_ticks, i]:
-                fault = 7.0
+        fault = _latched_fault(fault, finite, over >= p[P.trip_ticks, i],
+                               code if ticks >= p[P.sensor_ticks, i] else 0.0,
+                               torque_ticks >= p[P.torque_ticks, i])
         out[B.over_ticks * n + i] = over
         out[B.joint_fault * n + i] = fault
         out[B.measured * n + i] = measured
@@ -137,19 +117,67 @@ def current_law(p, command, sensed, phase_a, phase_b, encoder, state, any_sensed
         out[B.bridge_open * n + i] = 0.0
         out[B.torque_residual * n + i] = torque_residual
         out[B.torque_ticks * n + i] = torque_ticks
-        if fault != 0.0 and fault != 3.0:  # open bridge: no voltage, integrator and model held
-            out[B.voltage * n + i] = 0.0
-            out[B.voltage_saturated * n + i] = 0.0
-            out[B.error * n + i] = 0.0
-            if not all_sensed:
-                out[B.predicted * n + i] = state[prediction + i]
-            # No NaN anywhere in the bundle: a C++ gain picking the voltage out of it would
-            # spread one (0 x NaN) to every joint.
-            for field in (B.measured, B.motor_velocity, B.d_current, B.sensor_ticks,
-                          B.motor_residual, B.link_residual, B.motor_position,
-                          B.link_position, B.torque_residual, B.torque_ticks):
-                out[field * n + i] = 0.0
-            out[B.bridge_open * n + i] = 1.0
+        if fault != 0.0 and fault != 3.0:
+            _open_bridge(out, state, n, i, prediction, all_sensed)
+
+
+@JIT
+def _measured_current(sensed, i_cmd, i_hat, fault, phase_a, phase_b, theta_e, estimate):
+    """A joint's current as the law takes it, (error, measured, magnitude, d_current, all
+    finite): from its phases (`sensed` 1.0); a sensorless joint's from the model (`i_hat`);
+    with its phases no longer believed (fault 3) the drive's `estimate`, its magnitude still
+    checked against the phases so that a real over-current trips."""
+    measured = q_current_from_phases(phase_a, phase_b, theta_e)
+    error, magnitude, d_current, finite = i_cmd - measured, 0.0, 0.0, True
+    if sensed == 0.0:
+        error, measured = 0.0, i_hat
+        magnitude = abs(i_hat)
+    elif fault == 3.0:  # the phases are not believed: the model's estimate, but a
+        # current either sees over the trip level trips (a stuck bridge, say)
+        phases = math.hypot(measured, d_current_from_phases(phase_a, phase_b, theta_e))
+        error, measured = 0.0, estimate
+        magnitude = abs(measured)
+        if math.isfinite(phases) and phases > magnitude:
+            magnitude = phases
+    else:
+        d_current = d_current_from_phases(phase_a, phase_b, theta_e)
+        magnitude = math.sqrt(measured * measured + d_current * d_current)
+        finite = math.isfinite(measured) and math.isfinite(d_current)
+    return error, measured, magnitude, d_current, finite
+
+
+@JIT
+def _latched_fault(fault, finite, over_current, sensor_code, torque_implausible):
+    """A joint's fault code after this tick: one that opened the bridge stays, but a joint
+    running sensorless (3) can still trip into any other (in this order)."""
+    if fault != 0.0 and fault != 3.0:
+        return fault
+    if not finite:
+        return 2.0
+    if over_current:
+        return 1.0
+    if sensor_code != 0.0:
+        return sensor_code
+    if torque_implausible:
+        return 7.0
+    return fault
+
+
+@JIT
+def _open_bridge(out, state, n, i, prediction, all_sensed):
+    """Joint i's bundle with its bridge open: no voltage, the model's prediction held, and no
+    NaN anywhere (a C++ gain picking the voltage out of the bundle would spread one, 0 x NaN,
+    to every joint)."""
+    out[B.voltage * n + i] = 0.0
+    out[B.voltage_saturated * n + i] = 0.0
+    out[B.error * n + i] = 0.0
+    if not all_sensed:
+        out[B.predicted * n + i] = state[prediction + i]
+    for field in (B.measured, B.motor_velocity, B.d_current, B.sensor_ticks,
+                  B.motor_residual, B.link_residual, B.motor_position,
+                  B.link_position, B.torque_residual, B.torque_ticks):
+        out[field * n + i] = 0.0
+    out[B.bridge_open * n + i] = 1.0
 
 
 @JIT

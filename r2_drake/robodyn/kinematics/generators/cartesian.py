@@ -149,6 +149,53 @@ def plan_cartesian_trajectory(
     for name, pose in (("X0", X0), ("Xf", Xf)):
         if not isinstance(pose, RigidTransform):
             raise ValueError(f"{name} = {pose!r} must be a pydrake RigidTransform")
+    rates = _boundary_rates(V0, A0, Vf, Af, under_cartesian_control)
+    v_max, a_max = _component_limits(v_max_linear, a_max_linear, v_max_quaternion,
+                                      a_max_quaternion)
+    components = _plan_components(X0, Xf, rates, v_max, a_max, duration=duration,
+                                  generator=generator, j_max=j_max)
+    _check_quaternion_clear_of_zero(components)
+    return CartesianTrajectory(components)
+
+
+def _component_limits(v_max_linear, a_max_linear, v_max_quaternion, a_max_quaternion):
+    """The seven components' velocity and acceleration limits (position, then quaternion),
+    each checked under its own name."""
+    limits = {name: positive_limit(name, value, size) for name, value, size in (
+        ("v_max_linear", v_max_linear, 3),
+        ("a_max_linear", a_max_linear, 3),
+        ("v_max_quaternion", v_max_quaternion, 4),
+        ("a_max_quaternion", a_max_quaternion, 4),
+    )}
+    return (np.concatenate((limits["v_max_linear"], limits["v_max_quaternion"])),
+            np.concatenate((limits["a_max_linear"], limits["a_max_quaternion"])))
+
+
+def _plan_components(X0, Xf, rates, v_max, a_max, **planner) -> JointTrajectory:
+    """The seven components as one synchronised joint problem, so that position and
+    orientation start and finish together; a planner error names the components."""
+    (c0, cd0, cdd0, v0, a0), (cf, cdf, cddf, vf, af) = _quaternion_ends(X0, Xf, rates)
+    try:
+        return plan_joint_trajectory(
+            np.concatenate((X0.translation(), c0)),
+            np.concatenate((Xf.translation(), cf)),
+            v_max=v_max,
+            a_max=a_max,
+            v0=np.concatenate((v0, cd0)),
+            a0=np.concatenate((a0, cdd0)),
+            vf=np.concatenate((vf, cdf)),
+            af=np.concatenate((af, cddf)),
+            **planner,
+        )
+    except ValueError as error:
+        raise ValueError(
+            f"Cartesian components {list(COMPONENTS)} (indices 0-6): {error}"
+        ) from None
+
+
+def _boundary_rates(V0, A0, Vf, Af, under_cartesian_control) -> dict[str, np.ndarray]:
+    """The four boundary rates as 6-vectors, all zero unless the node is already under
+    Cartesian control: from joint control a smooth Cartesian start is no smooth joint one."""
     rates = {name: _spatial(name, value) for name, value in
              (("V0", V0), ("A0", A0), ("Vf", Vf), ("Af", Af))}
     if not under_cartesian_control:
@@ -159,6 +206,13 @@ def plan_cartesian_trajectory(
                     "under_cartesian_control=True (a node switching from joint to "
                     "Cartesian control must first stop)"
                 )
+    return rates
+
+
+def _quaternion_ends(X0, Xf, rates):
+    """Per end, (q, q_dot, q_ddot, v, a): the quaternion and its rates that the boundary
+    angular rates imply (q_dot = 1/2 (0, w) * q), the goal's sign flipped so that the path
+    goes the short way round, and the linear rates."""
     q0 = X0.rotation().ToQuaternion().wxyz()
     qf = Xf.rotation().ToQuaternion().wxyz()
     sign = 1.0 if q0 @ qf >= 0.0 else -1.0  # the short way round
@@ -167,33 +221,12 @@ def plan_cartesian_trajectory(
         qd = 0.5 * _multiply(_pure(V[:3]), q)
         qdd = 0.5 * (_multiply(_pure(A[:3]), q) + _multiply(_pure(V[:3]), qd))
         ends.append((s * q, s * qd, s * qdd, V[3:], A[3:]))
-    (c0, cd0, cdd0, v0, a0), (cf, cdf, cddf, vf, af) = ends
-    limits = {}
-    for name, value, size in (
-        ("v_max_linear", v_max_linear, 3),
-        ("a_max_linear", a_max_linear, 3),
-        ("v_max_quaternion", v_max_quaternion, 4),
-        ("a_max_quaternion", a_max_quaternion, 4),
-    ):
-        limits[name] = positive_limit(name, value, size)
-    try:
-        components = plan_joint_trajectory(
-            np.concatenate((X0.translation(), c0)),
-            np.concatenate((Xf.translation(), cf)),
-            v_max=np.concatenate((limits["v_max_linear"], limits["v_max_quaternion"])),
-            a_max=np.concatenate((limits["a_max_linear"], limits["a_max_quaternion"])),
-            v0=np.concatenate((v0, cd0)),
-            a0=np.concatenate((a0, cdd0)),
-            vf=np.concatenate((vf, cdf)),
-            af=np.concatenate((af, cddf)),
-            duration=duration,
-            generator=generator,
-            j_max=j_max,
-        )
-    except ValueError as error:
-        raise ValueError(
-            f"Cartesian components {list(COMPONENTS)} (indices 0-6): {error}"
-        ) from None
+    return ends
+
+
+def _check_quaternion_clear_of_zero(components: JointTrajectory) -> None:
+    """The unnormalised quaternion path stays at least MIN_QUATERNION_NORM from zero (on a
+    grid): near zero its normalisation, and so the orientation, would jump."""
     times = np.linspace(0.0, components.duration, NORM_CHECK_SAMPLES)
     norms = [np.linalg.norm(components.sample(t)[0][3:]) for t in times]
     if min(norms) < MIN_QUATERNION_NORM:
@@ -201,4 +234,3 @@ def plan_cartesian_trajectory(
             f"the quaternion path comes within {min(norms):.3g} of zero (allowed range "
             f"[{MIN_QUATERNION_NORM}, 1]); reduce the boundary angular rates V0/A0/Vf/Af"
         )
-    return CartesianTrajectory(components)

@@ -87,6 +87,73 @@ class Record:
         return self.signals[name]
 
 
+def _check_signals(stand: StandJoint, mode: str, signals: dict) -> None:
+    """`mode` known, fit for the joint, and given exactly its signals: a bench run that
+    cannot mean what it says stops before it is built."""
+    if mode not in MODE_INPUTS:
+        raise ConfigError(f"mode {mode!r} unknown; allowed: {list(MODE_INPUTS)}")
+    if mode == "impedance" and not stand.series_elastic:
+        raise ConfigError(f"joint {stand.name!r} has no series spring; the torque and "
+                          "impedance tests need a series-elastic joint")
+    if mode == "position" and stand.series_elastic:
+        raise ConfigError(f"joint {stand.name!r} is series-elastic; the position loop "
+                          "serves the rigid joints (paper II-C)")
+    missing = set(MODE_INPUTS[mode]) - set(signals)
+    unknown = set(signals) - set(MODE_INPUTS[mode]) - {"external_torque"}
+    if missing or unknown:
+        raise ConfigError(f"mode {mode!r} needs signals {list(MODE_INPUTS[mode])} "
+                          f"(+ external_torque); missing {sorted(missing)}, "
+                          f"unknown {sorted(unknown)}")
+
+
+class _SignalSources:
+    """The driven signals (module docstring) as sources into `builder`, each logged under
+    its name in `logs`."""
+
+    def __init__(self, builder, signals: dict, period: float, logs: dict):
+        self.builder, self.signals, self.period, self.logs = builder, signals, period, logs
+
+    def drive(self, name, port):
+        """Signal `name` into `port`: a constant, or held at the plant period."""
+        builder = self.builder
+        value = np.asarray(self.signals[name], dtype=float)
+        if value.ndim == 1:
+            source = builder.AddSystem(ConstantVectorSource(value))
+        else:
+            times = self.period * np.arange(value.shape[0])
+            source = builder.AddSystem(TrajectorySource(
+                PiecewisePolynomial.ZeroOrderHold(times, value.T)))
+        builder.Connect(source.get_output_port(), port)
+        self.logs[name] = source.get_output_port()
+
+    def drive_fields(self, fields: layout.Layout, driven, port):
+        """The signals `driven` placed (C++ gain) in their fields of a `fields` vector;
+        the vector into `port` (a loop's bundle input), every other field 0."""
+        builder = self.builder
+        place = builder.AddSystem(MatrixGain(np.hstack(
+            [np.asarray(fields.selector(name)).T for name in driven])))
+        if len(driven) == 1:
+            self.drive(driven[0], place.get_input_port())
+        else:
+            gather = builder.AddSystem(Multiplexer(
+                [fields.selector(name).shape[0] for name in driven]))
+            for i, name in enumerate(driven):
+                self.drive(name, gather.get_input_port(i))
+            builder.Connect(gather.get_output_port(0), place.get_input_port())
+        builder.Connect(place.get_output_port(), port)
+
+
+def _add_loggers(builder, logs: dict, log, mode: str, period: float) -> dict:
+    """A logger per name in `log` (and `state`), at the plant period. Only what is asked:
+    a logged loop output is re-evaluated after every update."""
+    unknown = set(log) - set(logs)
+    if unknown:
+        raise ValueError(f"log names {sorted(unknown)} unknown in mode {mode!r}; "
+                         f"allowed: {sorted(logs)}")
+    return {name: LogVectorOutput(logs[name], builder, period)
+            for name in dict.fromkeys(("state", *log))}
+
+
 class StandDiagram:
     """Builds and runs one bench configuration (see the module docstring).
 
@@ -101,120 +168,99 @@ class StandDiagram:
                  plant_config: PlantConfig, signals: dict, initial_angle: float,
                  log=("state",), model_group: ActuatorGroup | None = None,
                  locked: bool = False):
-        if mode not in MODE_INPUTS:
-            raise ConfigError(f"mode {mode!r} unknown; allowed: {list(MODE_INPUTS)}")
-        if mode == "impedance" and not stand.series_elastic:
-            raise ConfigError(f"joint {stand.name!r} has no series spring; the torque and "
-                              "impedance tests need a series-elastic joint")
-        if mode == "position" and stand.series_elastic:
-            raise ConfigError(f"joint {stand.name!r} is series-elastic; the position loop "
-                              "serves the rigid joints (paper II-C)")
-        missing = set(MODE_INPUTS[mode]) - set(signals)
-        unknown = set(signals) - set(MODE_INPUTS[mode]) - {"external_torque"}
-        if missing or unknown:
-            raise ConfigError(f"mode {mode!r} needs signals {list(MODE_INPUTS[mode])} "
-                              f"(+ external_torque); missing {sorted(missing)}, "
-                              f"unknown {sorted(unknown)}")
+        _check_signals(stand, mode, signals)
         self.stand, self.period = stand, plant_config.electrics.period
         builder = DiagramBuilder()
-        plant = builder.AddSystem(MultibodyPlant(self.period))
-        add_stand(plant, stand, actuation)
-        plant.Finalize()
-        self.plant = plant
-        names, state = [stand.name], plant.get_state_output_port()
-        elastic = stand.series_elastic
-
-        self.electrics = builder.AddSystem(MotorElectrics(plant, actuation=actuation,
-                                                          config=plant_config.electrics))
-        builder.Connect(state, self.electrics.get_state_input_port())
-        builder.Connect(self.electrics.get_actuation_output_port(),
-                        plant.get_actuation_input_port())
-        # The station's driver sensors; `linear.sensed` in `layout.sensed` order.
-        driver_sensors = add_driver_sensors(
-            builder, plant, self.electrics.get_motor_current_output_port(), "stand", names,
-            actuation=actuation, config=plant_config.sensors, series_elastic=elastic)
-        linear = driver_sensors.linear
-        driver = dict(sensed=linear.sensed,
-                      encoder=driver_sensors.encoder.get_encoder_output_port(),
-                      phase_currents=driver_sensors.phases.get_phase_currents_output_port())
+        self.plant, self.electrics = self._add_plant(builder, actuation, plant_config)
+        driver, linear = self._add_sensors(builder, actuation, plant_config)
         self.model_group = model_group or stand.group
-        model = ActuatorModel.from_groups([self.model_group], position_lower=[stand.lower],
-                                          position_upper=[stand.upper])
-        latch = gains.current.period != self.period
-        logs = {"state": state, **driver,
+        logs = {"state": self.plant.get_state_output_port(), **driver,
                 "motor_current": self.electrics.get_motor_current_output_port(),
                 "voltage_saturated": self.electrics.get_voltage_saturated_output_port(),
                 "position_measured": linear.position_measured}
-
-        def drive(name, port):
-            value = np.asarray(signals[name], dtype=float)
-            if value.ndim == 1:
-                source = builder.AddSystem(ConstantVectorSource(value))
-            else:
-                times = self.period * np.arange(value.shape[0])
-                source = builder.AddSystem(TrajectorySource(
-                    PiecewisePolynomial.ZeroOrderHold(times, value.T)))
-            builder.Connect(source.get_output_port(), port)
-            logs[name] = source.get_output_port()
-
-        def drive_fields(fields: layout.Layout, driven, port):
-            """The signals `driven` placed (C++ gain) in their fields of a `fields` vector;
-            the vector into `port` (a loop's bundle input), every other field 0."""
-            place = builder.AddSystem(MatrixGain(np.hstack(
-                [np.asarray(fields.selector(name)).T for name in driven])))
-            if len(driven) == 1:
-                drive(driven[0], place.get_input_port())
-            else:
-                gather = builder.AddSystem(Multiplexer(
-                    [fields.selector(name).shape[0] for name in driven]))
-                for i, name in enumerate(driven):
-                    drive(name, gather.get_input_port(i))
-                builder.Connect(gather.get_output_port(0), place.get_input_port())
-            builder.Connect(place.get_output_port(), port)
-
-        if mode == "impedance":
-            loops = add_series_elastic_loops(builder, [gains], model, latch=latch)
-            connect_driver_signals(builder, loops, **driver)
-            drive("desired_state", loops.impedance.get_desired_state_input_port())
-            self._connect_dynamics(builder, loops, linear, stand, plant, logs, drive)
-        elif mode == "position":
-            loops = add_rigid_loops(builder, [gains], model, latch=latch)
-            connect_driver_signals(builder, loops, **driver)
-            drive("desired_state", loops.position.get_desired_state_input_port())
-        else:
-            loops = self._inner_loops(builder, gains, model, mode, latch, stand, driver,
-                                      self.model_group)
-            if mode == "current":
-                drive_fields(layout.velocity(1), MODE_INPUTS["current"],
-                             loops.current.get_current_command_input_port())
-            else:
-                drive_fields(layout.velocity_command(1, elastic), MODE_INPUTS["velocity"],
-                             loops.velocity.get_velocity_command_input_port())
+        sources = _SignalSources(builder, signals, self.period, logs)
+        loops = self._add_loops(builder, mode, gains, driver, linear, sources)
         if loops.velocity is not None:
             logs["hardstop_active"] = loops.velocity.get_hardstop_active_output_port()
         builder.Connect(loops.voltage, self.electrics.get_bridge_voltage_input_port())
         logs["voltage"] = loops.voltage
         self.loops = loops
+        self._add_link_load(builder, signals, locked, initial_angle, sources)
+        self._loggers = _add_loggers(builder, logs, log, mode, self.period)
+        self.diagram = builder.Build()
+        self.simulator = Simulator(self.diagram)
+        self._set_initial(initial_angle)
+
+    def _add_plant(self, builder, actuation, plant_config):
+        """The stand's plant, discrete at the electrics period, and the motor electrics
+        between the loops' voltage and its actuation: (plant, electrics)."""
+        plant = builder.AddSystem(MultibodyPlant(self.period))
+        add_stand(plant, self.stand, actuation)
+        plant.Finalize()
+        electrics = builder.AddSystem(MotorElectrics(plant, actuation=actuation,
+                                                     config=plant_config.electrics))
+        builder.Connect(plant.get_state_output_port(), electrics.get_state_input_port())
+        builder.Connect(electrics.get_actuation_output_port(),
+                        plant.get_actuation_input_port())
+        return plant, electrics
+
+    def _add_sensors(self, builder, actuation, plant_config):
+        """The station's driver sensors, so the loops read what they read on the robot:
+        (the drivers' signals by name, as the loops take them; the linear sensors)."""
+        # `linear.sensed` in `layout.sensed` order.
+        driver_sensors = add_driver_sensors(
+            builder, self.plant, self.electrics.get_motor_current_output_port(), "stand",
+            [self.stand.name], actuation=actuation, config=plant_config.sensors,
+            series_elastic=self.stand.series_elastic)
+        linear = driver_sensors.linear
+        driver = dict(sensed=linear.sensed,
+                      encoder=driver_sensors.encoder.get_encoder_output_port(),
+                      phase_currents=driver_sensors.phases.get_phase_currents_output_port())
+        return driver, linear
+
+    def _add_loops(self, builder, mode, gains, driver, linear, sources):
+        """The loops of `mode` (module docstring) on the drivers' signals, the outermost
+        loop's inputs driven by the mode's signals."""
+        stand = self.stand
+        model = ActuatorModel.from_groups([self.model_group], position_lower=[stand.lower],
+                                          position_upper=[stand.upper])
+        latch = gains.current.period != self.period
+        if mode == "impedance":
+            loops = add_series_elastic_loops(builder, [gains], model, latch=latch)
+            connect_driver_signals(builder, loops, **driver)
+            sources.drive("desired_state", loops.impedance.get_desired_state_input_port())
+            self._connect_dynamics(builder, loops, linear, stand, self.plant, sources.logs,
+                                   sources.drive)
+        elif mode == "position":
+            loops = add_rigid_loops(builder, [gains], model, latch=latch)
+            connect_driver_signals(builder, loops, **driver)
+            sources.drive("desired_state", loops.position.get_desired_state_input_port())
+        else:
+            loops = self._inner_loops(builder, gains, model, mode, latch, stand, driver,
+                                      self.model_group)
+            if mode == "current":
+                sources.drive_fields(layout.velocity(1), MODE_INPUTS["current"],
+                                     loops.current.get_current_command_input_port())
+            else:
+                sources.drive_fields(layout.velocity_command(1, stand.series_elastic),
+                                     MODE_INPUTS["velocity"],
+                                     loops.velocity.get_velocity_command_input_port())
+        return loops
+
+    def _add_link_load(self, builder, signals, locked, angle, sources):
+        """What acts on the link beside gravity: the calibration clamp at `angle` [rad]
+        (`locked`), or the driven external_torque, or neither."""
+        plant = self.plant
         if locked and "external_torque" in signals:
             raise ValueError("a locked link takes no external_torque (the clamp holds it)")
         if locked:
-            self._add_clamp(builder, plant, stand, initial_angle)
+            self._add_clamp(builder, plant, self.stand, angle)
         if "external_torque" in signals:
             # A torque on the link moves motor and spring coordinates alike: J^T = [1, 1].
             spread = builder.AddSystem(MatrixGain(np.ones((plant.num_velocities(), 1))))
             builder.Connect(spread.get_output_port(),
                             plant.get_applied_generalized_force_input_port())
-            drive("external_torque", spread.get_input_port())
-        unknown = set(log) - set(logs)
-        if unknown:
-            raise ValueError(f"log names {sorted(unknown)} unknown in mode {mode!r}; "
-                             f"allowed: {sorted(logs)}")
-        # Log only what is asked: a logged loop output is re-evaluated after every update.
-        self._loggers = {name: LogVectorOutput(logs[name], builder, self.period)
-                         for name in dict.fromkeys(("state", *log))}
-        self.diagram = builder.Build()
-        self.simulator = Simulator(self.diagram)
-        self._set_initial(initial_angle)
+            sources.drive("external_torque", spread.get_input_port())
 
     @staticmethod
     def _add_clamp(builder, plant, stand, angle):

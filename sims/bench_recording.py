@@ -20,12 +20,13 @@ WAYS = {"none": (False, False), "mcap": (True, False), "mcap+html": (True, True)
 
 def wall_seconds(way: str, sim_seconds: float, out: Path) -> float:
     record_mcap, record_html = WAYS[way]
-    h = ExperimentHarness(f"bench_{way.replace('+', '_')}", load_station_config("climb.yaml"),
-                          out, record_html=record_html, record_mcap=record_mcap)
-    h.run(0.02, lambda t: False)  # initialises; kernels loaded
+    harness = ExperimentHarness(f"bench_{way.replace('+', '_')}",
+                                load_station_config("climb.yaml"), out,
+                                record_html=record_html, record_mcap=record_mcap)
+    harness.run(0.02, lambda t: False)  # initialises; kernels loaded
     start = time.perf_counter()
-    h.run(0.02 + sim_seconds, lambda t: False)
-    h.finish()
+    harness.run(0.02 + sim_seconds, lambda t: False)
+    harness.finish()
     return time.perf_counter() - start
 
 

@@ -71,7 +71,7 @@ class ClimbScript(Script):
     def __init__(self, harness: ExperimentHarness, params: ClimbParams):
         super().__init__(harness)
         config = harness.station.config
-        self.params, self.h = params, harness
+        self.params, self.harness = params, harness
         self.rails = list(harness.station.world.grasp_targets)
         self.map = grasp_map(config.world)  # where the operator says each handrail is
         self.camera = CameraFrames(self.robot)
@@ -111,7 +111,7 @@ class ClimbScript(Script):
     # --- set-up -------------------------------------------------------------------------
     def _start(self, config: StationConfig) -> None:
         posture = start_posture(self, config)
-        self.h.station.initialize(self.h.context, posture)
+        self.harness.station.initialize(self.harness.context, posture)
         base_leg, free_leg = LEGS
         self._set_roles(base=base_leg, reaching=free_leg)
 
@@ -174,7 +174,7 @@ class ClimbScript(Script):
         returns their reading of `rail`'s X_TG (bias not removed); None (and `message`) when
         the camera sees another rail or none."""
         tip, start = self.tip(leg), self.robot.time
-        deadline = start + (frames + 2) / self.h.station.config.plant.camera.frame_rate
+        deadline = start + (frames + 2) / self.harness.station.config.plant.camera.frame_rate
         yield lambda t: len(self.camera.since(tip, start)) >= frames or t >= deadline
         seen = self.camera.since(tip, start)[-frames:]
         targets = {self.rails[f.target] for f in seen}
@@ -372,6 +372,6 @@ def run(*, params: ClimbParams | None = None, out: Path, end_time: float = 150.0
     params.check()
     params.check_steps(len(config.world.handrails))
     # The plant state, for the hardstop count (climb_report)
-    return run_experiment("climb", config, out, script=lambda h: ClimbScript(h, params),
+    return run_experiment("climb", config, out, script=lambda harness: ClimbScript(harness, params),
                           analyse=analyse, end_time=end_time, record_html=record_html,
                           extra_series=[("truth_plant_state", config.robodyn_period)])

@@ -262,7 +262,7 @@ def run(*, config: StationConfig, out, params: DrawParams | None = None,
     check_setup(config)
     period = config.robodyn_period
     return run_experiment(
-        name, config, out, script=lambda h: DrawScript(h, params), analyse=analyse,
+        name, config, out, script=lambda harness: DrawScript(harness, params), analyse=analyse,
         end_time=time_budget(config, params), record_html=record_html,
         extra_series=[("truth_plant_state", period), ("truth_pen_contact_force", period)],
         title=lambda script: f"{name}: {script.laps_done}/{params.laps} laps")

@@ -225,7 +225,7 @@ class ExperimentHarness:
 
         for s in previous:
             signal.signal(s, stop)
-        return lambda: [signal.signal(s, h) for s, h in previous.items()]
+        return lambda: [signal.signal(s, handler) for s, handler in previous.items()]
 
     def run_record(self) -> dict:
         """What summary.json says of the run itself (see the module docstring), with the

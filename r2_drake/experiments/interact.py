@@ -81,7 +81,7 @@ def run(*, config: StationConfig, out: Path, params: InteractParams | None = Non
     if config.obstacle is None:
         raise ConfigError("interact: the station config has no `obstacle` (the person)")
     return run_experiment(
-        "interact", config, out, script=lambda h: InteractScript(h, params),
+        "interact", config, out, script=lambda harness: InteractScript(harness, params),
         analyse=_analyse, end_time=params.end_time, record_html=record_html,
         extra_series=[("truth_obstacle_contact_force", params.contact_record_period)])
 

@@ -25,18 +25,18 @@ from r2_drake.experiments.harness import ExperimentHarness
 LIMIT_REACHED = 0.999  # |feedback| / limit at which the feedback counts as clipped
 
 
-def feedback_limit_excesses(h: ExperimentHarness) -> int:
-    feedback, limit = h.series("feedback_torque"), h.series("torque_limit")
+def feedback_limit_excesses(harness: ExperimentHarness) -> int:
+    feedback, limit = harness.series("feedback_torque"), harness.series("torque_limit")
     lim = limit.values
     reached = (lim > 0) & (np.abs(feedback.values) >= LIMIT_REACHED * lim)
     return int(np.count_nonzero(reached.any(axis=1)))
 
 
-def hardstop_crossings(h: ExperimentHarness, state_series: str = "truth_plant_state") -> int:
+def hardstop_crossings(harness: ExperimentHarness, state_series: str = "truth_plant_state") -> int:
     """Needs the plant state recorded as `state_series` (ExperimentHarness extra_series)."""
-    plant, state = h.station.plant, h.series(state_series).values
+    plant, state = harness.station.plant, harness.series(state_series).values
     crossings = 0
-    for name in h.series("feedback_torque").names:
+    for name in harness.series("feedback_torque").names:
         motor = plant.GetJointByName(f"{name}/motor")
         spring = plant.GetJointByName(f"{name}/spring")
         link = state[:, motor.position_start()] + state[:, spring.position_start()]
@@ -46,5 +46,5 @@ def hardstop_crossings(h: ExperimentHarness, state_series: str = "truth_plant_st
     return crossings
 
 
-def nonfinite_values(h: ExperimentHarness, keys) -> int:
-    return int(sum(np.count_nonzero(~np.isfinite(h.series(k).values)) for k in keys))
+def nonfinite_values(harness: ExperimentHarness, keys) -> int:
+    return int(sum(np.count_nonzero(~np.isfinite(harness.series(k).values)) for k in keys))

@@ -32,7 +32,7 @@ def truth_uses(source: str, kinds=(ast.ClassDef,)) -> list[str]:
                     found.append(f"line {inner.lineno}: .{inner.attr}")
                 # The World handle (self.world, harness.world), not a config's or the
                 # station's description of the world (its rails' names).
-                if inner.attr == "world" and _named(inner.value, "self", "harness", "h") \
+                if inner.attr == "world" and _named(inner.value, "self", "harness") \
                         and not _acts(inner, node):
                     found.append(f"line {inner.lineno}: .world")
             elif isinstance(inner, ast.Constant) and isinstance(inner.value, str) and \
@@ -59,7 +59,7 @@ def _acts(world: ast.Attribute, tree: ast.AST) -> bool:
 
 class ScriptsSenseOnlyTest(unittest.TestCase):
     def test_the_checker_finds_each_kind(self):
-        for line in ("self.world.frame_pose('r2/pelvis')", "self.h.world.held()",
+        for line in ("self.world.frame_pose('r2/pelvis')", "self.harness.world.held()",
                      "self.robot.read('truth_plant_state')",
                      "self.station.plant.GetFrameByName('x')",
                      "plant.get_contact_results_output_port().Eval(c)",

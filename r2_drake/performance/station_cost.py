@@ -39,7 +39,7 @@ from r2_drake.multiloop.config import load_multiloop_gains
 from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.plant.drive_index import actuator_names, drive_index
 from r2_drake.station import StationConfig, add_station, load_station_config
-from r2_drake.station.plant_side import add_plant, add_plant_side
+from r2_drake.station.plant_side import add_multibody_side, add_plant_side
 
 BENCH_CONFIG = "bench.yaml"  # the bench station (diagrams/), no experiment's config
 BENCH_VARIANTS = ("legs", "no_hands")
@@ -169,7 +169,7 @@ def _build(variant: str, case: str):
         side = add_plant_side(builder, config, actuation)
         plant, r2, welds = side.plant, side.r2, side.welds
     else:
-        bare = add_plant(builder, config, actuation)
+        bare = add_multibody_side(builder, config, actuation)
         plant, r2, welds = bare.plant, bare.r2, bare.welds
     if case == "drake":
         start = plant.CreateDefaultContext()
@@ -268,7 +268,7 @@ def bench_row(measurements: list[Measurement], num_velocities: int,
 
 def plant_size(variant: str) -> tuple[int, int]:
     """(velocities, actuators) of the variant's bench plant."""
-    plant = add_plant(DiagramBuilder(), bench_config(variant), load_actuation()).plant
+    plant = add_multibody_side(DiagramBuilder(), bench_config(variant), load_actuation()).plant
     return plant.num_velocities(), plant.num_actuators()
 
 

@@ -24,7 +24,7 @@ from r2_drake.station.config import StationConfig
 
 
 @dataclasses.dataclass(frozen=True)
-class Plant:
+class MultibodySide:
     """The multibody side alone: R2 in its world, its grasp welds, the ARGOS offload and the
     obstacle (the performance benchmark runs it without electrics)."""
 
@@ -38,10 +38,10 @@ class Plant:
 
 
 @dataclasses.dataclass(frozen=True)
-class PlantSide(Plant):
-    """`Plant` with every motor's electrics between the bridges and the actuation port, and
-    the leg grippers' end-effector cameras and grasp latch (None: no grasp target in the
-    world)."""
+class PlantSide(MultibodySide):
+    """`MultibodySide` with every motor's electrics between the bridges and the actuation
+    port, and the leg grippers' end-effector cameras and grasp latch (None: no grasp target
+    in the world)."""
 
     electrics: MotorElectrics
     camera: EndEffectorCamera | None
@@ -49,7 +49,7 @@ class PlantSide(Plant):
 
 
 def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -> PlantSide:
-    parts = add_plant(builder, config, actuation)
+    parts = add_multibody_side(builder, config, actuation)
     plant = parts.plant
     electrics = builder.AddNamedSystem(
         "motor_electrics",
@@ -61,7 +61,7 @@ def add_plant_side(builder, config: StationConfig, actuation: ActuationConfig) -
                      electrics=electrics, camera=camera, latch=latch)
 
 
-def _add_gripper_systems(builder, parts: Plant, config: StationConfig):
+def _add_gripper_systems(builder, parts: MultibodySide, config: StationConfig):
     """The leg grippers' cameras and grasp latch, (None, None) without grippers or rails."""
     plant, r2 = parts.plant, parts.r2
     tips = {tip: plant.GetBodyByName(tip, r2) for tip in GRIPPERS if plant.HasBodyNamed(tip, r2)}
@@ -84,7 +84,8 @@ def _add_gripper_systems(builder, parts: Plant, config: StationConfig):
     return camera, latch
 
 
-def add_plant(builder, config: StationConfig, actuation: ActuationConfig) -> Plant:
+def add_multibody_side(builder, config: StationConfig,
+                       actuation: ActuationConfig) -> MultibodySide:
     plant, scene_graph = AddMultibodyPlant(config.plant.multibody, builder)
     world = add_world(plant, config.world)
     robot = config.robot
@@ -113,4 +114,4 @@ def add_plant(builder, config: StationConfig, actuation: ActuationConfig) -> Pla
     # The obstacle's servo and tap; connects the offload's and the tap's spatial forces.
     obstacle = add_obstacle_drivers(builder, plant, obstacle, r2,
                                     [offload.get_spatial_forces_output_port()] if offload else [])
-    return Plant(plant, scene_graph, r2, world, welds, offload, obstacle)
+    return MultibodySide(plant, scene_graph, r2, world, welds, offload, obstacle)

@@ -10,15 +10,15 @@ from r2_drake.experiments import safety_counts
 from r2_drake.experiments.harness import Series
 from r2_drake.model.actuation import load_actuation
 from r2_drake.station.config import load_station_config
-from r2_drake.station.plant_side import add_plant
+from r2_drake.station.plant_side import add_multibody_side
 
 PAYLOAD = "robot.payload={frame: r2/pelvis, mass: 10.0, size: [0.3, 0.2, 0.2]}"
 
 
 class PayloadTest(unittest.TestCase):
     def test_payload_is_in_the_plant_and_offloaded(self):
-        sides = [add_plant(DiagramBuilder(), load_station_config("climb.yaml", o),
-                           load_actuation()) for o in ([], [PAYLOAD])]
+        sides = [add_multibody_side(DiagramBuilder(), load_station_config("climb.yaml", o),
+                                    load_actuation()) for o in ([], [PAYLOAD])]
         self.assertFalse(sides[0].plant.HasBodyNamed("r2/payload"))
         self.assertTrue(sides[1].plant.HasBodyNamed("r2/payload"))
         self.assertAlmostEqual(sides[1].offload.offload_force_n - sides[0].offload.offload_force_n,
@@ -36,8 +36,8 @@ class PayloadTest(unittest.TestCase):
 class SafetyCountsTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.plant = add_plant(DiagramBuilder(), load_station_config("climb.yaml"),
-                              load_actuation()).plant
+        cls.plant = add_multibody_side(DiagramBuilder(), load_station_config("climb.yaml"),
+                                       load_actuation()).plant
 
     def harness(self, feedback, limit, state, names):
         series = {"feedback_torque": Series(np.arange(len(feedback)), feedback, names),

@@ -98,7 +98,7 @@ def _add_inner(builder, prefix, gains, actuators, latch, series_elastic):
 
 
 def add_series_elastic_loops(builder: DiagramBuilder, gains: Sequence[SeriesElasticGains],
-                             actuators: ActuatorModel, *, prefix: str = "multiloop",
+                             actuators: ActuatorModel, *, prefix: str = "series_elastic",
                              latch: bool = False) -> SeriesElasticLoops:
     """Impedance -> torque -> velocity -> current for the joints of `gains` (one per joint)."""
     impedance = builder.AddNamedSystem(
@@ -114,7 +114,7 @@ def add_series_elastic_loops(builder: DiagramBuilder, gains: Sequence[SeriesElas
 
 
 def add_rigid_loops(builder: DiagramBuilder, gains: Sequence[RigidJointGains],
-                    actuators: ActuatorModel, *, prefix: str = "multiloop_rigid",
+                    actuators: ActuatorModel, *, prefix: str = "rigid",
                     latch: bool = False) -> RigidLoops:
     """Position -> velocity -> current for the joints of `gains` (one rate per call)."""
     position = builder.AddNamedSystem(

@@ -217,7 +217,7 @@ class Station:
         self.packet.latch(root_context)
         torque = (self.packet.value("feedforward_torque", root_context)
                   + self.packet.value("gravity_torque", root_context))
-        loops = self.chain("multiloop").loops
+        loops = self.chain("series_elastic").loops
         for loop in (loops.impedance, loops.torque):
             loop.set_initial_torque(loop.GetMyMutableContextFromRoot(root_context), torque)
         holding = self.holding_torques(root_context)

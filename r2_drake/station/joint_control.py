@@ -75,11 +75,11 @@ def add_joint_control(builder, side: PlantSide, config: StationConfig,
         by_period.setdefault(period, []).append(name)
     chains = []
     if elastic:
-        chains.append(_chain(builder, side, config, actuation, gains, "multiloop", elastic,
+        chains.append(_chain(builder, side, config, actuation, gains, "series_elastic", elastic,
                              series_elastic=True))
     for period, names in sorted(by_period.items()):
         chains.append(_chain(builder, side, config, actuation, gains,
-                             f"multiloop_{round(1.0 / period)}hz", names, series_elastic=False))
+                             f"rigid_{round(1.0 / period)}hz", names, series_elastic=False))
     order = [name for chain in chains for name in chain.joint_names]
     for chain in chains:  # each drive's plausibility check reads the voltage it applied
         applied = builder.AddNamedSystem(f"{chain.name}/applied_voltage", MatrixGain(

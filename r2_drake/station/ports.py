@@ -161,8 +161,8 @@ def export_sensing(builder, side, chains, bridge_voltage, bridge_open, config,
         if names is not None:
             columns[name] = tuple(names)
 
-    multiloop = next(chain for chain in chains if chain.series_elastic)
-    linear, impedance = multiloop.sensors.linear, multiloop.loops.impedance
+    elastic_chain = next(chain for chain in chains if chain.series_elastic)
+    linear, impedance = elastic_chain.sensors.linear, elastic_chain.loops.impedance
     export("position_measured", linear.position_measured, elastic)
     export("velocity_measured", linear.velocity_measured, elastic)
     export("torque_measured", linear.torque_measured, elastic)

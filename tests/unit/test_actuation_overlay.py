@@ -105,7 +105,7 @@ class OverlayTest(unittest.TestCase):
                 plant = station.plant
                 actuator = plant.get_joint_actuator(plant.GetJointActuatorByName(LEG).index())
                 self.assertEqual(actuator.default_rotor_inertia(), 7e-5)
-                chain = station.chain("multiloop")
+                chain = station.chain("series_elastic")
                 model = chain.actuators.rotor_inertia[chain.joint_names.index(LEG)]
                 self.assertEqual(model, controllers)
 

@@ -18,7 +18,7 @@ class TestStartAtRest(unittest.TestCase):
         angles = link_angles(plant, plant.GetMyContextFromRoot(context), station.side.r2)
         for name, angle in station.config.robot.initial_posture.items():
             self.assertAlmostEqual(angles[name], angle, places=12, msg=name)  # links kept
-        sensors = station.chain("multiloop").sensors.linear
+        sensors = station.chain("series_elastic").sensors.linear
 
         def measured(port):
             return port.Eval(port.get_system().GetMyContextFromRoot(context))

@@ -20,7 +20,7 @@ COMMANDS = {
     "interact": "interact",
     "draw": "draw",
     "climb": "climb",
-    "bench": "bench",
+    "bench": "cost_bench",
     "faults": "faults",
     "sweep": "sweep",
 }

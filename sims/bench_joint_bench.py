@@ -14,7 +14,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 
 from r2_drake.joint_bench import measurements
-from r2_drake.joint_bench.config import load_bench_config
+from r2_drake.joint_bench.config import load_joint_bench_config
 from r2_drake.joint_bench.run import TESTS, applicable_tests
 from r2_drake.joint_bench.stand import add_stand, stand_joint
 from r2_drake.model.actuation import load_actuation
@@ -39,7 +39,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--joints", nargs="+", default=list(DEFAULT_JOINTS))
     args = parser.parse_args()
-    config, actuation, gains = load_bench_config(), load_actuation(), load_multiloop_gains()
+    config, actuation, gains = load_joint_bench_config(), load_actuation(), load_multiloop_gains()
     print(f"{'joint':22s} {'test':10s} {'sim s':>7s} {'wall s':>7s} {'RTF':>7s}")
     for joint in args.joints:
         stand = stand_joint(joint, actuation=actuation)

@@ -1,6 +1,6 @@
 """The golden trace: every 5 kHz sample of a moving station, to pin the hot path's results.
 
-Two runs, both on the bench station (`diagrams/bench.yaml`, `bench_config`):
+Two runs, both on the cost bench's station (`diagrams/bench.yaml`, `cost_bench_config`):
 
 - `legs`, 0.5 s: the experiments' sensors (quantised encoders, no noise); at t = 0 RoboDyn
   is sent a 0.4 s joint goal on three joints of each leg, so the breadcrumbs, the impedance,
@@ -24,7 +24,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from r2_drake.model.actuation import load_actuation
-from r2_drake.performance.station_cost import bench_config
+from r2_drake.performance.station_cost import cost_bench_config
 from r2_drake.plant.config import SensorConfig
 from r2_drake.robodyn.kinematics.goals import JointGoal
 from r2_drake.station import add_station
@@ -76,7 +76,7 @@ def run(case: Case, robodyn_outside: bool = False) -> dict[str, np.ndarray]:
     and the actuator names of the motor_current columns. `robodyn_outside`: the station is
     built with `drive_commands: external` and RoboDyn is wired outside it (`connect_robodyn`
     onto the station's ports), as a user's own controller would be."""
-    config = bench_config(case.variant)
+    config = cost_bench_config(case.variant)
     config = dataclasses.replace(
         config, plant=dataclasses.replace(config.plant, sensors=case.sensors),
         drive_commands="external" if robodyn_outside else "robodyn")

@@ -13,7 +13,7 @@ from pathlib import Path
 from r2_drake.commands.common import add_out_argument, add_set_argument
 from r2_drake.errors import ConfigError
 from r2_drake.io.summary import format_table, summary_record, write_summary
-from r2_drake.joint_bench.config import DEFAULT_BENCH_FILE, load_bench_config
+from r2_drake.joint_bench.config import DEFAULT_JOINT_BENCH_FILE, load_joint_bench_config
 from r2_drake.joint_bench.excitation import run_excitation, write_excitation_log
 from r2_drake.joint_bench.run import TESTS, heading, run_joint_bench, summary_metrics, write_outputs
 
@@ -25,8 +25,8 @@ def configure(parser) -> None:
     parser.add_argument("--tests", default=None,
                         help=f"comma-separated subset of {','.join(TESTS)} "
                              "(default: every test that applies to the joint)")
-    parser.add_argument("--config", default=str(DEFAULT_BENCH_FILE),
-                        help="bench config YAML (schema "
+    parser.add_argument("--config", default=str(DEFAULT_JOINT_BENCH_FILE),
+                        help="joint bench config YAML (schema "
                         "r2_drake.joint_bench.config.JointBenchConfig)")
     add_set_argument(parser, "--set plant.actuation_overlay=my_drive.yaml "
                      "--set plant.sensors.seed=3")
@@ -37,7 +37,7 @@ def configure(parser) -> None:
 
 def run(args) -> int:
     tests = None if args.tests is None else [t for t in args.tests.split(",") if t]
-    config = load_bench_config(args.config, args.set)
+    config = load_joint_bench_config(args.config, args.set)
     if args.excite:
         if args.tests is not None:
             raise ConfigError("--excite runs the excitation alone; drop --tests")

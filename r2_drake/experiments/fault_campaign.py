@@ -1,7 +1,7 @@
 """The fault campaign: every fault kind on every signal of a moving leg joint and
 a moving arm joint, each against its fault-free twin.
 
-Each case is the bench's `no_hands` stanchion station (bench.yaml, `bench_config`) with one
+Each case is the cost bench's `no_hands` station (bench.yaml, `cost_bench_config`) with one
 `faults:` entry starting at FAULT_START and lasting to the end, while a joint goal moves both joints
 by GOAL_OFFSET over GOAL_SECONDS. Per case, from the plant's own state and the windings'
 true currents at every 5 kHz tick: whether the drive flagged the joint (joint_fault; for the
@@ -25,7 +25,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from r2_drake.experiments.tap_rule import TapRule, TapRuleParams
 from r2_drake.model.actuation import load_actuation
-from r2_drake.performance.station_cost import bench_config
+from r2_drake.performance.station_cost import cost_bench_config
 from r2_drake.plant.drive_index import drive_index
 from r2_drake.plant.fault_injector import SIGNALS, FaultConfig, kinds_for
 from r2_drake.station import add_station
@@ -108,7 +108,7 @@ class _Run:
 
 
 def _run(fault: FaultConfig | None) -> _Run:
-    config = dataclasses.replace(bench_config("no_hands"), faults=[fault] if fault else [])
+    config = dataclasses.replace(cost_bench_config("no_hands"), faults=[fault] if fault else [])
     builder = DiagramBuilder()
     station = add_station(builder, config)
     sender = add_command_sender(builder, station)
@@ -172,7 +172,7 @@ def run_case(fault: FaultConfig, twin: _Run) -> CaseResult:
     link = fault.signal == "command_link"
     flagged = np.flatnonzero(after & ((run.stale[j] != 0.0) if link else (run.faults[j] != 0.0)))
     if fault.signal == "load_cell":
-        seen = _tap_rule_fault(run, j, bench_config("no_hands").robodyn_period)
+        seen = _tap_rule_fault(run, j, cost_bench_config("no_hands").robodyn_period)
         flagged = np.flatnonzero(run.t >= seen) if math.isfinite(seen) else flagged[:0]
     ratio = np.abs(run.currents[j]) / run.current_limits[j]
     above, longest = 0, 0

@@ -2,7 +2,7 @@
 
 `identify_perturbed`: a drive drawn about its nominal figures (`truth.draw_truth`) is the
 plant alone (plant.actuation_overlay), excited on the bench and identified from its log.
-`calibration_payoff`: on that plant, the bench's stiffness and torque-tracking figures with
+`calibration_payoff`: on that plant, the joint bench's stiffness and torque-tracking figures with
 the controllers' model nominal, identified, and true (actuation_overlay, plant and
 controllers, under the plant's own overlay).
 """
@@ -12,7 +12,7 @@ from pathlib import Path
 
 from r2_drake.identification.run import FIGURES, Identification, identify, write_outputs
 from r2_drake.identification.truth import draw_truth, plant_figures
-from r2_drake.joint_bench.config import JointBenchConfig, load_bench_config
+from r2_drake.joint_bench.config import JointBenchConfig, load_joint_bench_config
 from r2_drake.joint_bench.excitation import run_excitation, write_excitation_log
 from r2_drake.joint_bench.run import run_joint_bench
 from r2_drake.model.actuation import load_actuation
@@ -26,7 +26,7 @@ PAYOFF_METRICS = ("stiffness_measured", "stiffness_error_pct", "torque_bandwidth
 class PerturbedDrive:
     joint: str
     seed: int
-    truth: dict  # figure -> the plant's value (friction with the bench's mismatch scale)
+    truth: dict  # figure -> the plant's value (friction with the joint bench's mismatch scale)
     plant_overlay: Path  # every figure of FIGURES, the plant alone
     true_overlay: Path  # the plant's figures as a controllers' model would hold them
     identification: Identification
@@ -38,7 +38,7 @@ def identify_perturbed(joint: str, seed: int, out_dir, *,
     """Draw, excite, identify; the logs and overlays under out_dir (created)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    config = config or load_bench_config()
+    config = config or load_joint_bench_config()
     group = load_actuation().group_of(joint)
     drawn = draw_truth(group, joint, seed)
     # every figure (damping at its nominal value), so a calibration overlaid beneath it
@@ -61,7 +61,7 @@ def identify_perturbed(joint: str, seed: int, out_dir, *,
 def calibration_payoff(drive: PerturbedDrive, *,
                        config: JointBenchConfig | None = None) -> dict[str, dict]:
     """{"nominal" | "identified" | "true": {metric: value}} of PAYOFF_TESTS on the plant."""
-    config = config or load_bench_config()
+    config = config or load_joint_bench_config()
     plant = dataclasses.replace(config.plant, actuation_overlay=str(drive.plant_overlay))
     cases = {"nominal": "", "identified": str(drive.identified_overlay),
              "true": str(drive.true_overlay)}

@@ -1,7 +1,7 @@
 """A perturbed "true drive" to identify: figures drawn about the nominal ones from a seed, and
 the accuracy each identified figure must reach (models/README.md, "Identification").
 
-The plant's friction is its overlay's times the bench's `coulomb_friction_scale` and
+The plant's friction is its overlay's times the joint bench's `coulomb_friction_scale` and
 `viscous_friction_scale` (ElectricsConfig: the plant's own friction mismatch), so
 `plant_figures` gives what the identification must find.
 """

@@ -12,7 +12,7 @@ from r2_drake.paths import DIAGRAMS_DIR
 from r2_drake.plant.config import PlantConfig
 from r2_drake.yaml_config import load_typed
 
-DEFAULT_BENCH_FILE = DIAGRAMS_DIR / "joint_bench.yaml"
+DEFAULT_JOINT_BENCH_FILE = DIAGRAMS_DIR / "joint_bench.yaml"
 
 
 @dataclasses.dataclass
@@ -107,8 +107,9 @@ class JointBenchConfig:
         within("plant.sensors", self.plant.sensors.check)
 
 
-def load_bench_config(filename=DEFAULT_BENCH_FILE, overrides=()) -> JointBenchConfig:
-    """The bench config of `filename` with each "PATH=VALUE" of `overrides` set on top."""
+def load_joint_bench_config(filename=DEFAULT_JOINT_BENCH_FILE,
+                            overrides=()) -> JointBenchConfig:
+    """The joint bench config of `filename` with each "PATH=VALUE" of `overrides` set on top."""
     if overrides:
         return load_with_overrides(JointBenchConfig, filename, overrides)
     config = load_typed(JointBenchConfig, filename=filename)

@@ -11,7 +11,7 @@ import numpy as np
 from pydrake.multibody.tree import UniformGravityFieldElement
 
 from r2_drake.joint_bench import analysis
-from r2_drake.joint_bench.config import JointBenchConfig, load_bench_config
+from r2_drake.joint_bench.config import JointBenchConfig, load_joint_bench_config
 from r2_drake.joint_bench.stand import StandJoint, stand_joint
 from r2_drake.joint_bench.stand_diagram import StandDiagram
 from r2_drake.model.actuation import ActuationConfig, ActuatorGroup, load_actuation
@@ -88,7 +88,7 @@ def configured_bench(joint: str, config: JointBenchConfig | None = None,
                      gains: MultiLoopGains | None = None) -> Bench:
     """`joint`'s stand as the bench config (default: diagrams/joint_bench.yaml) sets it: the
     plant's figures and the controllers' (they differ by plant.actuation_overlay)."""
-    config = config or load_bench_config()
+    config = config or load_joint_bench_config()
     config.check()
     truth, model = overlaid(actuation or load_actuation(), robot=config.actuation_overlay,
                             plant=config.plant.actuation_overlay,

@@ -1,7 +1,7 @@
 """What the Python systems cost: wall seconds per simulated second of the R2 station against
 its plant alone and against the same plant under Drake's own C++ controllers.
 
-Each variant runs on the bench station, `diagrams/bench.yaml` (welded on the stanchion at
+Each variant runs on the cost bench's station, `diagrams/bench.yaml` (welded on the stanchion at
 `r2/robot_base`, Earth gravity, no obstacle; `legs` at the model's default angles) and four
 diagrams are timed:
 
@@ -41,8 +41,8 @@ from r2_drake.plant.drive_index import actuator_names, drive_index
 from r2_drake.station import StationConfig, add_station, load_station_config
 from r2_drake.station.plant_side import add_multibody_side, add_plant_side
 
-BENCH_CONFIG = "bench.yaml"  # the bench station (diagrams/), no experiment's config
-BENCH_VARIANTS = ("legs", "no_hands")
+COST_BENCH_STATION = "bench.yaml"  # the cost bench's station (diagrams/), no experiment's
+COST_BENCH_VARIANTS = ("legs", "no_hands")
 CASES = ("plant", "plant_side", "station", "drake")
 SETUP = ("bench.yaml: stanchion, welded at r2/robot_base, Earth gravity, no obstacle; "
          "legs variant at the model's default angles")
@@ -70,7 +70,7 @@ class Measurement:
 
 
 @dataclasses.dataclass(frozen=True)
-class BenchRow:
+class CostBenchRow:
     """One variant's table row: (a) plant, (b) station, (c) their ratio, (d) C++ baseline."""
 
     variant: str
@@ -104,10 +104,10 @@ class ProfileEntry:
     calls: int
 
 
-def bench_config(variant: str) -> StationConfig:
-    """The bench station for `variant` (its own posture for bench.yaml's variant, else the
+def cost_bench_config(variant: str) -> StationConfig:
+    """The cost bench's station for `variant` (its own posture for bench.yaml's variant, else the
     model's default angles)."""
-    config = load_station_config(BENCH_CONFIG)
+    config = load_station_config(COST_BENCH_STATION)
     robot = config.robot
     if variant != robot.variant:
         robot = dataclasses.replace(robot, variant=variant, initial_posture={})
@@ -118,7 +118,7 @@ def _add_drake_controllers(builder, plant, config: StationConfig, actuation: Act
                            q_start: np.ndarray) -> None:
     """C++ joint PD per Multi-Loop rate group, each behind its ZOH, + held gravity comp."""
     names = actuator_names(plant)
-    drives = drive_index(plant, names, actuation, owner="bench")
+    drives = drive_index(plant, names, actuation, owner="cost bench")
     gains = load_multiloop_gains(DIAGRAMS_DIR / config.multiloop_gains)
     elastic = set(series_elastic_joint_names(plant))
     period = np.array([
@@ -158,7 +158,7 @@ def _build(variant: str, case: str):
     """(diagram, plant, root context) of `case`, at its start posture, not yet simulated."""
     if case not in CASES:
         raise ConfigError(f"case = {case!r}; allowed: {list(CASES)}")
-    config = bench_config(variant)
+    config = cost_bench_config(variant)
     actuation = load_actuation()
     builder = DiagramBuilder()
     station = None
@@ -194,7 +194,7 @@ def _build(variant: str, case: str):
 
 
 def _link_positions(plant, context, actuation) -> np.ndarray:
-    drives = drive_index(plant, actuator_names(plant), actuation, owner="bench")
+    drives = drive_index(plant, actuator_names(plant), actuation, owner="cost bench")
     return drives.link_position(plant.GetPositionsAndVelocities(
         plant.GetMyContextFromRoot(context)))
 
@@ -231,7 +231,7 @@ def measure(variant: str, case: str, sim_seconds: float) -> Measurement:
                        sum(_is_python(s) for s in leaves), drift)
 
 
-def measure_all(variants=BENCH_VARIANTS, sim_seconds: float = 0.3,
+def measure_all(variants=COST_BENCH_VARIANTS, sim_seconds: float = 0.3,
                 repeats: int = 3) -> list[Measurement]:
     """Every case of every variant, `repeats` rounds in turn (so a load change on the machine
     hits all diagrams alike); each (variant, case) keeps its fastest round."""
@@ -248,8 +248,8 @@ def measure_all(variants=BENCH_VARIANTS, sim_seconds: float = 0.3,
     return [best[(v, c)] for v in variants for c in CASES]
 
 
-def bench_row(measurements: list[Measurement], num_velocities: int,
-              num_actuators: int) -> BenchRow:
+def cost_bench_row(measurements: list[Measurement], num_velocities: int,
+                   num_actuators: int) -> CostBenchRow:
     """Combine one variant's four measurements into its table row."""
     by_case = {m.case: m.wall_per_sim_second for m in measurements}
     missing = [c for c in CASES if c not in by_case]
@@ -257,18 +257,20 @@ def bench_row(measurements: list[Measurement], num_velocities: int,
         raise ConfigError(f"measurements of cases {sorted(by_case)} for variants "
                           f"{sorted({m.variant for m in measurements})}: need {list(CASES)} "
                           "of one variant")
-    step = bench_config(measurements[0].variant).plant.multibody.time_step
+    step = cost_bench_config(measurements[0].variant).plant.multibody.time_step
     ticks_per_second = 1.0 / step
-    return BenchRow(measurements[0].variant, num_velocities, num_actuators, by_case["plant"],
-                    by_case["plant_side"], by_case["station"], by_case["drake"],
-                    by_case["station"] / by_case["plant_side"],
-                    by_case["station"] / by_case["drake"], by_case["station"] / by_case["plant"],
-                    {c: 1e6 * by_case[c] / ticks_per_second for c in CASES})
+    return CostBenchRow(measurements[0].variant, num_velocities, num_actuators,
+                        by_case["plant"], by_case["plant_side"], by_case["station"],
+                        by_case["drake"], by_case["station"] / by_case["plant_side"],
+                        by_case["station"] / by_case["drake"],
+                        by_case["station"] / by_case["plant"],
+                        {c: 1e6 * by_case[c] / ticks_per_second for c in CASES})
 
 
 def plant_size(variant: str) -> tuple[int, int]:
-    """(velocities, actuators) of the variant's bench plant."""
-    plant = add_multibody_side(DiagramBuilder(), bench_config(variant), load_actuation()).plant
+    """(velocities, actuators) of the variant's cost-bench plant."""
+    plant = add_multibody_side(DiagramBuilder(), cost_bench_config(variant),
+                               load_actuation()).plant
     return plant.num_velocities(), plant.num_actuators()
 
 
@@ -297,7 +299,7 @@ def count_crossings(variant: str, sim_seconds: float) -> Crossings:
             continue
         callbacks += sum(c[1] for key, c in callers.items()
                          if key[0] == "~" and "pydrake" in key[2])
-    ticks = sim_seconds / bench_config(variant).plant.multibody.time_step
+    ticks = sim_seconds / cost_bench_config(variant).plant.multibody.time_step
     return Crossings(variant, callbacks / ticks, evals / ticks)
 
 

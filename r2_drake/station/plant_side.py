@@ -26,7 +26,7 @@ from r2_drake.station.config import StationConfig
 @dataclasses.dataclass(frozen=True)
 class MultibodySide:
     """The multibody side alone: R2 in its world, its grasp welds, the ARGOS offload and the
-    obstacle (the performance benchmark runs it without electrics)."""
+    obstacle (the cost bench runs it without electrics)."""
 
     plant: object
     scene_graph: object

@@ -7,7 +7,7 @@ import unittest
 
 import numpy as np
 
-from r2_drake.performance.station_cost import bench_config
+from r2_drake.performance.station_cost import cost_bench_config
 from r2_drake.plant.fault_injector import FaultConfig
 from r2_drake.station import build_station
 
@@ -15,9 +15,9 @@ JOINT = "r2/left_leg/joint3"
 
 
 def run_with(*faults: FaultConfig, seconds: float = 0.15):
-    """The bench's legs station holding its posture, with `faults`; returns (station,
+    """The cost bench's legs station holding its posture, with `faults`; returns (station,
     root context) at the end."""
-    config = dataclasses.replace(bench_config("legs"), faults=list(faults))
+    config = dataclasses.replace(cost_bench_config("legs"), faults=list(faults))
     diagram, station = build_station(config)
     simulator = station.simulator(diagram)
     simulator.AdvanceTo(seconds)

@@ -1,4 +1,4 @@
-"""The bench `no_hands` station (bench.yaml: stanchion, legs hanging, Earth gravity, stiff
+"""The cost bench's `no_hands` station (bench.yaml: stanchion, legs hanging, Earth gravity, stiff
 impedance, 15 N m feedback limit, no damping cap) holding still after a small leg move must not
 limit-cycle.
 
@@ -17,7 +17,7 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from r2_drake.performance.station_cost import bench_config
+from r2_drake.performance.station_cost import cost_bench_config
 from r2_drake.station import add_station
 from r2_drake.station.command_sender import add_command_sender
 from r2_drake.station.supervisor import Supervisor
@@ -34,7 +34,7 @@ MAX_STD = 0.5  # N m, feedback torque std per joint
 class HoldStillTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        config = bench_config("no_hands")
+        config = cost_bench_config("no_hands")
         builder = DiagramBuilder()
         station = add_station(builder, config)
         sender = add_command_sender(builder, station)

@@ -4,7 +4,7 @@ on the bench with the config's sensor noise and quantisation, and identified fro
 
 The tolerances are the acceptance figures (`truth.TOLERANCE`); spring damping, which has no
 target, must lie within four of its own standard errors of the truth. And the calibration
-pays off: on a perturbed leg drive, the bench's stiffness and torque bandwidth with the
+pays off: on a perturbed leg drive, the joint bench's stiffness and torque bandwidth with the
 controllers set to the identified figures are within 5 % of those with the true figures.
 """
 
@@ -18,7 +18,7 @@ from r2_drake import cli
 from r2_drake.identification.run import FIGURES
 from r2_drake.identification.study import PAYOFF_METRICS, calibration_payoff, identify_perturbed
 from r2_drake.identification.truth import TOLERANCE, draw_truth, plant_figures
-from r2_drake.joint_bench.config import load_bench_config
+from r2_drake.joint_bench.config import load_joint_bench_config
 from r2_drake.model.actuation import load_actuation
 from r2_drake.model.actuation_overlay import write_overlay
 
@@ -30,7 +30,7 @@ class IdentifyPerturbedDrivesTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.folder = tempfile.TemporaryDirectory()
-        actuation, electrics = load_actuation(), load_bench_config().plant.electrics
+        actuation, electrics = load_actuation(), load_joint_bench_config().plant.electrics
         cls.results = {}
         for seed in SEEDS:
             for joint in JOINTS:
@@ -80,10 +80,10 @@ class IdentifyPerturbedDrivesTest(unittest.TestCase):
 
 class CalibrationPaysOffTest(unittest.TestCase):
     def test_identified_controllers_match_true_ones_within_5_pct(self):
-        # The bench's runs shortened as in test_joint_bench (each still outlasts what it
+        # The joint bench's runs shortened as in test_joint_bench (each still outlasts what it
         # measures: the torque bandwidth over 5-500 Hz, the stiffness after it settles).
-        config = dataclasses.replace(load_bench_config(), sweep_start=5.0, sweep_duration=0.6,
-                                     stiffness_hold=1.0)
+        config = dataclasses.replace(load_joint_bench_config(), sweep_start=5.0,
+                                     sweep_duration=0.6, stiffness_hold=1.0)
         with tempfile.TemporaryDirectory() as folder:
             drive = identify_perturbed(JOINTS[0], SEEDS[1], folder, config=config)
             figures = calibration_payoff(drive, config=config)

@@ -18,7 +18,7 @@ from pydrake.multibody.plant import MultibodyPlant
 
 from r2_drake import cli
 from r2_drake.joint_bench import measurements
-from r2_drake.joint_bench.config import DEFAULT_BENCH_FILE, load_bench_config
+from r2_drake.joint_bench.config import DEFAULT_JOINT_BENCH_FILE, load_joint_bench_config
 from r2_drake.joint_bench.run import METRICS, run_joint_bench, summary_metrics
 from r2_drake.joint_bench.stand import rest_angles, stand_joint
 from r2_drake.model import add_r2
@@ -28,7 +28,7 @@ from r2_drake.multiloop import load_multiloop_gains
 from r2_drake.plant.drive_index import actuator_names
 
 ACTUATION = load_actuation()
-CONFIG = load_bench_config()
+CONFIG = load_joint_bench_config()
 LEG, ARM, NECK = "r2/left_leg/joint3", "r2/left_arm/joint2", "r2/neck/joint0"
 SHOULDER, WAIST = "r2/left_arm/joint1", "r2/waist/joint0"  # groups arm_shoulder, waist
 # Simulated 8.3 s per series-elastic joint instead of 11 s, each run still longer than what
@@ -101,7 +101,7 @@ class BenchErrorTest(unittest.TestCase):
     def test_a_missed_target_makes_the_command_exit_1(self):
         # A rise-time target below one 5 kHz tick cannot be met: the run still writes its
         # files, summary.json says which target missed, and the exit status is 1.
-        text = DEFAULT_BENCH_FILE.read_text().replace(
+        text = DEFAULT_JOINT_BENCH_FILE.read_text().replace(
             "current_rise_time: 0.001", "current_rise_time: 1.0e-6")
         with tempfile.TemporaryDirectory() as out:
             config = Path(out) / "bench.yaml"

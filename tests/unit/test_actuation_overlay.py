@@ -8,7 +8,7 @@ from pathlib import Path
 from pydrake.multibody.tree import ForceElementIndex, RevoluteSpring
 
 from r2_drake.joint_bench import measurements
-from r2_drake.joint_bench.config import load_bench_config
+from r2_drake.joint_bench.config import load_joint_bench_config
 from r2_drake.joint_bench.stand import stand_joint
 from r2_drake.model.actuation import load_actuation
 from r2_drake.model.actuation_overlay import load_overlay, overlaid, write_overlay
@@ -79,7 +79,7 @@ class OverlayTest(unittest.TestCase):
     def test_bench_plant_gets_the_overlay_and_the_loops_keep_nominal(self):
         path = write_overlay(Path(self.folder.name) / "o.yaml",
                              {LEG: {"spring_stiffness": 5400.0, "rotor_inertia": 7e-5}})
-        config = load_bench_config(overrides=[f"plant.actuation_overlay={path}"])
+        config = load_joint_bench_config(overrides=[f"plant.actuation_overlay={path}"])
         truth, model = overlaid(self.actuation, plant=config.plant.actuation_overlay)
         stand = stand_joint(LEG, actuation=truth)
         bench = measurements.Bench(

@@ -23,7 +23,7 @@ from r2_drake.model.posture import set_link_angles
 from r2_drake.multiloop import ImpedanceLoop
 from r2_drake.multiloop.config import ImpedanceLoopConfig, load_multiloop_gains
 from r2_drake.paths import DIAGRAMS_DIR
-from r2_drake.performance.station_cost import bench_config
+from r2_drake.performance.station_cost import cost_bench_config
 from r2_drake.plant.config import ElectricsConfig, PlantConfig, SensorConfig
 from r2_drake.station import build_station, load_station_config
 from r2_drake.station.config import RobotConfig, StationConfig
@@ -263,7 +263,7 @@ class BadInputTest(unittest.TestCase):
                 set_link_angles(plant, context, angles)
 
     def test_fault_api(self):
-        config = dataclasses.replace(bench_config("legs"), fault_injection=True)
+        config = dataclasses.replace(cost_bench_config("legs"), fault_injection=True)
         diagram, station = build_station(config)
         robot = World(station, station.simulator(diagram).get_mutable_context())
         for args, kwargs, expected in FAULT_API:

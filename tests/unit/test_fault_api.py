@@ -1,12 +1,12 @@
 """The Python fault API: `World.inject_fault` / `clear_faults` on a running station
-(a few ms of the bench's legs station). Its bad arguments: `test_bad_inputs.FAULT_API`."""
+(a few ms of the cost bench's legs station). Its bad arguments: `test_bad_inputs.FAULT_API`."""
 
 import dataclasses
 import unittest
 
 import numpy as np
 
-from r2_drake.performance.station_cost import bench_config
+from r2_drake.performance.station_cost import cost_bench_config
 from r2_drake.station import build_station
 from r2_drake.station.world import World
 
@@ -15,7 +15,7 @@ JOINT = "r2/left_leg/joint3"
 
 def running(fault_injection=True):
     """(simulator, station, world) of the legs station, faults injectable or not."""
-    config = dataclasses.replace(bench_config("legs"), fault_injection=fault_injection)
+    config = dataclasses.replace(cost_bench_config("legs"), fault_injection=fault_injection)
     diagram, station = build_station(config)
     simulator = station.simulator(diagram)
     return simulator, station, World(station, simulator.get_mutable_context())

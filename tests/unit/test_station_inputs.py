@@ -8,14 +8,14 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from r2_drake.performance.station_cost import bench_config
+from r2_drake.performance.station_cost import cost_bench_config
 from r2_drake.station import add_station
 from r2_drake.station.drive_packet import PACKET
 
 
 def external_station():
     builder = DiagramBuilder()
-    config = dataclasses.replace(bench_config("legs"), drive_commands="external")
+    config = dataclasses.replace(cost_bench_config("legs"), drive_commands="external")
     return builder, add_station(builder, config)
 
 
@@ -23,7 +23,7 @@ class StationInputsTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         builder = DiagramBuilder()
-        cls.default = add_station(builder, bench_config("legs"))
+        cls.default = add_station(builder, cost_bench_config("legs"))
         cls.builder, cls.external = external_station()
 
     def test_the_inputs_of_each_mode(self):

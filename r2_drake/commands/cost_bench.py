@@ -1,4 +1,4 @@
-"""Time the station against its plant alone and against Drake's C++ controllers.
+"""The cost bench: time the station against its plant alone and against Drake's C++ controllers.
 
 Writes DIR/bench.json and prints wall seconds per simulated second (and us per 5 kHz tick)
 for each variant: the bare plant, the plant side (plant + motor electrics at zero voltage),
@@ -13,12 +13,12 @@ import json
 
 from r2_drake.commands.common import add_out_argument, count, nonnegative_number, positive_number
 from r2_drake.performance.station_cost import (
-    BENCH_VARIANTS,
+    COST_BENCH_VARIANTS,
     PD_BANDWIDTH,
     SETUP,
     WARMUP_STEPS,
-    BenchRow,
-    bench_row,
+    CostBenchRow,
+    cost_bench_row,
     count_crossings,
     measure_all,
     plant_size,
@@ -37,15 +37,15 @@ def configure(parser) -> None:
                         help="simulated seconds timed per diagram (default 0.3)")
     parser.add_argument("--repeats", type=count, default=3,
                         help="rounds over all diagrams; each keeps its fastest (default 3)")
-    parser.add_argument("--variants", nargs="+", default=list(BENCH_VARIANTS),
-                        choices=list(BENCH_VARIANTS), help="R2 model variants to time")
+    parser.add_argument("--variants", nargs="+", default=list(COST_BENCH_VARIANTS),
+                        choices=list(COST_BENCH_VARIANTS), help="R2 model variants to time")
     parser.add_argument("--profile-seconds", type=nonnegative_number, default=0.1,
                         help="simulated seconds of the profiled station run of the first "
                              "variant; 0: no profile (default 0.1)")
 
 
 def run(args) -> int:
-    result = bench(args.variants, args.sim_seconds, args.repeats, args.profile_seconds)
+    result = cost_bench(args.variants, args.sim_seconds, args.repeats, args.profile_seconds)
     args.out.mkdir(parents=True, exist_ok=True)
     path = args.out / "bench.json"
     path.write_text(json.dumps(result, indent=2) + "\n")
@@ -54,10 +54,10 @@ def run(args) -> int:
     return 0
 
 
-def bench(variants, sim_seconds: float, repeats: int, profile_seconds: float) -> dict:
-    """The bench as a JSON-ready dict (the schema `table` prints)."""
+def cost_bench(variants, sim_seconds: float, repeats: int, profile_seconds: float) -> dict:
+    """The cost bench as a JSON-ready dict (the schema `table` prints)."""
     measurements = measure_all(variants, sim_seconds, repeats)
-    rows = [bench_row([m for m in measurements if m.variant == v], *plant_size(v))
+    rows = [cost_bench_row([m for m in measurements if m.variant == v], *plant_size(v))
             for v in variants]
     result = {
         "setup": SETUP,
@@ -89,7 +89,7 @@ def bench(variants, sim_seconds: float, repeats: int, profile_seconds: float) ->
     return result
 
 
-def station_targets(rows: list[BenchRow]) -> list[dict]:
+def station_targets(rows: list[CostBenchRow]) -> list[dict]:
     """Each row's station / plant side ratio against its variant's target (met up to it)."""
     return [{"variant": r.variant, "metric": "station_over_plant_side",
              "value": r.station_over_plant_side,

@@ -9,20 +9,20 @@ import tempfile
 import unittest
 from pathlib import Path
 
-from r2_drake.commands import bench
-from r2_drake.performance.station_cost import CASES, BenchRow, Measurement, bench_row
+from r2_drake.commands import cost_bench
+from r2_drake.performance.station_cost import CASES, CostBenchRow, Measurement, cost_bench_row
 
 
-class BenchCommandTest(unittest.TestCase):
+class CostBenchCommandTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         parser = argparse.ArgumentParser()
-        bench.configure(parser)
+        cost_bench.configure(parser)
         with tempfile.TemporaryDirectory() as out:
             args = parser.parse_args(["--out", out, "--sim-seconds", "0.01", "--repeats", "1",
                                       "--variants", "legs", "--profile-seconds", "0.004"])
             with contextlib.redirect_stdout(io.StringIO()):
-                cls.rc = bench.run(args)
+                cls.rc = cost_bench.run(args)
             cls.result = json.loads((Path(out) / "bench.json").read_text())
 
     def test_rows(self):
@@ -76,24 +76,24 @@ class BenchCommandTest(unittest.TestCase):
         self.assertTrue(any(e["name"].startswith("r2_drake/") for e in profile["by_file"]))
 
 
-class BenchRowTest(unittest.TestCase):
+class CostBenchRowTest(unittest.TestCase):
     def test_target_met_up_to_its_value(self):
-        rows = [BenchRow(v, 34, 16, 1.0, 1.0, ratio, 1.0, ratio, 1.0, 1.0, {})
+        rows = [CostBenchRow(v, 34, 16, 1.0, 1.0, ratio, 1.0, ratio, 1.0, 1.0, {})
                 for v, ratio in (("legs", 2.2), ("no_hands", 1.81))]
         self.assertEqual([(t["variant"], t["value"], t["target"], t["met"])
-                          for t in bench.station_targets(rows)],
+                          for t in cost_bench.station_targets(rows)],
                          [("legs", 2.2, 2.2, True), ("no_hands", 1.81, 1.8, False)])
 
     def test_missing_case_refused(self):
         m = Measurement("legs", "plant", 0.1, 0.2, 0.0, 2, 0, 0.0)
         with self.assertRaisesRegex(ValueError, "need"):
-            bench_row([m], 34, 16)
+            cost_bench_row([m], 34, 16)
 
     def test_ratios(self):
         ms = [Measurement("legs", case, 0.5, wall, 0.0, 2, 0, 0.0)
               for case, wall in zip(CASES, (1.0, 2.0, 8.0, 1.0), strict=True)]
-        self.assertEqual(bench_row(ms, 34, 16),
-                         BenchRow("legs", 34, 16, 2.0, 4.0, 16.0, 2.0, 4.0, 8.0, 8.0,
+        self.assertEqual(cost_bench_row(ms, 34, 16),
+                         CostBenchRow("legs", 34, 16, 2.0, 4.0, 16.0, 2.0, 4.0, 8.0, 8.0,
                                   {"plant": 400.0, "plant_side": 800.0, "station": 3200.0,
                                    "drake": 400.0}))
 

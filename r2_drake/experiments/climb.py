@@ -27,7 +27,7 @@ The floating robot, offloaded at its ARGOS support, starts with its left gripper
 The script decides from what R2 senses only: the camera, the joint sensors, the grip's
 switch. Where it plans in the world, it uses its estimate of its base (`base_pose`: the start
 rail's place on the map, then at every base switch the old estimate carried through the
-kinematics of the measured joint angles); the truth measures the run (`climb_report`).
+kinematics of the measured joint angles); the truth measures the run (`climb_analysis`).
 
 Both legs stiff (wn 20, zeta 1.2), base strong (100 N m) and reaching leg weak (20 N m), the
 impedance integrators on (diagrams/multiloop_gains.yaml): the paper's settings.
@@ -40,8 +40,8 @@ import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from r2_drake.experiments.camera_frames import CameraFrames
+from r2_drake.experiments.climb_analysis import analyse
 from r2_drake.experiments.climb_params import LEGS, ClimbParams
-from r2_drake.experiments.climb_report import analyse
 from r2_drake.experiments.climb_start import pelvis_target, start_posture
 from r2_drake.experiments.experiment import Result, Script, run_experiment
 from r2_drake.experiments.harness import ExperimentHarness
@@ -371,7 +371,7 @@ def run(*, params: ClimbParams | None = None, out: Path, end_time: float = 150.0
     config = config or load_station_config(params.station)
     params.check()
     params.check_steps(len(config.world.handrails))
-    # The plant state, for the hardstop count (climb_report)
+    # The plant state, for the hardstop count (climb_analysis)
     return run_experiment("climb", config, out, script=lambda harness: ClimbScript(harness, params),
                           analyse=analyse, end_time=end_time, record_html=record_html,
                           extra_series=[("truth_plant_state", config.robodyn_period)])

@@ -44,6 +44,16 @@ trajectory_manager:
   a_max_linear: 0.5         # m/s^2
   v_max_quaternion: 0.25
   a_max_quaternion: 0.5
+  ik:
+    # rad: the legs' ankle pitch (joint5) planned 0.4 rad or more from 0, where the ankle's
+    # two rolls (joint4, joint6) align. Near there those rolls, each damped and stiffened for
+    # the whole robot it carries (M_jj, equation (2)), counter-rotate moving only the ankle's
+    # links, and that mode oscillates: on a run that turns, the base leg's joint5 passed
+    # 0.29 rad on the way to 0.2 and a 170 Hz oscillation grew to the feedback limit on both
+    # legs in 0.1 s (measured); kept at 0.4 and at 0.6 every target was met.
+    planning_limits:
+      r2/left_leg/joint5: [0.4, 2.68781]
+      r2/right_leg/joint5: [0.4, 2.68781]
 inverse_dynamics:
   # ARGOS carries the weight through the centre of mass: gravity torques of the model rooted
   # at the body (r2_drake.robodyn.dynamics.inverse_dynamics, "Offloaded robot").

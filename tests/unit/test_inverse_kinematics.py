@@ -160,6 +160,58 @@ class TestLegsAtRobotBase(unittest.TestCase):
         self.assertAlmostEqual(result.position_residual, np.max(np.abs(reachable - target)),
                                places=9)
 
+    def test_planning_limits_keep_the_plan_out_of_a_range(self):
+        """A tip pose the leg reaches with its ankle pitch at 0.2 rad (the model allows it)
+        is planned, from a seed at 0.6, with the pitch at its planning limit of 0.4 (the
+        leg's seventh joint takes up the difference)."""
+        f = self.f
+        ankle = f.names.index("r2/left_leg/joint5")
+        q, _ = f.random_pose(np.random.default_rng(4), leg_joint_names("left"))
+        q[ankle] = 0.2
+        target = f.ik.frame_pose(q, LEFT_TIP)
+        seed = q.copy()
+        seed[ankle] = 0.6
+        limited = InverseKinematics(f.plant, f.names, IkParams(
+            planning_limits={"r2/left_leg/joint5": [0.4, f.upper[ankle]]}))
+        # Commands keep the model's range.
+        np.testing.assert_array_equal(limited.position_limits()[0], f.lower)
+        nodes = [IkNode(LEFT_TIP, target)]
+        free = leg_joint_names("left")
+        plain, planned = f.ik.solve(seed, nodes, free), limited.solve(seed, nodes, free)
+        self.assertTrue(planned.converged, planned)
+        self.assertGreaterEqual(planned.q[ankle], 0.4)
+        self.assertLess(planned.q[ankle], 0.41)
+        # Without them the same solve ends below 0.4: the limit made the difference.
+        self.assertTrue(plain.converged)
+        self.assertLess(plain.q[ankle], 0.4)
+
+    def test_a_seed_outside_its_planning_range_does_not_jump(self):
+        """A tracker starting with the ankle pitch at 0.2 (outside [0.4, ...]) keeps it there
+        when the target needs no ankle motion: the planning range is widened to the seed,
+        never the seed moved into it."""
+        f = self.f
+        ankle = f.names.index("r2/left_leg/joint5")
+        q, _ = f.random_pose(np.random.default_rng(4), leg_joint_names("left"))
+        q[ankle] = 0.2
+        limited = InverseKinematics(f.plant, f.names, IkParams(
+            planning_limits={"r2/left_leg/joint5": [0.4, f.upper[ankle]]}))
+        result = limited.solve(q, [IkNode(LEFT_TIP, f.ik.frame_pose(q, LEFT_TIP))],
+                               leg_joint_names("left"))
+        self.assertTrue(result.converged)
+        self.assertEqual(result.iterations, 0)
+        self.assertEqual(result.q[ankle], 0.2)
+
+    def test_bad_planning_limits_name_the_joint(self):
+        f = self.f
+        ankle = f.names.index("r2/left_leg/joint5")
+        for limits, message in (
+                ({"r2/nope": [0.0, 1.0]}, r"planning_limits\['r2/nope'\]: not a joint"),
+                ({"r2/left_leg/joint5": [f.lower[ankle] - 0.1, 1.0]}, "outside the joint's range"),
+                ({"r2/left_leg/joint5": [1.0, 0.5]}, "lower < upper"),
+                ({"r2/left_leg/joint5": [0.5]}, r"expected \[lower, upper\]")):
+            with self.subTest(limits=limits), self.assertRaisesRegex(ValueError, message):
+                InverseKinematics(f.plant, f.names, IkParams(planning_limits=limits))
+
     def test_bad_parameters(self):
         with self.assertRaisesRegex(ValueError, "max_iterations"):
             InverseKinematics(self.f.plant, self.f.names, IkParams(max_iterations=0))

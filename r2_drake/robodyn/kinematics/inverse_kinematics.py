@@ -17,8 +17,11 @@ Jr^-1 is SO(3)'s inverse right Jacobian, so a large ignored rotation does not be
 step. Only the free joints' columns are used; the others keep their seed values. Joint limits: a
 joint on a limit that the step would push further out loses its column and the step is
 recomputed for the others; each iterate is projected onto the limits (clipped), so every
-iterate lies within them. The step is capped at `max_step` (rad) and halved along the
-projected path while the residual does not decrease.
+iterate lies within them. The limits are the model's, narrowed where `planning_limits` says
+(a singular posture kept at a distance: a plan never ends nearer to it than the margin); a
+joint the seed has outside its planning range may stay there but is not moved further out,
+so a tracker starting there does not jump. The step is capped at `max_step` (rad) and
+halved along the projected path while the residual does not decrease.
 
 Restarts: Newton from a seed far from the target can stall in a local minimum of the
 residual (a joint limit, a straight knee, an elbow on the wrong side): from a fixed rest
@@ -60,9 +63,16 @@ class IkParams:
     max_step: float = 0.5  # rad, largest joint change per iteration
     restarts: int = 40  # attempts from other seeds when the seed's does not converge (count)
     restart_iterations: int = 50  # iteration cap of each restart (count)
+    # rad, by joint name: [lower, upper] within the model's range for the postures IK plans
+    # ({}: the model's range everywhere). Commands may still use the model's whole range.
+    planning_limits: dict[str, list[float]] = dataclasses.field(default_factory=dict)
 
     def check(self) -> None:
         """ConfigError naming the field."""
+        for name, bounds in self.planning_limits.items():
+            if len(bounds) != 2 or not all(np.isfinite(bounds)) or not bounds[0] < bounds[1]:
+                raise ConfigError(f"planning_limits[{name!r}] = {bounds}; expected [lower, "
+                                  "upper] (rad), finite, lower < upper")
         for field in ("position_tolerance", "rotation_tolerance", "damping", "max_step"):
             require_positive(field, getattr(self, field))
         if not isinstance(self.max_iterations, int) or self.max_iterations < 1:
@@ -156,7 +166,28 @@ class InverseKinematics:
         self._v_index = np.array([j.velocity_start() for j in joints], dtype=int)
         self._lower = np.array([j.position_lower_limits()[0] for j in joints])
         self._upper = np.array([j.position_upper_limits()[0] for j in joints])
+        self._plan_lower, self._plan_upper = self._planning_limits(params.planning_limits)
         self._q_plant = plant.GetPositions(self._context).copy()
+
+    def _planning_limits(self, limits: dict[str, list[float]]):
+        """(lower, upper): the model's limits narrowed by `limits`; ConfigError naming a
+        joint that is not an IK joint or a range outside the model's."""
+        lower, upper = self._lower.copy(), self._upper.copy()
+        for name, (low, high) in limits.items():
+            if name not in self._names:
+                raise ConfigError(f"planning_limits[{name!r}]: not a joint of the model; "
+                                  f"allowed: {list(self._names)}")
+            i = self._names.index(name)
+            if low < lower[i] or high > upper[i]:
+                raise ConfigError(f"planning_limits[{name!r}] = {[low, high]} rad: outside "
+                                  f"the joint's range [{lower[i]:.6g}, {upper[i]:.6g}] rad")
+            lower[i], upper[i] = low, high
+        return lower, upper
+
+    def _limits_from(self, seed: np.ndarray):
+        """(lower, upper) of one Newton run from `seed` (within the model's limits): the
+        planning limits, widened to the seed where it lies outside them."""
+        return np.minimum(self._plan_lower, seed), np.maximum(self._plan_upper, seed)
 
     def joint_names(self) -> tuple[str, ...]:
         return self._names
@@ -255,13 +286,14 @@ class InverseKinematics:
         pos = float(np.max(np.abs(r[~rotation]), initial=0.0))
         return pos, rot
 
-    def _step(self, q, A, r, columns):
+    def _step(self, q, A, r, columns, limits):
         """The capped pseudo-inverse step; a joint on a limit that the step would push
         further out loses its column and the step is recomputed for the others."""
+        lower, upper = limits
         dq = np.zeros(q.size)
         active = np.ones(columns.size, dtype=bool)
-        at_lower = q[columns] <= self._lower[columns]
-        at_upper = q[columns] >= self._upper[columns]
+        at_lower = q[columns] <= lower[columns]
+        at_upper = q[columns] >= upper[columns]
         while active.any():
             step = np.zeros(columns.size)
             step[active] = self.damped_pinv_solve(A[:, active], r)
@@ -288,8 +320,8 @@ class InverseKinematics:
         q_seed = np.clip(np.asarray(q_seed, dtype=float), self._lower, self._upper)
         first = result = self._newton(q_seed, nodes, columns, self._params.max_iterations)
         iterations, k = first.iterations, 0
-        lower = np.maximum(self._lower[columns], -np.pi)
-        upper = np.minimum(self._upper[columns], np.pi)
+        lower = np.maximum(self._plan_lower[columns], -np.pi)
+        upper = np.minimum(self._plan_upper[columns], np.pi)
         while not result.converged and k < restarts:
             k += 1
             seed = q_seed.copy()
@@ -302,6 +334,7 @@ class InverseKinematics:
     def _newton(self, q, nodes, columns, max_iterations) -> IkResult:
         """The damped Newton iteration from q (within the limits) on the free `columns`."""
         p = self._params
+        limits = self._limits_from(q)
         self.set_positions(q)
         r, A, rotation = self.node_rows(nodes, columns)
         iterations = 0
@@ -311,10 +344,10 @@ class InverseKinematics:
             if converged or iterations >= max_iterations:
                 break
             iterations += 1
-            dq = self._step(q, A, r, columns)
+            dq = self._step(q, A, r, columns, limits)
             cost = r @ r
             for _ in range(_MAX_HALVINGS):
-                q_new = np.clip(q + dq, self._lower, self._upper)  # the projected path
+                q_new = np.clip(q + dq, *limits)  # the projected path
                 self.set_positions(q_new)
                 r_new, A_new, _ = self.node_rows(nodes, columns)
                 if r_new @ r_new < cost:
@@ -325,5 +358,5 @@ class InverseKinematics:
             q = q_new
             r, A = r_new, A_new
         at_limit = [self._names[i] for i in columns
-                    if q[i] <= self._lower[i] or q[i] >= self._upper[i]]
+                    if q[i] <= limits[0][i] or q[i] >= limits[1][i]]
         return IkResult(q, converged, iterations, pos, rot, tuple(at_limit))

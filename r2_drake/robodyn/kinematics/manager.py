@@ -94,8 +94,11 @@ class TrajectoryManager(LeafSystem):
         rates = {}
         for field in ("v_max", "a_max", "release_v_max", "release_a_max"):
             rates[field] = require_positive(field, per_joint(field, getattr(params, field), n))
-        self._iks = [InverseKinematics(models.rooted(i).plant, names, params.ik)
-                     for i in range(len(models.bases()))]
+        try:  # the planning limits' joint names are checked on the model
+            self._iks = [InverseKinematics(models.rooted(i).plant, names, params.ik)
+                         for i in range(len(models.bases()))]
+        except ConfigError as error:
+            raise ConfigError(f"trajectory_manager.ik.{error}") from error
         lower, upper = self._iks[0].position_limits()
         self._spec = CommandSpec(
             names, lower, upper,

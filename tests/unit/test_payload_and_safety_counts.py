@@ -55,7 +55,7 @@ class SafetyCountsTest(unittest.TestCase):
         state[:, motor.position_start()] = upper  # motor at its stop
         state[:, spring.position_start()] = [0.0, 0.01, 0.0, 0.02, 0.02]  # link beyond twice
         harness = self.harness(np.array([[1.0], [20.0], [-19.99], [5.0], [np.nan]]),
-                         np.full((5, 1), 20.0), state, (joint,))
+                               np.full((5, 1), 20.0), state, (joint,))
         self.assertEqual(safety_counts.hardstop_crossings(harness), 2)
         self.assertEqual(safety_counts.feedback_limit_excesses(harness), 2)
         self.assertEqual(safety_counts.nonfinite_values(harness, ["feedback_torque"]), 1)

@@ -2,7 +2,8 @@
 its plant alone and against the same plant under Drake's own C++ controllers.
 
 Each variant runs on the cost bench's station, `diagrams/bench.yaml` (welded on the stanchion at
-`r2/robot_base`, Earth gravity, no obstacle; `legs` at the model's default angles) and four
+`r2/robot_base`, Earth gravity, no obstacle; `legs` at the model's default angles, the variants
+with arms in its posture, `cost_bench_config`) and four
 diagrams are timed:
 
 - `plant`: the bare series-elastic plant (SAP, 5 kHz), zero actuation.
@@ -42,10 +43,10 @@ from r2_drake.station import StationConfig, add_station, load_station_config
 from r2_drake.station.plant_side import add_multibody_side, add_plant_side
 
 COST_BENCH_STATION = "bench.yaml"  # the cost bench's station (diagrams/), no experiment's
-COST_BENCH_VARIANTS = ("legs", "no_hands")
+COST_BENCH_VARIANTS = ("legs", "no_hands", "full")  # 16, 34 and 58 actuators
 CASES = ("plant", "plant_side", "station", "drake")
 SETUP = ("bench.yaml: stanchion, welded at r2/robot_base, Earth gravity, no obstacle; "
-         "legs variant at the model's default angles")
+         "legs variant at the model's default angles, full in bench.yaml's posture")
 WARMUP_STEPS = 10  # plant steps run before the clock starts
 PD_BANDWIDTH = 100.0  # rad/s, the baseline PD's natural frequency on the reflected rotor
 PD_DAMPING_RATIO = 1.0
@@ -105,12 +106,15 @@ class ProfileEntry:
 
 
 def cost_bench_config(variant: str) -> StationConfig:
-    """The cost bench's station for `variant` (its own posture for bench.yaml's variant, else the
-    model's default angles)."""
+    """The cost bench's station for `variant`: bench.yaml's posture (the arms down, elbows
+    bent) on the variants with arms, the model's default angles on `legs`. `full` at its
+    default angles holds its arms out level, which its elbow drives cannot under Earth gravity
+    with the hands on (over-current trips within 0.02 s, measured)."""
     config = load_station_config(COST_BENCH_STATION)
     robot = config.robot
     if variant != robot.variant:
-        robot = dataclasses.replace(robot, variant=variant, initial_posture={})
+        robot = dataclasses.replace(robot, variant=variant, initial_posture={} if
+                                    variant == "legs" else robot.initial_posture)
     return dataclasses.replace(config, name=f"bench_{variant}", robot=robot)
 
 

@@ -45,6 +45,12 @@ trajectory_manager:
   v_max_quaternion: 0.25
   a_max_quaternion: 0.5
   ik:
+    # rad: every planned joint kept 0.05 rad inside its range. The drives' virtual hardstop
+    # stops a leg motor 0.02 rad short of the range's end; a base leg's roll planned at its
+    # end (+pi) on a run turning right pushed 60 N m against that stop for 10 s, its torque
+    # loop's integral wound up and held the joint there once it became the reaching leg
+    # (80 excesses, the reach refused; measured).
+    limit_margin: 0.05
     # rad: the legs' ankle pitch (joint5) planned 0.4 rad or more from 0, where the ankle's
     # two rolls (joint4, joint6) align. Near there those rolls, each damped and stiffened for
     # the whole robot it carries (M_jj, equation (2)), counter-rotate moving only the ankle's

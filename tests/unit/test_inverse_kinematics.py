@@ -201,6 +201,22 @@ class TestLegsAtRobotBase(unittest.TestCase):
         self.assertEqual(result.iterations, 0)
         self.assertEqual(result.q[ankle], 0.2)
 
+    def test_limit_margin_keeps_every_joint_inside_its_range(self):
+        """The knee pushed past its upper limit stops `limit_margin` short of it (the same
+        solve without the margin stops on the limit: the test above)."""
+        f = self.f
+        knee = f.names.index("r2/left_leg/joint3")
+        q, _ = f.random_pose(np.random.default_rng(4), leg_joint_names("left"))
+        q[knee] = f.upper[knee] + 0.2
+        target = RigidTransform(f.ik.frame_pose(q, LEFT_TIP).translation())
+        seed = q.copy()
+        seed[knee] = f.upper[knee] - 0.3
+        kept = InverseKinematics(f.plant, f.names, IkParams(limit_margin=0.05))
+        result = kept.solve(seed, [IkNode(LEFT_TIP, target, ("x", "y", "z"))],
+                            ["r2/left_leg/joint3"])
+        self.assertAlmostEqual(result.q[knee], f.upper[knee] - 0.05, places=12)
+        self.assertEqual(result.joints_at_limit, ("r2/left_leg/joint3",))
+
     def test_bad_planning_limits_name_the_joint(self):
         f = self.f
         ankle = f.names.index("r2/left_leg/joint5")
@@ -211,6 +227,10 @@ class TestLegsAtRobotBase(unittest.TestCase):
                 ({"r2/left_leg/joint5": [0.5]}, r"expected \[lower, upper\]")):
             with self.subTest(limits=limits), self.assertRaisesRegex(ValueError, message):
                 InverseKinematics(f.plant, f.names, IkParams(planning_limits=limits))
+        with self.assertRaisesRegex(ValueError, r"limit_margin = -0\.1; allowed"):
+            InverseKinematics(f.plant, f.names, IkParams(limit_margin=-0.1))
+        with self.assertRaisesRegex(ValueError, r"limit_margin = 4 rad leaves r2/\S+ no range"):
+            InverseKinematics(f.plant, f.names, IkParams(limit_margin=4))
 
     def test_bad_parameters(self):
         with self.assertRaisesRegex(ValueError, "max_iterations"):

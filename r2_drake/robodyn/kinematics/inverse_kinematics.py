@@ -17,11 +17,11 @@ Jr^-1 is SO(3)'s inverse right Jacobian, so a large ignored rotation does not be
 step. Only the free joints' columns are used; the others keep their seed values. Joint limits: a
 joint on a limit that the step would push further out loses its column and the step is
 recomputed for the others; each iterate is projected onto the limits (clipped), so every
-iterate lies within them. The limits are the model's, narrowed where `planning_limits` says
-(a singular posture kept at a distance: a plan never ends nearer to it than the margin); a
-joint the seed has outside its planning range may stay there but is not moved further out,
-so a tracker starting there does not jump. The step is capped at `max_step` (rad) and
-halved along the projected path while the residual does not decrease.
+iterate lies within them. The limits are the model's less `limit_margin`, or a joint's own
+range in `planning_limits` (a singular posture kept at a distance: a plan never ends nearer
+to it than the margin); a joint the seed has outside its planning range may stay there but
+is not moved further out, so a tracker starting there does not jump. The step is capped at
+`max_step` (rad) and halved along the projected path while the residual does not decrease.
 
 Restarts: Newton from a seed far from the target can stall in a local minimum of the
 residual (a joint limit, a straight knee, an elbow on the wrong side): from a fixed rest
@@ -63,12 +63,18 @@ class IkParams:
     max_step: float = 0.5  # rad, largest joint change per iteration
     restarts: int = 40  # attempts from other seeds when the seed's does not converge (count)
     restart_iterations: int = 50  # iteration cap of each restart (count)
-    # rad, by joint name: [lower, upper] within the model's range for the postures IK plans
-    # ({}: the model's range everywhere). Commands may still use the model's whole range.
+    # rad: planned postures kept this far inside every joint's range (0: up to its ends). A
+    # drive's virtual hardstop stops its motor short of the range's ends (`hardstop_margin`),
+    # so a posture planned at an end is one the joint never reaches.
+    limit_margin: float = 0.0
+    # rad, by joint name: [lower, upper] within the model's range for the postures IK plans,
+    # in place of the range less `limit_margin`. Commands may still use the whole range.
     planning_limits: dict[str, list[float]] = dataclasses.field(default_factory=dict)
 
     def check(self) -> None:
         """ConfigError naming the field."""
+        if not (np.isfinite(self.limit_margin) and self.limit_margin >= 0.0):
+            raise ConfigError(f"limit_margin = {self.limit_margin}; allowed: finite, >= 0 (rad)")
         for name, bounds in self.planning_limits.items():
             if len(bounds) != 2 or not all(np.isfinite(bounds)) or not bounds[0] < bounds[1]:
                 raise ConfigError(f"planning_limits[{name!r}] = {bounds}; expected [lower, "
@@ -166,21 +172,28 @@ class InverseKinematics:
         self._v_index = np.array([j.velocity_start() for j in joints], dtype=int)
         self._lower = np.array([j.position_lower_limits()[0] for j in joints])
         self._upper = np.array([j.position_upper_limits()[0] for j in joints])
-        self._plan_lower, self._plan_upper = self._planning_limits(params.planning_limits)
+        self._plan_lower, self._plan_upper = self._planning_limits(params)
         self._q_plant = plant.GetPositions(self._context).copy()
 
-    def _planning_limits(self, limits: dict[str, list[float]]):
-        """(lower, upper): the model's limits narrowed by `limits`; ConfigError naming a
-        joint that is not an IK joint or a range outside the model's."""
-        lower, upper = self._lower.copy(), self._upper.copy()
-        for name, (low, high) in limits.items():
+    def _planning_limits(self, params: IkParams):
+        """(lower, upper): the model's limits less `limit_margin`, narrowed by
+        `planning_limits`; ConfigError naming a joint that is not an IK joint, a range
+        outside the model's or a margin that leaves a joint no range."""
+        margin = params.limit_margin
+        narrow = self._upper - self._lower <= 2.0 * margin
+        if narrow.any():
+            name = self._names[int(np.flatnonzero(narrow)[0])]
+            raise ConfigError(f"limit_margin = {margin} rad leaves {name} no range")
+        lower, upper = self._lower + margin, self._upper - margin
+        for name, (low, high) in params.planning_limits.items():
             if name not in self._names:
                 raise ConfigError(f"planning_limits[{name!r}]: not a joint of the model; "
                                   f"allowed: {list(self._names)}")
             i = self._names.index(name)
-            if low < lower[i] or high > upper[i]:
+            if low < self._lower[i] or high > self._upper[i]:
                 raise ConfigError(f"planning_limits[{name!r}] = {[low, high]} rad: outside "
-                                  f"the joint's range [{lower[i]:.6g}, {upper[i]:.6g}] rad")
+                                  f"the joint's range [{self._lower[i]:.6g}, "
+                                  f"{self._upper[i]:.6g}] rad")
             lower[i], upper[i] = low, high
         return lower, upper
 

@@ -17,9 +17,11 @@ demo: $(STAMP)
 	  echo "make demo: the climb ran and wrote out/; SOME TARGETS MISSED (see the table)"; \
 	  [ $$status -eq 1 ]; }
 
+# The test classes in parallel processes, one a core (each class's setUpClass runs once, in
+# its process); the closing lines are unittest's ("Ran N tests", then OK or FAILED).
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
-	$(VENV)/bin/python -m unittest discover -s tests -t . -v
+	$(VENV)/bin/unittest-parallel -s tests -t . --level class -v
 
 # Day-to-day: the unit tier only (component tests and short runs, no experiment).
 test-unit: $(STAMP)

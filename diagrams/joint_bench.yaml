@@ -22,7 +22,7 @@ plant:
 targets:
   current_rise_time: 0.001        # s
   current_overshoot_pct: 10.0     # %
-  friction_feedforward_error_ratio: 0.5   # velocity rms error with / without friction ff
+  friction_error_ratio: 0.5       # friction's part of the velocity error, with / without friction ff
 settle: 0.3
 current_step_fraction: 0.25
 current_window: 0.01

@@ -1,5 +1,7 @@
 """Reading the bench's metrics off sampled responses (plain numpy, no simulation)."""
 
+import math
+
 import numpy as np
 
 
@@ -26,6 +28,21 @@ def step_metrics(t, y, start, final) -> tuple[float, float]:
 
 def rms(x) -> float:
     return float(np.sqrt(np.mean(np.square(x))))
+
+
+def excess_rms(total: float, floor: float) -> float:
+    """The rms part of `total` that `floor` (an uncorrelated error both runs share) does not
+    explain, sqrt(total^2 - floor^2); 0 when total is at or below the floor (none
+    measurable), never NaN."""
+    return float(np.sqrt(max(total * total - floor * floor, 0.0)))
+
+
+def part_ratio(part: float, whole: float) -> float:
+    """part / whole for rms parts >= 0: 0 when both are 0 (nothing to remove, nothing left),
+    infinite when only `whole` is 0 (an error where there was none: a target fails)."""
+    if whole > 0.0:
+        return part / whole
+    return 0.0 if part == 0.0 else math.inf
 
 
 def damping_ratio_from_overshoot(overshoot_pct: float) -> float:

@@ -19,9 +19,9 @@ DEFAULT_BENCH_FILE = DIAGRAMS_DIR / "joint_bench.yaml"
 class BenchTargets:
     current_rise_time: float = 0.001  # s, 10-90 % of a current step
     current_overshoot_pct: float = 10.0  # % of the step
-    # velocity rms error with / without the friction feedforward: the feedforward at least
-    # halves the error the motor's friction leaves
-    friction_feedforward_error_ratio: float = 0.5
+    # the friction-caused part of the velocity rms error (over the plant without friction)
+    # with / without the friction feedforward: the feedforward removes at least half of it
+    friction_error_ratio: float = 0.5
 
 
 @dataclasses.dataclass

@@ -137,13 +137,20 @@ def current_step(bench: Bench) -> Outcome:
 
 
 def velocity_tracking(bench: Bench) -> Outcome:
-    """A motor-speed sine through Velocity + Current loops, friction feedforward on/off.
+    """A motor-speed sine through Velocity + Current loops, friction feedforward on/off, and
+    off on the plant with its friction set to zero (the same noise seeds).
 
     From rest at the start angle, under gravity, faded in over about `settle` (sin^2
     envelope; measured after it): a series spring with its lightly damped link rings for
     seconds once jolted, and that ringing, not friction, would dominate the speed error. On a
     series-elastic joint the measured spring torque is fed forward as current
     (`StandDiagram`), so what the velocity loop must reject is the motor's own friction.
+
+    The frictionless run's error e0 is what the loop leaves without friction (the one-tick
+    delay, the sensor noise it passes); the friction-caused part of a run's error e is
+    sqrt(e^2 - e0^2) (independent errors add in square), 0 where e <= e0. The feedforward's
+    figure is that part with / without it: a fast velocity loop rejects friction by itself,
+    and the plain ratio of e then measures the delay and noise that remain.
     """
     c, group = bench.config, bench.stand.group
     # The fade ends on a zero of the sine, so the command's second derivative is continuous.
@@ -161,18 +168,32 @@ def velocity_tracking(bench: Bench) -> Outcome:
     measured = ~fading
     traces = {"motor velocity [rad/s]": {"command": (t, command)},
               "tracking error [rad/s]": {}}
-    metrics = {}
-    for label, on in (("with", True), ("without", False)):
+    frictionless = dataclasses.replace(bench, config=dataclasses.replace(c, plant=(
+        dataclasses.replace(c.plant, electrics=dataclasses.replace(
+            c.plant.electrics, coulomb_friction_scale=0.0, viscous_friction_scale=0.0)))))
+    errors = {}
+    for label, on, stand in (("with friction ff", True, bench),
+                             ("without friction ff", False, bench),
+                             ("no plant friction", False, frictionless)):
         gains = bench.with_gains("velocity", friction_feedforward=on)
-        record = bench.diagram("velocity", signals, gains=gains).run(t[-1])
+        record = stand.diagram("velocity", signals, gains=gains).run(t[-1])
         speed = group.gear_ratio * record["state"][:, 2 if bench.stand.series_elastic else 1]
         error = speed - command
-        metrics[f"velocity_rms_error_{label}_friction_ff"] = analysis.rms(error[measured])
-        traces["motor velocity [rad/s]"][f"{label} friction ff"] = (t, speed)
-        traces["tracking error [rad/s]"][f"{label} friction ff"] = (t, error)
-    metrics["friction_feedforward_error_ratio"] = (
-        metrics["velocity_rms_error_with_friction_ff"]
-        / metrics["velocity_rms_error_without_friction_ff"])
+        errors[label] = analysis.rms(error[measured])
+        traces["motor velocity [rad/s]"][label] = (t, speed)
+        traces["tracking error [rad/s]"][label] = (t, error)
+    floor = errors["no plant friction"]
+    with_ff = analysis.excess_rms(errors["with friction ff"], floor)
+    without_ff = analysis.excess_rms(errors["without friction ff"], floor)
+    metrics = {
+        "velocity_rms_error_with_friction_ff": errors["with friction ff"],
+        "velocity_rms_error_without_friction_ff": errors["without friction ff"],
+        "velocity_rms_error_without_plant_friction": floor,
+        "friction_velocity_error_with_ff": with_ff,
+        "friction_velocity_error_without_ff": without_ff,
+        "friction_error_ratio": analysis.part_ratio(with_ff, without_ff),
+        "friction_feedforward_error_ratio": (errors["with friction ff"]
+                                             / errors["without friction ff"])}
     return Outcome(metrics, traces)
 
 

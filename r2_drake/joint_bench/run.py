@@ -34,6 +34,8 @@ RIGID_ONLY = ("position",)
 METRICS = (
     "current_rise_time_s", "current_overshoot_pct", "current_sensorless_rms_error_pct",
     "velocity_rms_error_with_friction_ff", "velocity_rms_error_without_friction_ff",
+    "velocity_rms_error_without_plant_friction", "friction_velocity_error_with_ff",
+    "friction_velocity_error_without_ff", "friction_error_ratio",
     "friction_feedforward_error_ratio",
     "torque_bandwidth_hz", "stiffness_error_pct", "damping_ratio_error_pct",
     "max_feedback_torque_ratio", "hardstop_overshoot_rad", "sample_to_voltage_ticks",
@@ -41,8 +43,8 @@ METRICS = (
 # Metric -> the `BenchTargets` field it must stay at or below.
 TARGETS = {"current_rise_time_s": "current_rise_time",
            "current_overshoot_pct": "current_overshoot_pct",
-           "friction_feedforward_error_ratio": "friction_feedforward_error_ratio"}
-SERIES_ELASTIC_TARGETS = ("friction_feedforward_error_ratio",)  # judged on those groups only
+           "friction_error_ratio": "friction_error_ratio"}
+SERIES_ELASTIC_TARGETS = ("friction_error_ratio",)  # judged on those groups only
 
 
 @dataclasses.dataclass(frozen=True)

@@ -70,16 +70,19 @@ CASES = (
 )
 
 
-def run(case: Case, robodyn_outside: bool = False) -> dict[str, np.ndarray]:
+def run(case: Case, robodyn_outside: bool = False,
+        multiloop_gains: str | None = None) -> dict[str, np.ndarray]:
     """Simulate `case`; returns the sample times, each of SIGNALS as (samples, n), the
     drives' latched `joint_fault` codes at the end (not recorded: a fault-free run has none)
     and the actuator names of the motor_current columns. `robodyn_outside`: the station is
     built with `drive_commands: external` and RoboDyn is wired outside it (`connect_robodyn`
-    onto the station's ports), as a user's own controller would be."""
+    onto the station's ports), as a user's own controller would be. `multiloop_gains`: a
+    gains file in place of the station's (the same move with other drive gains)."""
     config = bench_config(case.variant)
     config = dataclasses.replace(
         config, plant=dataclasses.replace(config.plant, sensors=case.sensors),
-        drive_commands="external" if robodyn_outside else "robodyn")
+        drive_commands="external" if robodyn_outside else "robodyn",
+        multiloop_gains=multiloop_gains or config.multiloop_gains)
     builder = DiagramBuilder()
     station = add_station(builder, config)
     robodyn = station.robodyn

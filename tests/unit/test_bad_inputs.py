@@ -44,7 +44,7 @@ COMMAND_LINES = [  # (argv, text the error names)
     ("bench --sim-seconds 0", "--sim-seconds: '0': must be > 0"),
     ("bench --repeats 0", "--repeats: '0': must be >= 1"),
     ("bench --profile-seconds -1", "--profile-seconds: '-1': must be >= 0"),
-    ("bench --variants full", "--variants: invalid choice: 'full'"),
+    ("bench --variants arms", "--variants: invalid choice: 'arms'"),
     ("draw --params nope.yaml", "nope.yaml: no such file"),
     ("climb --params nope.yaml", "nope.yaml: no such file"),
     ("interact --params nope.yaml", "nope.yaml: no such file"),

@@ -76,7 +76,10 @@ def write_tables(table_rows: list[dict], out: Path) -> tuple[Path, Path]:
     arrays = {}
     for column in columns:
         values = [row[column] for row in table_rows]
-        if any(isinstance(v, list) for v in values):  # per-step metrics: lists of floats
+        if any(isinstance(v, list) and any(isinstance(x, list | dict) for x in v)
+               for v in values):  # a swept nested value (a handrail layout): its JSON text
+            values = [None if v is None else json.dumps(v) for v in values]
+        elif any(isinstance(v, list) for v in values):  # per-step metrics: lists of floats
             values = [None if v is None else [float("nan") if x is None else float(x)
                                               for x in v] for v in values]
         elif any(isinstance(v, float) for v in values) and all(

@@ -3,7 +3,6 @@ joint-bench runs (the current-step test only, ~2 s a run) end to end on a LocalC
 1 and 2 workers, resumed, with a failed run, and on a `dask scheduler` + `dask worker`
 started on the loopback address."""
 
-import contextlib
 import io
 import json
 import shutil
@@ -16,10 +15,9 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 
-from r2_drake.cli import main
 from r2_drake.sweep.plan import plan_runs
 from r2_drake.sweep.report import ReportFigure, figure_value
-from r2_drake.sweep.runner import run_sweep
+from r2_drake.sweep.runner import SweepOutcome, run_sweep
 from r2_drake.sweep.spec import load_sweep_spec
 
 SPEC = """experiment: joint-bench
@@ -139,7 +137,7 @@ class SweepTest(unittest.TestCase):
     def setUpClass(cls):
         cls.dir = Path(tempfile.mkdtemp(prefix="r2_sweep_"))
         cls.spec = _write(cls.dir, SPEC)
-        cls.two = run_sweep(cls.spec, cls.dir / "two", workers=2, stream=io.StringIO())
+        cls.two = _run_sweep(cls.spec, cls.dir / "two", workers=2)
 
     @classmethod
     def tearDownClass(cls):
@@ -172,7 +170,7 @@ class SweepTest(unittest.TestCase):
                           "plant.electrics.coulomb_friction_scale.png"])
 
     def test_results_do_not_depend_on_the_number_of_workers(self):
-        one = run_sweep(self.spec, self.dir / "one", workers=1, stream=io.StringIO())
+        one = _run_sweep(self.spec, self.dir / "one", workers=1)
         self.assertEqual(len({r["worker"] for r in one.rows}), 1)
         self.assertEqual(_results(one.rows), _results(self.two.rows))
 
@@ -182,7 +180,7 @@ class SweepTest(unittest.TestCase):
         dropped = self.two.rows[1]["run_id"]
         shutil.rmtree(out / "runs" / dropped)
         kept_record = (out / "runs" / self.two.rows[0]["run_id"] / "run.json").read_text()
-        again = run_sweep(self.spec, out, workers=1, stream=io.StringIO())
+        again = _run_sweep(self.spec, out, workers=1)
         self.assertEqual((again.ran, again.kept), (1, 3))
         self.assertEqual(again.rows[0], self.two.rows[0])  # wall time and worker kept too
         self.assertEqual(_results(again.rows), _results(self.two.rows))
@@ -194,8 +192,8 @@ class SweepTest(unittest.TestCase):
                       "tests: current}\ngrid:\n  posture: [{}, {r2/bogus: 0.1}]\n"
                       "report: [{name: failed_runs, stat: failed, at_most: 0}]\n", "fail.yaml")
         out = self.dir / "fail"
-        with contextlib.redirect_stderr(io.StringIO()), contextlib.redirect_stdout(io.StringIO()):
-            status = main(["sweep", str(spec), "--out", str(out), "--workers", "2"])
+        status = subprocess.run([sys.executable, "-m", "r2_drake", "sweep", str(spec), "--out",
+                                 str(out), "--workers", "2"], capture_output=True).returncode
         self.assertEqual(status, 1)
         rows = pq.read_table(out / "results.parquet").to_pylist()
         self.assertEqual(len(rows), 2)
@@ -234,6 +232,21 @@ class SweepTest(unittest.TestCase):
                            stream=io.StringIO())
         self.assertEqual(remote.scheduler, address)
         self.assertEqual(_results(remote.rows), _results(self.two.rows))
+
+
+def _run_sweep(spec: Path, out: Path, **options) -> SweepOutcome:
+    """`run_sweep` in an interpreter of its own: its LocalCluster starts worker processes,
+    which a parallel test runner's worker (a daemonic process) may not."""
+    code = ("import dataclasses, io, json, sys\n"
+            "from r2_drake.sweep.runner import run_sweep\n"
+            "outcome = run_sweep(sys.argv[1], sys.argv[2], stream=io.StringIO(), "
+            "**json.loads(sys.argv[3]))\n"
+            "print(json.dumps(dataclasses.asdict(outcome)))\n")
+    done = subprocess.run([sys.executable, "-c", code, str(spec), str(out), json.dumps(options)],
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        raise AssertionError(f"run_sweep failed:\n{done.stderr[-3000:]}")
+    return SweepOutcome(**json.loads(done.stdout.splitlines()[-1]))
 
 
 def _stop(process: subprocess.Popen) -> None:

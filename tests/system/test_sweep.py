@@ -1,7 +1,7 @@
 """`r2-sim sweep`: the spec refused with the field named, the plan, and 2 x 2 sweeps of short
 joint-bench runs (the current-step test only, ~2 s a run) end to end on a LocalCluster, with
-1 and 2 workers, resumed, with a failed run, and on a `dask scheduler` + `dask worker`
-started on the loopback address."""
+2 workers, resumed, with a failed run, and on one worker of a `dask scheduler` + `dask
+worker` started on the loopback address."""
 
 import io
 import json
@@ -169,11 +169,6 @@ class SweepTest(unittest.TestCase):
                          ["current_step_fraction.png",
                           "plant.electrics.coulomb_friction_scale.png"])
 
-    def test_results_do_not_depend_on_the_number_of_workers(self):
-        one = _run_sweep(self.spec, self.dir / "one", workers=1)
-        self.assertEqual(len({r["worker"] for r in one.rows}), 1)
-        self.assertEqual(_results(one.rows), _results(self.two.rows))
-
     def test_resume_keeps_completed_runs(self):
         out = self.dir / "resumed"
         shutil.copytree(self.dir / "two", out)
@@ -206,7 +201,9 @@ class SweepTest(unittest.TestCase):
         self.assertEqual(report["metrics"]["failed_runs"]["value"], 1.0)
         self.assertFalse(report["passed"])
 
-    def test_same_table_on_a_separately_started_dask_cluster(self):
+    def test_same_table_on_one_worker_of_a_separately_started_dask_cluster(self):
+        """The results depend neither on the cluster nor on its number of workers: one
+        worker of a `dask scheduler` + `dask worker` gives the local two workers' table."""
         scheduler_file = self.dir / "scheduler.json"
         bin_dir = Path(sys.executable).parent
         scheduler = subprocess.Popen(
@@ -224,13 +221,14 @@ class SweepTest(unittest.TestCase):
         address = json.loads(scheduler_file.read_text())["address"]
         self.assertTrue(address.startswith("tcp://127.0.0.1:"))
         worker = subprocess.Popen(
-            [bin_dir / "dask", "worker", address, "--nthreads", "1", "--nworkers", "2",
+            [bin_dir / "dask", "worker", address, "--nthreads", "1", "--nworkers", "1",
              "--no-dashboard", "--host", "127.0.0.1"],
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         self.addCleanup(_stop, worker)
         remote = run_sweep(self.spec, self.dir / "remote", scheduler=address,
                            stream=io.StringIO())
         self.assertEqual(remote.scheduler, address)
+        self.assertEqual(len({r["worker"] for r in remote.rows}), 1)
         self.assertEqual(_results(remote.rows), _results(self.two.rows))
 
 

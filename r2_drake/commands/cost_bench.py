@@ -26,9 +26,10 @@ from r2_drake.performance.station_cost import (
 )
 
 CROSSINGS_SECONDS = 0.02  # s of station run whose Python calls are counted
-# Target (a benchmark, not a timed test): on every variant the station costs at most this
-# many times the plant with its electrics (the Python controllers at most double it).
-STATION_OVER_PLANT_SIDE_TARGET = 2.0
+# Targets (a benchmark, not a timed test): the station at most this many times the plant
+# with its electrics, 2.0 on every variant (the Python controllers at most double it) and
+# the tighter 1.8 that no_hands has had to meet.
+STATION_OVER_PLANT_SIDE_TARGETS = {"legs": 2.0, "no_hands": 1.8, "full": 2.0}
 
 
 def configure(parser) -> None:
@@ -93,8 +94,8 @@ def station_targets(rows: list[CostBenchRow]) -> list[dict]:
     """Each row's station / plant side ratio against its variant's target (met up to it)."""
     return [{"variant": r.variant, "metric": "station_over_plant_side",
              "value": r.station_over_plant_side,
-             "target": STATION_OVER_PLANT_SIDE_TARGET,
-             "met": r.station_over_plant_side <= STATION_OVER_PLANT_SIDE_TARGET}
+             "target": STATION_OVER_PLANT_SIDE_TARGETS[r.variant],
+             "met": r.station_over_plant_side <= STATION_OVER_PLANT_SIDE_TARGETS[r.variant]}
             for r in rows]
 
 

@@ -79,11 +79,11 @@ class CostBenchCommandTest(unittest.TestCase):
 class CostBenchRowTest(unittest.TestCase):
     def test_target_met_up_to_its_value(self):
         rows = [CostBenchRow(v, 34, 16, 1.0, 1.0, ratio, 1.0, ratio, 1.0, 1.0, {})
-                for v, ratio in (("legs", 2.0), ("no_hands", 2.01), ("full", 1.5))]
+                for v, ratio in (("legs", 2.0), ("no_hands", 1.81), ("full", 2.01))]
         self.assertEqual([(t["variant"], t["value"], t["target"], t["met"])
                           for t in cost_bench.station_targets(rows)],
-                         [("legs", 2.0, 2.0, True), ("no_hands", 2.01, 2.0, False),
-                          ("full", 1.5, 2.0, True)])
+                         [("legs", 2.0, 2.0, True), ("no_hands", 1.81, 1.8, False),
+                          ("full", 2.01, 2.0, False)])
 
     def test_missing_case_refused(self):
         m = Measurement("legs", "plant", 0.1, 0.2, 0.0, 2, 0, 0.0)

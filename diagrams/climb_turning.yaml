@@ -46,18 +46,10 @@ trajectory_manager:
   v_max_quaternion: 0.25
   a_max_quaternion: 0.5
   ik:
-    # rad: every planned joint kept 0.05 rad inside its range. The drives' virtual hardstop
-    # stops a leg motor 0.02 rad short of the range's end; a base leg's roll planned at its
-    # end (+pi) on a run turning right pushed 60 N m against that stop for 10 s, its torque
-    # loop's integral wound up and held the joint there once it became the reaching leg
-    # (80 excesses, the reach refused; measured).
+    # rad: planned postures 0.05 rad inside every joint's range and the ankle pitch (joint5)
+    # 0.4 rad or more from the ankle's aligned rolls, as in climb.yaml (its comments say why;
+    # models/README.md, "Climb planning limits")
     limit_margin: 0.05
-    # rad: the legs' ankle pitch (joint5) planned 0.4 rad or more from 0, where the ankle's
-    # two rolls (joint4, joint6) align. Near there those rolls, each damped and stiffened for
-    # the whole robot it carries (M_jj, equation (2)), counter-rotate moving only the ankle's
-    # links, and that mode oscillates: on a run that turns, the base leg's joint5 passed
-    # 0.29 rad on the way to 0.2 and a 170 Hz oscillation grew to the feedback limit on both
-    # legs in 0.1 s (measured); kept at 0.4 and at 0.6 every target was met.
     planning_limits:
       r2/left_leg/joint5: [0.4, 2.68781]
       r2/right_leg/joint5: [0.4, 2.68781]

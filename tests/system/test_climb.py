@@ -15,8 +15,9 @@ from r2_drake.io.meshcat_recording import animation_keyframes, sets_camera
 from r2_drake.io.summary import read_summary
 from r2_drake.station import load_station_config
 
-# The default's step, with shorter waits and a 20-frame camera calibration (1 s, not 2 s: the
-# bias to about 0.2 mm, not 0.16, from the camera's 1 mm frames).
+# The default's step, with shorter waits and a 20-frame camera calibration (1 s, not 2 s; the
+# bias estimate's noise 1 mm / sqrt(20) = 0.22 mm per axis, not 0.16, from the camera's 1 mm
+# frames: derived, not measured).
 SHORT = ClimbParams(steps=1, startup_wait=0.5, lift_duration=0.8, reach_duration=4.0,
                     calibration_frames=20, calibration_wait=1.0,
                     servo_max_corrections=3, lower_duration=1.0, grasp_wait=0.4,

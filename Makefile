@@ -18,10 +18,11 @@ demo: $(STAMP)
 	  [ $$status -eq 1 ]; }
 
 # The test classes in parallel processes, one a core (each class's setUpClass runs once, in
-# its process); the closing lines are unittest's ("Ran N tests", then OK or FAILED).
+# its process); the closing lines are unittest's ("Ran N tests", then OK or FAILED). A hung
+# test fails the suite at 30 min (tests/__init__.py prints the stacks at 15).
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
-	$(VENV)/bin/unittest-parallel -s tests -t . --level class -v
+	timeout --kill-after=30 1800 $(VENV)/bin/unittest-parallel -s tests -t . --level class -v
 
 # Day-to-day: the unit tier only (component tests and short runs, no experiment).
 test-unit: $(STAMP)

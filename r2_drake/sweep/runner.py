@@ -28,6 +28,7 @@ from r2_drake.sweep.spec import load_sweep_spec
 from r2_drake.sweep.task import RunTask
 from r2_drake.sweep.worker import execute_run
 
+WORKER_WAIT_S = 60.0  # s a cluster at --scheduler may take to have a worker (then refused)
 _VERSIONS = ("r2_drake", "drake", "numpy", "dask", "distributed", "pyarrow")
 
 
@@ -56,6 +57,11 @@ def dask_client(scheduler: str | None, workers: int | None):
         except OSError as error:  # refused, unreachable, timed out
             raise ConfigError(f"--scheduler {scheduler}: cannot connect: {error}") from error
         with client:
+            try:  # runs submitted to a cluster without workers would wait forever
+                client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+            except TimeoutError as error:
+                raise ConfigError(f"--scheduler {scheduler}: no worker joined within "
+                                  f"{WORKER_WAIT_S:.0f} s") from error
             yield client
         return
     workers = workers or os.cpu_count() or 1

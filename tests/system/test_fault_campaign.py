@@ -2,11 +2,12 @@
 0 NaN in the plant, ...) and writes its table."""
 
 import json
-import subprocess
 import sys
 import tempfile
 import unittest
 from pathlib import Path
+
+from tests import processes
 
 FIELDS = {"signal", "kind", "joint", "detected", "detection_time_s", "max_current_over_limit",
           "time_above_bound_s", "max_torque_over_rating", "max_position_excursion_m",
@@ -19,9 +20,8 @@ TARGETS = ("crashes", "nan_in_plant", "current_above_bound_too_long", "link_hold
 class QuickCampaignTest(unittest.TestCase):
     def test_quick_campaign(self):
         with tempfile.TemporaryDirectory() as out:
-            result = subprocess.run([sys.executable, "-m", "r2_drake", "faults", "--quick",
-                                     "--out", out], capture_output=True, text=True,
-                                    timeout=600)
+            result = processes.run([sys.executable, "-m", "r2_drake", "faults", "--quick",
+                                    "--out", out], timeout=600)
             report = json.loads((Path(out) / "faults.json").read_text())
             self.assertEqual(result.returncode, 0, result.stdout[-2000:] + result.stderr)
             self.assertGreater((Path(out) / "faults.png").stat().st_size, 1000)

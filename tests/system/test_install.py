@@ -11,11 +11,12 @@ virtual environment would reinstall Drake on every test run).
 import json
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 import unittest
 from pathlib import Path
+
+from tests import processes
 
 REPO = Path(__file__).resolve().parents[2]
 SOURCES = ("pyproject.toml", "README.md", "r2_drake", "models", "diagrams")  # what a wheel needs
@@ -36,11 +37,11 @@ class WheelTest(unittest.TestCase):
                                 ignore=shutil.ignore_patterns("__pycache__"))
             else:
                 shutil.copy2(REPO / name, source / name)
-        subprocess.run([sys.executable, "-m", "pip", "wheel", str(source), "--no-deps", "-q",
-                        "-w", str(wheels)], check=True)
+        processes.run([sys.executable, "-m", "pip", "wheel", str(source), "--no-deps", "-q",
+                       "-w", str(wheels)], timeout=300, check=True)
         (wheel,) = wheels.glob("r2_drake-*.whl")
-        subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
-                        "--target", str(cls.site), str(wheel)], check=True)
+        processes.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps",
+                       "--target", str(cls.site), str(wheel)], timeout=300, check=True)
 
     @classmethod
     def tearDownClass(cls):
@@ -48,16 +49,16 @@ class WheelTest(unittest.TestCase):
 
     def r2_sim(self, *args):
         env = dict(os.environ, PYTHONPATH=str(self.site))
-        return subprocess.run([sys.executable, "-m", "r2_drake", *args], cwd=self.cwd,
-                              env=env, capture_output=True, text=True, timeout=300)
+        return processes.run([sys.executable, "-m", "r2_drake", *args], cwd=self.cwd,
+                             env=env, timeout=300)
 
     def test_the_installed_copy_runs(self):
         where = self.r2_sim("--help")
         self.assertEqual(where.returncode, 0, where.stderr)
         env = dict(os.environ, PYTHONPATH=str(self.site))
-        found = subprocess.run(
+        found = processes.run(
             [sys.executable, "-c", "import r2_drake.paths as p; print(p.MODELS_DIR)"],
-            cwd=self.cwd, env=env, capture_output=True, text=True, check=True)
+            cwd=self.cwd, env=env, timeout=120, check=True)
         self.assertEqual(Path(found.stdout.strip()), self.site / "r2_drake" / "models")
 
     def test_model_info(self):

@@ -3,7 +3,6 @@ joint-bench runs (the current-step test only, ~2 s a run) end to end on a LocalC
 2 workers, resumed, with a failed run, and on one worker of a `dask scheduler` + `dask
 worker` started on the loopback address."""
 
-import io
 import json
 import shutil
 import subprocess
@@ -12,13 +11,17 @@ import tempfile
 import time
 import unittest
 from pathlib import Path
+from unittest import mock
 
 import pyarrow.parquet as pq
 
+from r2_drake.errors import ConfigError
+from r2_drake.sweep import runner
 from r2_drake.sweep.plan import plan_runs
 from r2_drake.sweep.report import ReportFigure, figure_value
-from r2_drake.sweep.runner import SweepOutcome, run_sweep
+from r2_drake.sweep.runner import SweepOutcome, dask_client
 from r2_drake.sweep.spec import load_sweep_spec
+from tests import processes
 
 SPEC = """experiment: joint-bench
 args: {joint: r2/left_leg/joint3, tests: current}
@@ -26,6 +29,7 @@ grid:
   current_step_fraction: [0.2, 0.3]
   plant.electrics.coulomb_friction_scale: [1.0, 1.3]
 """
+SWEEP_TIMEOUT = 300.0  # s of wall time for one of these sweeps (about 20 s alone)
 # Wall-clock columns: the only ones that may differ between two sweeps of one spec.
 TIMING = ("wall_s", "worker", "real_time_factor")
 
@@ -187,8 +191,8 @@ class SweepTest(unittest.TestCase):
                       "tests: current}\ngrid:\n  posture: [{}, {r2/bogus: 0.1}]\n"
                       "report: [{name: failed_runs, stat: failed, at_most: 0}]\n", "fail.yaml")
         out = self.dir / "fail"
-        status = subprocess.run([sys.executable, "-m", "r2_drake", "sweep", str(spec), "--out",
-                                 str(out), "--workers", "2"], capture_output=True).returncode
+        status = processes.run([sys.executable, "-m", "r2_drake", "sweep", str(spec), "--out",
+                                str(out), "--workers", "2"], timeout=SWEEP_TIMEOUT).returncode
         self.assertEqual(status, 1)
         rows = pq.read_table(out / "results.parquet").to_pylist()
         self.assertEqual(len(rows), 2)
@@ -201,15 +205,14 @@ class SweepTest(unittest.TestCase):
         self.assertEqual(report["metrics"]["failed_runs"]["value"], 1.0)
         self.assertFalse(report["passed"])
 
-    def test_same_table_on_one_worker_of_a_separately_started_dask_cluster(self):
-        """The results depend neither on the cluster nor on its number of workers: one
-        worker of a `dask scheduler` + `dask worker` gives the local two workers' table."""
-        scheduler_file = self.dir / "scheduler.json"
-        bin_dir = Path(sys.executable).parent
+    def start_scheduler(self, name: str) -> str:
+        """A `dask scheduler` on the loopback address, stopped at the test's end; its
+        address."""
+        scheduler_file = self.dir / name
         scheduler = subprocess.Popen(
-            [bin_dir / "dask", "scheduler", "--host", "127.0.0.1", "--port", "0",
-             "--no-dashboard", "--scheduler-file", scheduler_file],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            [Path(sys.executable).parent / "dask", "scheduler", "--host", "127.0.0.1",
+             "--port", "0", "--no-dashboard", "--scheduler-file", scheduler_file],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         self.addCleanup(_stop, scheduler)
         deadline = time.monotonic() + 60
         while not scheduler_file.is_file():
@@ -220,40 +223,57 @@ class SweepTest(unittest.TestCase):
             time.sleep(0.2)
         address = json.loads(scheduler_file.read_text())["address"]
         self.assertTrue(address.startswith("tcp://127.0.0.1:"))
+        return address
+
+    def test_a_cluster_without_workers_is_refused(self):
+        """Runs submitted to it would wait forever: the sweep is refused, naming the
+        scheduler, once no worker has joined within WORKER_WAIT_S."""
+        address = self.start_scheduler("idle_scheduler.json")
+        with mock.patch.object(runner, "WORKER_WAIT_S", 1.0), \
+                self.assertRaises(ConfigError) as caught, dask_client(address, None):
+            pass
+        self.assertIn(f"--scheduler {address}: no worker joined within 1 s",
+                      str(caught.exception))
+
+    def test_same_table_on_one_worker_of_a_separately_started_dask_cluster(self):
+        """The results depend neither on the cluster nor on its number of workers: one
+        worker of a `dask scheduler` + `dask worker` gives the local two workers' table."""
+        address = self.start_scheduler("scheduler.json")
         worker = subprocess.Popen(
-            [bin_dir / "dask", "worker", address, "--nthreads", "1", "--nworkers", "1",
-             "--no-dashboard", "--host", "127.0.0.1"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            [Path(sys.executable).parent / "dask", "worker", address, "--nthreads", "1",
+             "--nworkers", "1", "--no-dashboard", "--host", "127.0.0.1"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         self.addCleanup(_stop, worker)
-        remote = run_sweep(self.spec, self.dir / "remote", scheduler=address,
-                           stream=io.StringIO())
+        remote = _run_sweep(self.spec, self.dir / "remote", scheduler=address)
         self.assertEqual(remote.scheduler, address)
         self.assertEqual(len({r["worker"] for r in remote.rows}), 1)
         self.assertEqual(_results(remote.rows), _results(self.two.rows))
 
 
 def _run_sweep(spec: Path, out: Path, **options) -> SweepOutcome:
-    """`run_sweep` in an interpreter of its own: its LocalCluster starts worker processes,
-    which a parallel test runner's worker (a daemonic process) may not."""
+    """`run_sweep` in an interpreter of its own, bounded in time: its LocalCluster starts
+    worker processes, which a parallel test runner's worker (a daemonic process) may not."""
     code = ("import dataclasses, io, json, sys\n"
             "from r2_drake.sweep.runner import run_sweep\n"
             "outcome = run_sweep(sys.argv[1], sys.argv[2], stream=io.StringIO(), "
             "**json.loads(sys.argv[3]))\n"
             "print(json.dumps(dataclasses.asdict(outcome)))\n")
-    done = subprocess.run([sys.executable, "-c", code, str(spec), str(out), json.dumps(options)],
-                          capture_output=True, text=True)
+    done = processes.run([sys.executable, "-c", code, str(spec), str(out), json.dumps(options)],
+                         timeout=SWEEP_TIMEOUT)
     if done.returncode != 0:
         raise AssertionError(f"run_sweep failed:\n{done.stderr[-3000:]}")
     return SweepOutcome(**json.loads(done.stdout.splitlines()[-1]))
 
 
 def _stop(process: subprocess.Popen) -> None:
+    """Ends a `dask` command started in a session of its own, and its worker processes."""
     process.terminate()
     try:
         process.wait(timeout=20)
     except subprocess.TimeoutExpired:
         process.kill()
         process.wait()
+    processes.kill_session(process.pid)
 
 
 if __name__ == "__main__":

@@ -9,17 +9,23 @@ writing are outside it):
   holding its start posture: no script, recorder, log or Meshcat;
 - `experiment`: the experiment as `r2-sim` runs it, HTML on (the README's commands);
 - `no html`: the same with `--no-html` (the difference is the Meshcat recording's cost);
-- the split: the `experiment` run again under cProfile, its time put into the Python
-  packages that spent it (a library function's time goes to the r2_drake code that called it,
-  in proportion) and Drake's C++ (the plant's steps, SceneGraph, Meshcat, the loggers). The
-  profiler slows Python more than C++: the split is in shares of the profiled run.
+- the split of the difference: the `experiment` run and the station again under cProfile,
+  each one's time put into the Python packages that spent it (a library function's time goes
+  to the r2_drake code that called it, in proportion) and Drake's C++ (the plant's steps,
+  SceneGraph, Meshcat, the loggers); each share times its unprofiled cost, experiment minus
+  station, in wall s per simulated s. The profiler slows Python more than C++, so the split
+  is approximate.
+
+The figures are the fastest of `--rounds` interleaved rounds: on a shared 2-core machine one
+run of the same diagram varies by up to 30 %.
 
 Targets (each experiment alone on this machine, HTML on): experiment over station <= 1.15;
 real-time factor of the legs-only climb >= 0.6, the draw >= 0.6, interact >= 0.45, the
 whole-robot climb >= 0.4. The climbs run their first `--climb-seconds` of simulated time, the
-draw one lap, interact whole.
+draw one lap, interact whole; the station runs as many simulated seconds, holding.
 
-    .venv/bin/python sims/bench_experiments.py [--only climb_legs draw] [--climb-seconds 12]
+    .venv/bin/python sims/bench_experiments.py [--only climb_legs draw] [--climb-seconds 8]
+        [--rounds 2]
 """
 
 import argparse
@@ -50,19 +56,25 @@ DRAKE = "Drake C++"
 OTHER = "other Python"
 
 
-def station_cost(config_name: str, sim_seconds: float) -> float:
-    """Wall s per simulated s of the bare station over `sim_seconds`."""
+def station_cost(config_name: str, sim_seconds: float, profile=None) -> float:
+    """Wall s per simulated s of the bare station over `sim_seconds`; `profile`: a
+    cProfile.Profile enabled while it steps."""
     config = load_station_config(config_name)
     builder = DiagramBuilder()
     station = add_station(builder, config)
     simulator = station.simulator(builder.Build())
     context, period = simulator.get_context(), config.robodyn_period
     simulator.AdvanceTo(period)  # the first tick's one-off work, untimed
+    if profile is not None:
+        profile.enable()
     start, t0 = time.perf_counter(), context.get_time()
     while context.get_time() < t0 + sim_seconds - 1e-9:
         simulator.AdvanceTo(context.get_time() + period)
         station.apply_grasps(context)
-    return (time.perf_counter() - start) / (context.get_time() - t0)
+    wall = time.perf_counter() - start
+    if profile is not None:
+        profile.disable()
+    return wall / (context.get_time() - t0)
 
 
 def experiment_cost(argv: list[str], out: Path, profile=None) -> tuple[float, float]:
@@ -138,39 +150,57 @@ def _verdict(ok: bool) -> str:
     return "met" if ok else "MISSED"
 
 
+def measure(name: str, scratch: Path, climb_seconds: float, rounds: int) -> dict:
+    """One experiment's figures: the fastest of `rounds` for each, then the profiled runs."""
+    argv, config_name, rtf_target = EXPERIMENTS[name]
+    if argv[0] == "climb":
+        argv = [*argv, "--end-time", str(climb_seconds)]
+    out = scratch / name
+    best = {"station": float("inf"), "experiment": float("inf"), "no html": float("inf")}
+    for _ in range(rounds):
+        experiment, sim_seconds = experiment_cost(argv, out / "html")
+        no_html, _ = experiment_cost([*argv, "--no-html"], out / "no_html")
+        station = station_cost(config_name, sim_seconds)
+        for key, value in (("station", station), ("experiment", experiment),
+                           ("no html", no_html)):
+            best[key] = min(best[key], value)
+    profiles = {"experiment": cProfile.Profile(), "station": cProfile.Profile()}
+    experiment_cost(argv, out / "profiled", profiles["experiment"])
+    station_cost(config_name, sim_seconds, profiles["station"])
+    shares = {key: split(profile) for key, profile in profiles.items()}
+    difference = {owner: shares["experiment"][owner] * best["experiment"]
+                  - shares["station"][owner] * best["station"]
+                  for owner in (*BUCKETS, OTHER, DRAKE)}
+    return dict(best, name=name, sim_seconds=sim_seconds, rtf_target=rtf_target,
+                difference=difference)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="+", choices=EXPERIMENTS, default=list(EXPERIMENTS))
-    parser.add_argument("--climb-seconds", type=float, default=12.0,
+    parser.add_argument("--climb-seconds", type=float, default=8.0,
                         help="simulated s of each climb (its calibration and first reach)")
+    parser.add_argument("--rounds", type=int, default=2, help="timed runs of each figure")
     args = parser.parse_args()
-    rows = []
     with tempfile.TemporaryDirectory(prefix="r2_bench_experiments_") as scratch:
-        for name in args.only:
-            argv, config_name, rtf_target = EXPERIMENTS[name]
-            if argv[0] == "climb":
-                argv = [*argv, "--end-time", str(args.climb_seconds)]
-            out = Path(scratch) / name
-            experiment, sim_seconds = experiment_cost(argv, out / "html")
-            no_html, _ = experiment_cost([*argv, "--no-html"], out / "no_html")
-            station = station_cost(config_name, min(sim_seconds, 5.0))
-            profile = cProfile.Profile()
-            experiment_cost(argv, out / "profiled", profile)
-            rows.append((name, sim_seconds, station, experiment, no_html, rtf_target,
-                         split(profile)))
+        rows = [measure(name, Path(scratch), args.climb_seconds, args.rounds)
+                for name in args.only]
     print(f"\n{'experiment':<11} {'sim s':>6} {'station':>8} {'exp.':>7} {'no html':>8} "
-          f"{'exp./station':>13} {'real time':>10}   (wall s per simulated s)")
-    for name, sim_seconds, station, experiment, no_html, rtf_target, _ in rows:
-        ratio, rtf = experiment / station, 1.0 / experiment
-        print(f"{name:<11} {sim_seconds:6.1f} {station:8.2f} {experiment:7.2f} {no_html:8.2f} "
-              f"{ratio:6.2f} {_verdict(ratio <= OVER_STATION_TARGET):>6} {rtf:5.2f}x "
-              f"{_verdict(rtf >= rtf_target)} (target {rtf_target}x)")
+          f"{'exp./station':>13} {'real time':>10}   (wall s per simulated s, fastest of "
+          f"{args.rounds})")
+    for row in rows:
+        ratio, rtf = row["experiment"] / row["station"], 1.0 / row["experiment"]
+        print(f"{row['name']:<11} {row['sim_seconds']:6.1f} {row['station']:8.2f} "
+              f"{row['experiment']:7.2f} {row['no html']:8.2f} {ratio:6.2f} "
+              f"{_verdict(ratio <= OVER_STATION_TARGET):>6} {rtf:5.2f}x "
+              f"{_verdict(rtf >= row['rtf_target'])} (target {row['rtf_target']}x)")
     print(f"targets: experiment / station <= {OVER_STATION_TARGET}; real time as listed")
-    print("\nwhere the profiled run loop's time went (shares):")
+    print("\nexperiment minus station, by owner (wall s per simulated s, from the profiles):")
     owners = (*BUCKETS, OTHER, DRAKE)
     print(f"{'experiment':<11} " + " ".join(f"{o:>12}" for o in owners))
-    for name, *_, shares in rows:
-        print(f"{name:<11} " + " ".join(f"{shares[o]:12.1%}" for o in owners))
+    for row in rows:
+        print(f"{row['name']:<11} " + " ".join(f"{row['difference'][o]:12.2f}"
+                                               for o in owners))
 
 
 if __name__ == "__main__":

@@ -1,9 +1,9 @@
 """The tests' child processes, bounded in time.
 
-`run` is `subprocess.run` for a test: the child starts a session of its own, its output goes
-to files rather than pipes (so a grandchild that outlives it, such as a Dask worker, cannot
-keep the test waiting for the end of a pipe), and what is left of its session when it ends,
-or when its time is up, is killed. A child still running at `timeout` fails the test with
+`run` is `subprocess.run` for a test: the child leads a process group of its own, its output
+goes to files rather than pipes (so a grandchild that outlives it, such as a Dask worker,
+cannot keep the test waiting for the end of a pipe), and what is left of its group when it
+ends, or when its time is up, is killed. A child still running at `timeout` fails the test with
 the tail of its output, instead of stalling the suite.
 """
 
@@ -27,21 +27,21 @@ def run(command, *, timeout: float, check: bool = False, text: bool = True,
         except subprocess.TimeoutExpired:
             returncode = None
         finally:
-            kill_session(process.pid)
+            kill_group(process.pid)
             process.wait()
         stdout, stderr = (_read(f, text) for f in (out, err))
     if returncode is None:
         raise AssertionError(f"{_shown(command)} did not end within {timeout} s (killed); "
                              f"its stderr ends:\n{_tail(stderr)}\nits stdout ends:\n"
                              f"{_tail(stdout)}")
-    done = subprocess.CompletedProcess(command, returncode, stdout, stderr)
-    if check:
-        done.check_returncode()
-    return done
+    if check and returncode != 0:
+        raise AssertionError(f"{_shown(command)} exited {returncode}; its stderr ends:\n"
+                             f"{_tail(stderr)}")
+    return subprocess.CompletedProcess(command, returncode, stdout, stderr)
 
 
-def kill_session(pid: int) -> None:
-    """SIGKILL to every process left in the child's session (its group is its pid)."""
+def kill_group(pid: int) -> None:
+    """SIGKILL to every process left in the child's process group (its id is the pid)."""
     try:
         os.killpg(pid, signal.SIGKILL)
     except (ProcessLookupError, PermissionError):  # nothing left of it

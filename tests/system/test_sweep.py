@@ -266,14 +266,14 @@ def _run_sweep(spec: Path, out: Path, **options) -> SweepOutcome:
 
 
 def _stop(process: subprocess.Popen) -> None:
-    """Ends a `dask` command started in a session of its own, and its worker processes."""
+    """Ends a `dask` command started as a process group of its own, and its workers."""
     process.terminate()
     try:
         process.wait(timeout=20)
     except subprocess.TimeoutExpired:
         process.kill()
         process.wait()
-    processes.kill_session(process.pid)
+    processes.kill_group(process.pid)
 
 
 if __name__ == "__main__":
